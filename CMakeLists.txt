@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.20)
+project(grantraj VERSION 0.1.0 DESCRIPTION "Self-diffusion and velocity statistics in sheared granular flows" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(GRANTRAJ_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(GRANTRAJ_BUILD_BENCH "Build the benchmarks in bench/" ${PROJECT_IS_TOP_LEVEL})
+option(GRANTRAJ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRANTRAJ_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+include(GNUInstallDirs)
+include(Warnings)
+include(Sanitizers)
+include(GitRevision)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(FFTW3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C HL)
+find_package(Boost 1.70 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+add_subdirectory(libgrantraj)
+add_subdirectory(tools)
+add_subdirectory(generator)
+
+if(GRANTRAJ_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(GRANTRAJ_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/grantrajConfig.cmake.in
+  "${CMAKE_CURRENT_BINARY_DIR}/grantrajConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grantraj)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/grantrajConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/grantrajConfig.cmake"
+              "${CMAKE_CURRENT_BINARY_DIR}/grantrajConfigVersion.cmake"
+              cmake/FindFFTW3.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grantraj)

@@ -1,0 +1,8 @@
+# Strict warnings for our own targets only (never leaked to consumers).
+add_library(grantraj_warnings INTERFACE)
+if(PROJECT_IS_TOP_LEVEL)
+  target_compile_options(grantraj_warnings INTERFACE
+    $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion
+      -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
+      -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough>)
+endif()

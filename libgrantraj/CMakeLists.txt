@@ -1,0 +1,35 @@
+configure_file(include/grantraj/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/grantraj/version.hpp" @ONLY)
+
+add_library(grantraj
+  src/error.cpp
+  src/box.cpp
+  src/provenance.cpp
+  src/progress.cpp
+  src/lammps_import.cpp
+  src/hdf5/h5.cpp
+  src/io/document.cpp
+  src/io/h5md.cpp
+  src/io/byte_source.cpp
+  src/io/lammps_dump.cpp
+  src/io/table.cpp
+)
+add_library(grantraj::grantraj ALIAS grantraj)
+target_include_directories(grantraj PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(grantraj SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(grantraj
+  PUBLIC Eigen3::Eigen ${HDF5_C_LIBRARIES} ${HDF5_HL_LIBRARIES}
+  PRIVATE grantraj_warnings ZLIB::ZLIB Threads::Threads)
+target_compile_definitions(grantraj PUBLIC ${HDF5_DEFINITIONS})
+target_compile_features(grantraj PUBLIC cxx_std_20)
+# Lets gcc vectorise sqrt and friends in hot loops (performance.md).
+target_compile_options(grantraj PRIVATE -fno-math-errno)
+set_target_properties(grantraj PROPERTIES EXPORT_NAME grantraj POSITION_INDEPENDENT_CODE ON)
+
+install(TARGETS grantraj grantraj_warnings EXPORT grantrajTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/grantraj/version.hpp" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/grantraj)
+install(EXPORT grantrajTargets NAMESPACE grantraj:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grantraj)

@@ -1,0 +1,88 @@
+// Thin RAII layer over the HDF5 C API: handles that close themselves, typed dataset
+// and attribute I/O, and errors that name the object. Object times are never tracked,
+// so the same content gives the same bytes.
+#pragma once
+#include <hdf5.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace grantraj::h5 {
+
+//! Owns one hid_t and closes it with the matching H5*close.
+class Handle {
+ public:
+  Handle() = default;
+  explicit Handle(hid_t id);
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& o) noexcept : id_(o.id_) { o.id_ = H5I_INVALID_HID; }
+  Handle& operator=(Handle&& o) noexcept;
+  ~Handle() { reset(); }
+  hid_t get() const { return id_; }
+  operator hid_t() const { return id_; }  // NOLINT: handles are used where hid_t is
+  bool valid() const { return id_ >= 0; }
+  void reset();
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+};
+
+template <class T> hid_t native_type();
+template <> inline hid_t native_type<double>() { return H5T_NATIVE_DOUBLE; }
+template <> inline hid_t native_type<float>() { return H5T_NATIVE_FLOAT; }
+template <> inline hid_t native_type<int32_t>() { return H5T_NATIVE_INT32; }
+template <> inline hid_t native_type<int64_t>() { return H5T_NATIVE_INT64; }
+template <> inline hid_t native_type<uint64_t>() { return H5T_NATIVE_UINT64; }
+
+void silence_library_errors();  //!< we report errors ourselves
+
+//! Full HDF5 path of an object, for messages.
+std::string path_of(hid_t loc);
+bool exists(hid_t loc, const std::string& path);  //!< every component checked
+Handle open_group(hid_t loc, const std::string& path);
+Handle create_group(hid_t loc, const std::string& path);  //!< intermediate groups too
+Handle require_group(hid_t loc, const std::string& path);  //!< open or create
+Handle open_dataset(hid_t loc, const std::string& path);
+std::vector<hsize_t> shape(hid_t dataset);
+void hard_link(hid_t loc, const std::string& target, const std::string& link);
+
+// Attributes (scalar or 1-D).
+void write_attr(hid_t loc, const std::string& name, const std::string& value);
+void write_attr(hid_t loc, const std::string& name, const std::vector<std::string>& values);
+void write_attr(hid_t loc, const std::string& name, double value);
+void write_attr(hid_t loc, const std::string& name, int64_t value);
+void write_attr(hid_t loc, const std::string& name, const std::vector<int32_t>& values);
+bool has_attr(hid_t loc, const std::string& name);
+std::string read_attr_string(hid_t loc, const std::string& name);
+double read_attr_double(hid_t loc, const std::string& name);
+
+//! Creation property list that does not record object times.
+Handle dataset_creation(const std::vector<hsize_t>& chunk = {});
+Handle group_creation();
+
+//! Writes a whole fixed-size dataset; `unit` (if not empty) becomes its `unit` attribute.
+template <class T>
+void write_dataset(hid_t loc, const std::string& name, const std::vector<T>& data,
+                   const std::vector<hsize_t>& dims, const std::string& unit = {});
+template <class T>
+void write_scalar(hid_t loc, const std::string& name, T value, const std::string& unit = {});
+void write_string(hid_t loc, const std::string& name, const std::string& value);
+
+//! Reads a whole dataset converted to T, checking it has `rank` dimensions (if >= 0).
+template <class T>
+std::vector<T> read_dataset(hid_t loc, const std::string& name, std::vector<hsize_t>* dims = nullptr,
+                            int rank = -1);
+
+//! Reads the hyperslab [start, start+count) of a dataset into `out` (row-major).
+template <class T>
+void read_slab(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
+               T* out);
+//! Writes the hyperslab [start, start+count) from `in`.
+template <class T>
+void write_slab(hid_t dataset, const std::vector<hsize_t>& start,
+                const std::vector<hsize_t>& count, const T* in);
+
+}  // namespace grantraj::h5

@@ -1,0 +1,92 @@
+// H5MD 1.1 trajectories with grantraj's documented extensions (docs/file-format.md):
+// /particles/all/{position,image,velocity,force,angular_velocity} as time-dependent
+// elements [T][N][3], box/edges [T][3][3] (rows = edge vectors), box/origin [T][3],
+// lees_edwards/{offset,strain,shear_rate,flips}, and fixed id/species/diameter/mass.
+#pragma once
+#include <array>
+#include <optional>
+#include <string>
+
+#include "grantraj/hdf5/h5.hpp"
+#include "grantraj/trajectory.hpp"
+
+namespace grantraj::io {
+
+//! Chunk shape of the [T][N][3] datasets: `frames` x `particles` x 3.
+struct Chunking {
+  hsize_t frames = 0;     //!< 0: choose by the rule in default_chunking
+  hsize_t particles = 0;  //!< 0: choose by the rule in default_chunking
+};
+//! The measured default (bench/h5md_layout): see docs/file-format.md.
+Chunking default_chunking(size_t n_particles);
+
+class TrajectoryWriter {
+ public:
+  TrajectoryWriter(hid_t file, const ParticleProperties& props, Fields fields,
+                   UnitSystem units = {}, Chunking chunking = {});
+  //! Writes the frame's per-particle arrays now; per-frame scalars are held until finish().
+  void append(const Frame& frame);
+  //! Replaces the times of the appended frames (when they are known only at the end).
+  void set_times(std::vector<double> times);
+  //! Writes step, time, box and the shear history (one entry per appended frame).
+  void finish(const ShearHistory& shear);
+  size_t frames() const { return steps_.size(); }
+
+ private:
+  struct Element {
+    std::string name;
+    h5::Handle value;
+  };
+  Element make_element(const std::string& name, hid_t type, const std::string& unit);
+  hid_t file_;
+  size_t n_;
+  Fields fields_;
+  UnitSystem units_;
+  Chunking chunk_;
+  std::vector<Element> elements_;  // position, image, then the optional ones
+  std::vector<int64_t> steps_;
+  std::vector<double> times_;
+  std::vector<double> edges_;
+  std::vector<double> origins_;
+};
+
+class TrajectoryReader {
+ public:
+  //! Opens /particles/all of `file`; `where` names the document in messages.
+  TrajectoryReader(hid_t file, std::string where);
+  size_t frames() const { return frames_; }
+  size_t particles() const { return n_; }
+  bool has(const std::string& field) const;  //!< "velocity", "force", ...
+  const std::vector<int64_t>& step() const { return step_; }
+  const std::vector<double>& time() const { return time_; }
+  const std::vector<Box>& boxes() const { return boxes_; }
+  const ParticleProperties& properties() const { return props_; }
+  const ShearHistory& shear() const { return shear_; }
+  std::string unit(const std::string& field) const;
+  //! Frame k of a [T][N][3] field into out[N*3].
+  void read_frame(const std::string& field, size_t k, double* out) const;
+  void read_frame(const std::string& field, size_t k, int32_t* out) const;
+  //! Particles [p0, p1) over all frames into out[T][p1-p0][3].
+  void read_particles(const std::string& field, size_t p0, size_t p1, double* out) const;
+  void read_particles(const std::string& field, size_t p0, size_t p1, int32_t* out) const;
+  //! Reads frame k whole (position, image and whatever else exists).
+  Frame frame(size_t k) const;
+
+ private:
+  h5::Handle open_value(const std::string& field) const;
+  hid_t file_;
+  std::string where_;
+  size_t frames_ = 0, n_ = 0;
+  std::vector<int64_t> step_;
+  std::vector<double> time_;
+  std::vector<Box> boxes_;
+  ParticleProperties props_;
+  ShearHistory shear_;
+};
+
+//! Writes the /h5md header group (version 1.1, author, creator).
+void write_h5md_header(hid_t file);
+//! True if the file looks like an H5MD trajectory with /particles/all/position.
+bool is_trajectory(hid_t file);
+
+}  // namespace grantraj::io

@@ -1,0 +1,61 @@
+// Turns a LAMMPS text dump into an H5MD trajectory: atoms sorted by id, positions
+// wrapped with image flags (from ix iy iz, or derived from xu/xsu), image flags that
+// LAMMPS wrapped at +-512 repaired, the cumulative strain unwrapped across box flips,
+// the shear rate given or read off the tilt history, and the remap-v velocity defect
+// of LAMMPS at flips (physics.md a.11) detected and optionally repaired.
+#pragma once
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grantraj/io/h5md.hpp"
+#include "grantraj/io/lammps_dump.hpp"
+
+namespace grantraj {
+
+struct ImportOptions {
+  std::optional<double> dt;          //!< time per step, if the dump has no ITEM: TIME
+  std::optional<double> shear_rate;  //!< imposed rate (1/time); else fitted from the tilts
+  //! Fields that must be present: "image", "velocity", "force", "angular_velocity",
+  //! "diameter", "mass". Everything present is imported either way.
+  std::vector<std::string> require;
+  bool repair_flip_velocities = false;
+  io::Chunking chunking;
+  std::function<void(double fraction, size_t frames)> progress;  //!< may be empty
+};
+
+//! One atom whose velocity lost the remap-v shift at a flip.
+struct FlipVelocityDefect {
+  int64_t id;
+  size_t frame;
+  int64_t step;
+  double jump;      //!< measured jump of delta v_x (velocity)
+  double expected;  //!< +-shear_rate * Lz * (change of iz)
+};
+
+struct ImportReport {
+  size_t frames = 0;
+  size_t atoms = 0;
+  std::string position_columns;  //!< e.g. "x y z + ix iy iz"
+  std::vector<std::string> fields;
+  std::string units;             //!< ITEM: UNITS, or empty
+  ShearHistory shear;
+  double dt = std::nan("");
+  size_t image_overflow_repairs = 0;
+  std::vector<FlipVelocityDefect> flip_defects;
+};
+
+//! Reads every frame of `reader` and writes the trajectory into `file`.
+ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptions& opt);
+
+//! Repairs a flag that LAMMPS stores in 10 bits: the change since the previous frame
+//! is taken modulo 1024 into [-512, 512).
+inline int32_t unwrap_image_flag(int32_t previous_corrected, int32_t previous_raw, int32_t raw) {
+  int32_t d = (raw - previous_raw) % 1024;
+  if (d >= 512) d -= 1024;
+  if (d < -512) d += 1024;
+  return previous_corrected + d;
+}
+
+}  // namespace grantraj

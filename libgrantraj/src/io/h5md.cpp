@@ -1,0 +1,265 @@
+#include "grantraj/io/h5md.hpp"
+
+#include <algorithm>
+
+#include "grantraj/error.hpp"
+#include "grantraj/version.hpp"
+
+namespace grantraj::io {
+
+namespace {
+constexpr const char* kRoot = "/particles/all";
+const std::array<const char*, 5> kVectorFields = {"position", "image", "velocity", "force",
+                                                  "angular_velocity"};
+
+std::string element_path(const std::string& name) { return std::string(kRoot) + "/" + name; }
+}  // namespace
+
+Chunking default_chunking(size_t n) {
+  // Chunks of ~1 MiB: whole frames for small N, 4096-particle slices for large N, and
+  // enough frames per chunk that a particle-block read touches few chunks.
+  Chunking c;
+  c.particles = std::max<hsize_t>(1, std::min<hsize_t>(n, 4096));
+  const hsize_t bytes_per_frame = c.particles * 3 * 8;
+  c.frames = std::clamp<hsize_t>((1u << 20) / bytes_per_frame, 1, 256);
+  return c;
+}
+
+void write_h5md_header(hid_t file) {
+  h5::Handle h5md = h5::require_group(file, "/h5md");
+  h5::write_attr(h5md, "version", std::vector<int32_t>{1, 1});
+  h5::Handle author = h5::require_group(file, "/h5md/author");
+  h5::write_attr(author, "name", std::string("grantraj"));
+  h5::Handle creator = h5::require_group(file, "/h5md/creator");
+  h5::write_attr(creator, "name", std::string("grantraj"));
+  h5::write_attr(creator, "version", std::string(kVersion));
+}
+
+bool is_trajectory(hid_t file) { return h5::exists(file, element_path("position/value")); }
+
+TrajectoryWriter::TrajectoryWriter(hid_t file, const ParticleProperties& props, Fields fields,
+                                   UnitSystem units, Chunking chunking)
+    : file_(file), n_(props.size()), fields_(fields), units_(std::move(units)), chunk_(chunking) {
+  const Chunking def = default_chunking(n_);
+  if (chunk_.frames == 0) chunk_.frames = def.frames;
+  if (chunk_.particles == 0) chunk_.particles = def.particles;
+  chunk_.particles = std::clamp<hsize_t>(chunk_.particles, 1, std::max<size_t>(n_, 1));
+  write_h5md_header(file_);
+  h5::Handle root = h5::require_group(file_, kRoot);
+  const hsize_t n = n_;
+  h5::write_dataset(root, "id", props.id, {n});
+  h5::write_dataset(root, "species", props.species, {n});
+  h5::write_dataset(root, "diameter", props.diameter, {n}, units_.length);
+  h5::write_dataset(root, "mass", props.mass, {n}, units_.mass);
+  elements_.push_back(make_element("position", H5T_NATIVE_DOUBLE, units_.length));
+  elements_.push_back(make_element("image", H5T_NATIVE_INT32, ""));
+  if (fields_.velocity) elements_.push_back(make_element("velocity", H5T_NATIVE_DOUBLE, units_.velocity()));
+  if (fields_.force) elements_.push_back(make_element("force", H5T_NATIVE_DOUBLE, units_.force()));
+  if (fields_.angular_velocity)
+    elements_.push_back(make_element("angular_velocity", H5T_NATIVE_DOUBLE, units_.angular_velocity()));
+}
+
+TrajectoryWriter::Element TrajectoryWriter::make_element(const std::string& name, hid_t type,
+                                                         const std::string& unit) {
+  h5::Handle g = h5::create_group(file_, element_path(name));
+  const hsize_t dims[3] = {0, n_, 3};
+  const hsize_t maxdims[3] = {H5S_UNLIMITED, n_, 3};
+  h5::Handle space(H5Screate_simple(3, dims, maxdims));
+  h5::Handle dcpl = h5::dataset_creation({chunk_.frames, chunk_.particles, 3});
+  // A chunk cache that holds one full row of chunks, so frame-wise appends never
+  // evict a partly written chunk (which would then be read back and rewritten).
+  h5::Handle dapl(H5Pcreate(H5P_DATASET_ACCESS));
+  const size_t row_bytes = chunk_.frames * std::max<size_t>(n_, 1) * 3 * 8;
+  const size_t n_chunks = (n_ + chunk_.particles - 1) / chunk_.particles + 1;
+  H5Pset_chunk_cache(dapl, std::max<size_t>(521, 20 * n_chunks + 1), row_bytes + (1u << 20), 1.0);
+  const hid_t d = H5Dcreate2(g, "value", type, space, H5P_DEFAULT, dcpl, dapl);
+  if (d < 0) throw DataError("cannot create dataset", element_path(name) + "/value");
+  h5::Handle value(d);
+  if (!unit.empty()) h5::write_attr(value, "unit", unit);
+  return {name, std::move(value)};
+}
+
+void TrajectoryWriter::append(const Frame& f) {
+  const hsize_t t = steps_.size();
+  auto write = [&](Element& e, const void* data, hid_t type) {
+    const hsize_t dims[3] = {t + 1, n_, 3};
+    if (H5Dset_extent(e.value, dims) < 0) throw DataError("cannot extend", element_path(e.name));
+    h5::Handle fspace(H5Dget_space(e.value));
+    const hsize_t start[3] = {t, 0, 0}, count[3] = {1, n_, 3};
+    H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr);
+    h5::Handle mspace(H5Screate_simple(3, count, nullptr));
+    if (n_ > 0 && H5Dwrite(e.value, type, mspace, fspace, H5P_DEFAULT, data) < 0)
+      throw DataError("cannot write frame " + std::to_string(t), element_path(e.name));
+  };
+  auto need = [&](const auto& v, const char* what) {
+    if (v.size() != 3 * n_)
+      throw std::logic_error(std::string("TrajectoryWriter::append: wrong size of ") + what);
+  };
+  for (Element& e : elements_) {
+    if (e.name == "position") { need(f.position, "position"); write(e, f.position.data(), H5T_NATIVE_DOUBLE); }
+    else if (e.name == "image") { need(f.image, "image"); write(e, f.image.data(), H5T_NATIVE_INT32); }
+    else if (e.name == "velocity") { need(f.velocity, "velocity"); write(e, f.velocity.data(), H5T_NATIVE_DOUBLE); }
+    else if (e.name == "force") { need(f.force, "force"); write(e, f.force.data(), H5T_NATIVE_DOUBLE); }
+    else { need(f.angular_velocity, "angular_velocity"); write(e, f.angular_velocity.data(), H5T_NATIVE_DOUBLE); }
+  }
+  steps_.push_back(f.step);
+  times_.push_back(f.time);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) edges_.push_back(f.box.edges(r, c));
+  for (int c = 0; c < 3; ++c) origins_.push_back(f.box.origin[c]);
+}
+
+void TrajectoryWriter::set_times(std::vector<double> times) {
+  if (times.size() != steps_.size()) throw std::logic_error("set_times: wrong number of frames");
+  times_ = std::move(times);
+}
+
+void TrajectoryWriter::finish(const ShearHistory& shear) {
+  const hsize_t t = steps_.size();
+  const std::string primary = element_path("position");
+  h5::Handle pos = h5::open_group(file_, primary);
+  h5::write_dataset(pos, "step", steps_, {t});
+  h5::write_dataset(pos, "time", times_, {t}, units_.time);
+  auto link_time = [&](const std::string& group) {
+    h5::hard_link(file_, primary + "/step", group + "/step");
+    h5::hard_link(file_, primary + "/time", group + "/time");
+  };
+  for (size_t i = 1; i < elements_.size(); ++i) link_time(element_path(elements_[i].name));
+
+  h5::Handle box = h5::create_group(file_, element_path("box"));
+  h5::write_attr(box, "dimension", int64_t{3});
+  h5::write_attr(box, "boundary", std::vector<std::string>{"periodic", "periodic", "periodic"});
+  auto time_element = [&](const std::string& name, auto values, std::vector<hsize_t> dims,
+                          const std::string& unit) {
+    const std::string path = element_path(name);
+    h5::Handle g = h5::create_group(file_, path);
+    h5::write_dataset(g, "value", values, dims, unit);
+    link_time(path);
+    return g;
+  };
+  time_element("box/edges", edges_, {t, 3, 3}, units_.length);
+  h5::Handle origin = time_element("box/origin", origins_, {t, 3}, units_.length);
+  h5::write_attr(origin, "grantraj_extension", std::string("box origin (xlo, ylo, zlo); H5MD has none"));
+
+  auto sized = [&](auto v, auto fill) {
+    if (v.size() != t) v.assign(t, fill);
+    return v;
+  };
+  h5::Handle le = h5::create_group(file_, element_path("lees_edwards"));
+  h5::write_attr(le, "grantraj_extension",
+                 std::string("simple shear: flow along `direction`, gradient along `normal`"));
+  h5::write_scalar<int32_t>(le, "direction", shear.flow_axis);
+  h5::write_scalar<int32_t>(le, "normal", shear.gradient_axis);
+  h5::write_scalar<double>(le, "nominal_shear_rate", shear.nominal_rate, units_.rate());
+  time_element("lees_edwards/offset", sized(shear.offset, 0.0), {t}, units_.length);
+  time_element("lees_edwards/strain", sized(shear.strain, 0.0), {t}, "1");
+  time_element("lees_edwards/shear_rate", sized(shear.rate, 0.0), {t}, units_.rate());
+  time_element("lees_edwards/flips", sized(shear.flips, int64_t{0}), {t}, "1");
+}
+
+// ---------------------------------------------------------------------------------
+
+TrajectoryReader::TrajectoryReader(hid_t file, std::string where) : file_(file), where_(std::move(where)) {
+  if (!is_trajectory(file_))
+    throw DataError("not a grantraj/H5MD trajectory (no /particles/all/position/value)", where_);
+  h5::Handle pos = h5::open_dataset(file_, element_path("position/value"));
+  const auto dims = h5::shape(pos);
+  if (dims.size() != 3 || dims[2] != 3)
+    throw DataError("position/value must have shape [T][N][3]", where_ + ":" + element_path("position/value"));
+  frames_ = dims[0];
+  n_ = dims[1];
+  auto need = [&](const std::string& p) {
+    if (!h5::exists(file_, p)) throw DataError("missing dataset " + p, where_);
+  };
+  for (const char* p : {"position/step", "position/time", "box/edges/value", "id"}) need(element_path(p));
+  step_ = h5::read_dataset<int64_t>(file_, element_path("position/step"));
+  time_ = h5::read_dataset<double>(file_, element_path("position/time"));
+  std::vector<hsize_t> ed;
+  const auto edges = h5::read_dataset<double>(file_, element_path("box/edges/value"), &ed);
+  if (step_.size() != frames_ || time_.size() != frames_ || ed.size() != 3 || ed[0] != frames_)
+    throw DataError("step/time/box lengths differ from the number of frames", where_);
+  std::vector<double> origins(frames_ * 3, 0.0);
+  if (h5::exists(file_, element_path("box/origin/value")))
+    origins = h5::read_dataset<double>(file_, element_path("box/origin/value"));
+  boxes_.resize(frames_);
+  for (size_t k = 0; k < frames_; ++k) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) boxes_[k].edges(r, c) = edges[9 * k + 3 * r + c];
+    for (int c = 0; c < 3; ++c) boxes_[k].origin[c] = origins[3 * k + c];
+  }
+  props_.id = h5::read_dataset<int64_t>(file_, element_path("id"));
+  auto opt = [&](const char* name, auto fill) {
+    using T = decltype(fill);
+    return h5::exists(file_, element_path(name)) ? h5::read_dataset<T>(file_, element_path(name))
+                                                 : std::vector<T>(n_, fill);
+  };
+  props_.species = opt("species", int32_t{1});
+  props_.diameter = opt("diameter", 1.0);
+  props_.mass = opt("mass", 1.0);
+  if (props_.id.size() != n_ || props_.diameter.size() != n_ || props_.mass.size() != n_)
+    throw DataError("id/diameter/mass lengths differ from the number of particles", where_);
+  const std::string le = element_path("lees_edwards");
+  if (h5::exists(file_, le)) {
+    shear_.flow_axis = h5::read_dataset<int32_t>(file_, le + "/direction").at(0);
+    shear_.gradient_axis = h5::read_dataset<int32_t>(file_, le + "/normal").at(0);
+    shear_.nominal_rate = h5::read_dataset<double>(file_, le + "/nominal_shear_rate").at(0);
+    shear_.offset = h5::read_dataset<double>(file_, le + "/offset/value");
+    shear_.strain = h5::read_dataset<double>(file_, le + "/strain/value");
+    shear_.rate = h5::read_dataset<double>(file_, le + "/shear_rate/value");
+    shear_.flips = h5::read_dataset<int64_t>(file_, le + "/flips/value");
+  }
+}
+
+bool TrajectoryReader::has(const std::string& field) const {
+  return h5::exists(file_, element_path(field + "/value"));
+}
+
+std::string TrajectoryReader::unit(const std::string& field) const {
+  h5::Handle d = h5::open_dataset(file_, element_path(field + "/value"));
+  return h5::has_attr(d, "unit") ? h5::read_attr_string(d, "unit") : std::string();
+}
+
+h5::Handle TrajectoryReader::open_value(const std::string& field) const {
+  if (std::find(kVectorFields.begin(), kVectorFields.end(), field) == kVectorFields.end())
+    throw std::logic_error("not a per-particle vector field: " + field);
+  if (!has(field)) throw DataError("the trajectory has no " + field, where_ + ":" + element_path(field));
+  return h5::open_dataset(file_, element_path(field + "/value"));
+}
+
+void TrajectoryReader::read_frame(const std::string& field, size_t k, double* out) const {
+  if (n_ == 0) return;
+  h5::read_slab(open_value(field), {k, 0, 0}, {1, n_, 3}, out);
+}
+void TrajectoryReader::read_frame(const std::string& field, size_t k, int32_t* out) const {
+  if (n_ == 0) return;
+  h5::read_slab(open_value(field), {k, 0, 0}, {1, n_, 3}, out);
+}
+void TrajectoryReader::read_particles(const std::string& field, size_t p0, size_t p1, double* out) const {
+  if (p1 <= p0 || frames_ == 0) return;
+  h5::read_slab(open_value(field), {0, p0, 0}, {frames_, p1 - p0, 3}, out);
+}
+void TrajectoryReader::read_particles(const std::string& field, size_t p0, size_t p1, int32_t* out) const {
+  if (p1 <= p0 || frames_ == 0) return;
+  h5::read_slab(open_value(field), {0, p0, 0}, {frames_, p1 - p0, 3}, out);
+}
+
+Frame TrajectoryReader::frame(size_t k) const {
+  if (k >= frames_) throw DataError("frame " + std::to_string(k) + " out of range", where_);
+  Frame f;
+  f.step = step_[k];
+  f.time = time_[k];
+  f.box = boxes_[k];
+  f.position.resize(3 * n_);
+  f.image.resize(3 * n_);
+  read_frame("position", k, f.position.data());
+  read_frame("image", k, f.image.data());
+  for (auto [name, vec] : {std::pair{"velocity", &f.velocity}, std::pair{"force", &f.force},
+                           std::pair{"angular_velocity", &f.angular_velocity}}) {
+    if (!has(name)) continue;
+    vec->resize(3 * n_);
+    read_frame(name, k, vec->data());
+  }
+  return f;
+}
+
+}  // namespace grantraj::io

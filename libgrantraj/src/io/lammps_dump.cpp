@@ -1,0 +1,200 @@
+#include "grantraj/io/lammps_dump.hpp"
+
+#include <charconv>
+#include <cmath>
+
+#include "grantraj/error.hpp"
+
+namespace grantraj::io {
+
+namespace {
+bool is_space(char c) { return c == ' ' || c == '\t'; }
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split(std::string_view s) {
+  std::vector<std::string_view> out;
+  size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && is_space(s[i])) ++i;
+    size_t j = i;
+    while (j < s.size() && !is_space(s[j])) ++j;
+    if (j > i) out.push_back(s.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+bool starts_with(std::string_view s, std::string_view p) { return s.substr(0, p.size()) == p; }
+
+template <class T>
+bool parse_whole(std::string_view tok, T& v) {
+  const char* end = tok.data() + tok.size();
+  auto [ptr, ec] = std::from_chars(tok.data(), end, v);
+  return ec == std::errc() && ptr == end;
+}
+}  // namespace
+
+std::string DumpHeader::where() const {
+  return "frame " + std::to_string(index) + " (timestep " + std::to_string(step) + ")";
+}
+
+DumpReader::DumpReader(LineReader lines) : lines_(std::move(lines)) {}
+
+void DumpReader::fail(const std::string& what) const { throw DataError(what, lines_.where()); }
+
+bool DumpReader::next_line(std::string_view& line) { return lines_.next(line); }
+
+bool DumpReader::next_header(DumpHeader& h) {
+  h = DumpHeader{};
+  h.index = frames_;
+  std::string_view line;
+  bool have_step = false, have_atoms = false, have_box = false, any = false;
+  for (;;) {
+    if (!next_line(line)) {
+      if (!any) {
+        if (frames_ == 0) fail("empty dump: no ITEM: TIMESTEP found");
+        return false;
+      }
+      fail("truncated frame " + std::to_string(frames_) + ": file ends inside the header");
+    }
+    const std::string_view item = trim(line);
+    if (item.empty() && !any) continue;  // tolerate blank lines between frames
+    if (!starts_with(item, "ITEM:")) {
+      fail(any ? "expected an ITEM: line in the header" : "expected ITEM: TIMESTEP (is this a LAMMPS text dump?)");
+    }
+    if (!any) h.line = lines_.line_number();
+    any = true;
+    const std::string_view what = trim(item.substr(5));
+    std::string_view value;
+    auto value_line = [&](const char* name) {
+      if (!next_line(value)) fail(std::string("file ends after ITEM: ") + name);
+      value = trim(value);
+    };
+    if (what == "TIMESTEP") {
+      value_line("TIMESTEP");
+      if (!parse_whole(value, h.step)) fail("TIMESTEP is not an integer: '" + std::string(value) + "'");
+      have_step = true;
+    } else if (what == "TIME") {
+      value_line("TIME");
+      double t = 0;
+      if (!parse_whole(value, t) || !std::isfinite(t)) fail("TIME is not a finite number");
+      h.time = t;
+    } else if (what == "UNITS") {
+      value_line("UNITS");
+      pending_units_ = std::string(value);
+    } else if (what == "NUMBER OF ATOMS") {
+      value_line("NUMBER OF ATOMS");
+      int64_t n = 0;
+      if (!parse_whole(value, n) || n < 0) fail("NUMBER OF ATOMS is not a non-negative integer");
+      h.atoms = static_cast<size_t>(n);
+      have_atoms = true;
+    } else if (starts_with(what, "BOX BOUNDS")) {
+      const auto words = split(what.substr(10));
+      std::vector<std::string_view> flags;
+      bool tilted = false, general = false;
+      for (auto w : words) {
+        if (w == "xy" || w == "xz" || w == "yz") tilted = true;
+        else if (w == "abc" || w == "origin") general = true;
+        else flags.push_back(w);
+      }
+      for (auto f : flags) h.boundary += (h.boundary.empty() ? "" : " ") + std::string(f);
+      double v[3][4] = {};
+      const int ncol = general ? 4 : (tilted ? 3 : 2);
+      for (int r = 0; r < 3; ++r) {
+        if (!next_line(value)) fail("file ends inside BOX BOUNDS");
+        const auto toks = split(value);
+        if (static_cast<int>(toks.size()) < ncol)
+          fail("BOX BOUNDS line has " + std::to_string(toks.size()) + " numbers, expected " + std::to_string(ncol));
+        for (int c = 0; c < ncol; ++c)
+          if (!parse_whole(toks[c], v[r][c]) || !std::isfinite(v[r][c]))
+            fail("BOX BOUNDS value is not a finite number: '" + std::string(toks[c]) + "'");
+      }
+      if (general) {
+        h.box_form = BoxForm::general;
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) h.box.edges(r, c) = v[r][c];
+          h.box.origin[r] = v[r][3];
+        }
+        if (std::abs(h.box.edges.determinant()) <= 0) fail("BOX BOUNDS abc vectors are degenerate");
+      } else if (tilted) {
+        // Line 1 carries xy, line 2 xz, line 3 yz; x needs all of them (physics.md b).
+        h.box_form = BoxForm::tilted;
+        h.box = Box::from_bounding_box(v[0][0], v[0][1], v[1][0], v[1][1], v[2][0], v[2][1], v[0][2],
+                                       v[1][2], v[2][2]);
+      } else {
+        h.box = Box::from_lammps(v[0][0], v[0][1], v[1][0], v[1][1], v[2][0], v[2][1]);
+      }
+      if (h.box.lx() <= 0 || h.box.ly() <= 0 || h.box.lz() <= 0)
+        if (!general) fail("BOX BOUNDS give a non-positive box length");
+      have_box = true;
+    } else if (starts_with(what, "ATOMS")) {
+      for (auto w : split(what.substr(5))) h.columns.emplace_back(w);
+      if (!have_step) fail("ITEM: ATOMS before ITEM: TIMESTEP");
+      if (!have_atoms) fail("ITEM: ATOMS before ITEM: NUMBER OF ATOMS");
+      if (!have_box) fail("ITEM: ATOMS before ITEM: BOX BOUNDS");
+      if (h.columns.empty()) fail("ITEM: ATOMS names no columns");
+      h.units = pending_units_;
+      ++frames_;
+      return true;
+    } else {
+      fail("unknown header item 'ITEM: " + std::string(what) + "'");
+    }
+  }
+}
+
+void DumpReader::read_atoms(const DumpHeader& h, const std::vector<int>& select,
+                            const std::vector<bool>& integral, std::vector<double>& out) {
+  const size_t ncol = h.columns.size(), nsel = select.size();
+  col_to_slot_.assign(ncol, -1);
+  for (size_t j = 0; j < nsel; ++j) col_to_slot_[static_cast<size_t>(select[j])] = static_cast<int>(j);
+  out.resize(h.atoms * nsel);
+  std::string_view line;
+  for (size_t a = 0; a < h.atoms; ++a) {
+    if (!next_line(line))
+      throw DataError("truncated " + h.where() + ": file ends after " + std::to_string(a) + " of " +
+                          std::to_string(h.atoms) + " atoms",
+                      lines_.where());
+    const char* p = line.data();
+    const char* const end = p + line.size();
+    if (line.size() >= 5 && line.substr(0, 5) == "ITEM:")
+      fail(h.where() + " has only " + std::to_string(a) + " atom lines, NUMBER OF ATOMS says " +
+           std::to_string(h.atoms));
+    double* row = out.data() + a * nsel;
+    size_t c = 0;
+    for (;; ++c) {
+      while (p < end && is_space(*p)) ++p;
+      if (p == end) break;
+      if (c >= ncol) fail("atom line has more than " + std::to_string(ncol) + " fields (" + h.where() + ")");
+      const int slot = col_to_slot_[c];
+      if (slot < 0) {
+        while (p < end && !is_space(*p)) ++p;
+        continue;
+      }
+      double v = 0;
+      auto [ptr, ec] = std::from_chars(p, end, v);
+      if (ec != std::errc() || (ptr < end && !is_space(*ptr))) {
+        const char* q = p;
+        while (q < end && !is_space(*q)) ++q;
+        fail("column '" + h.columns[c] + "' holds a non-numeric value '" + std::string(p, q) + "' (" +
+             h.where() + ")");
+      }
+      if (!std::isfinite(v))
+        fail("column '" + h.columns[c] + "' holds a non-finite value (" + h.where() + ")");
+      if (integral[static_cast<size_t>(slot)] && v != std::floor(v))
+        fail("column '" + h.columns[c] + "' must hold integers, found '" + std::string(p, ptr) + "' (" +
+             h.where() + ")");
+      row[slot] = v;
+      p = ptr;
+    }
+    if (c != ncol)
+      fail("atom line has " + std::to_string(c) + " fields, the ATOMS header names " + std::to_string(ncol) +
+           " (" + h.where() + ")");
+  }
+}
+
+}  // namespace grantraj::io

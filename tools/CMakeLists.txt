@@ -1,0 +1,11 @@
+add_executable(grantraj_cli
+  main.cpp
+  tool.cpp
+  registry.cpp
+  import_lammps.cpp
+  show.cpp
+  export.cpp
+)
+set_target_properties(grantraj_cli PROPERTIES OUTPUT_NAME grantraj)
+target_link_libraries(grantraj_cli PRIVATE grantraj::grantraj CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
+install(TARGETS grantraj_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,118 @@
+// grantraj import-lammps: a LAMMPS text dump (plain or gzip) -> H5MD trajectory.
+#include <sstream>
+
+#include "grantraj/error.hpp"
+#include "grantraj/io/document.hpp"
+#include "grantraj/lammps_import.hpp"
+#include "grantraj/progress.hpp"
+#include "tool.hpp"
+
+namespace grantraj::cli {
+namespace {
+
+class ImportLammps final : public Tool {
+ public:
+  std::string name() const override { return "import-lammps"; }
+  std::string summary() const override { return "LAMMPS text dump (plain or .gz) -> H5MD trajectory"; }
+  std::string description() const override {
+    return R"(
+Reads `dump custom` text dumps in any column order: positions as x y z + ix iy iz
+(exact), xs ys zs + ix iy iz, xu yu zu or xsu ysu zsu; vx vy vz, fx fy fz,
+omegax omegay omegaz, diameter or radius, mass, id, type. Orthogonal, tilted
+(`BOX BOUNDS xy xz yz`, bounding-box values) and `abc origin` boxes. Atoms are sorted
+by id; frames are streamed (memory of one frame). Image flags that LAMMPS wrapped at
++-512 are repaired; the cumulative strain is unwrapped across box flips.
+
+Time: ITEM: TIME if the dump has it, else step * --dt, else dt inferred from
+--shear-rate and the tilt history. Shear rate: --shear-rate, else the slope of
+strain = cumulative tilt / Lz against time. Units are those of the simulation
+(d, m, tau = sqrt(m/k_n) for reduced granular units).
+
+LAMMPS 2021/2022 loses the remap-v velocity shift of atoms wrapped at a box flip
+(v_x off by +-shear_rate*Lz). Such atoms are reported with their ids and frames;
+--repair-flip-velocities subtracts the lost shift in the frame where it is seen.
+
+Example:
+  grantraj import-lammps dump.sheared.gz -o run.h5
+  grantraj import-lammps dump.sheared.gz | grantraj show)";
+  }
+  void configure(CLI::App& app) override {
+    app.add_option("INPUT", input_, "LAMMPS text dump, plain or gzip (- = stdin)")->capture_default_str();
+    app.add_option("OUTPUT", positional_output_, "same as -o");
+    app.add_option("--dt", dt_, "time step (time per LAMMPS step), when the dump has no ITEM: TIME")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--shear-rate", shear_rate_, "imposed shear rate (1/time); default: fitted to the tilt history");
+    app.add_option("--require", require_, "fields that must be in the dump: image velocity force angular_velocity diameter mass")
+        ->delimiter(',');
+    app.add_flag("--repair-flip-velocities", repair_, "subtract the lost remap-v shift where it is detected");
+    app.add_option("--chunk-frames", chunk_frames_, "HDF5 chunk: frames per chunk (default: measured rule)");
+    app.add_option("--chunk-particles", chunk_particles_, "HDF5 chunk: particles per chunk (default: measured rule)");
+  }
+  void run() override {
+    if (!positional_output_.empty()) {
+      if (common_.output != "-") throw UsageError("give the output either as OUTPUT or with -o, not both");
+      common_.output = positional_output_;
+    }
+    ImportOptions opt;
+    if (dt_ > 0) opt.dt = dt_;
+    if (shear_rate_set()) opt.shear_rate = shear_rate_;
+    opt.require = require_;
+    opt.repair_flip_velocities = repair_;
+    opt.chunking = {chunk_frames_, chunk_particles_};
+    Progress progress("import-lammps");
+    opt.progress = [&](double f, size_t frames) { progress.update(f, "frame " + std::to_string(frames)); };
+
+    auto out = io::OutputDocument::create(common_.output);
+    const bool read_ahead = common_.threads != 1;
+    io::DumpReader reader(io::LineReader(io::open_byte_source(input_, read_ahead), input_ == "-" ? "stdin" : input_));
+    const ImportReport rep = import_lammps(reader, out.file(), opt);
+    progress.finish();
+
+    h5::Handle scene = h5::require_group(out.file(), "/parameters/scene");
+    h5::write_string(scene, "source", input_ == "-" ? "stdin" : input_);
+    h5::write_string(scene, "source_format", "lammps text dump");
+    h5::write_string(scene, "position_columns", rep.position_columns);
+    h5::write_string(scene, "lammps_units", rep.units.empty() ? "unknown (no ITEM: UNITS)" : rep.units);
+    h5::write_scalar<double>(scene, "dt", rep.dt, "tau");
+    h5::write_scalar<double>(scene, "shear_rate", rep.shear.nominal_rate, "1/tau");
+    h5::write_string(scene, "shear_rate_source", opt.shear_rate ? "--shear-rate" : "fitted to the tilt history");
+    h5::write_scalar<int64_t>(scene, "image_flag_overflow_repairs", static_cast<int64_t>(rep.image_overflow_repairs));
+    h5::write_scalar<int64_t>(scene, "flip_velocity_defects", static_cast<int64_t>(rep.flip_defects.size()));
+    h5::write_scalar<int32_t>(scene, "flip_velocity_defects_repaired", repair_ ? 1 : 0);
+    if (!rep.flip_defects.empty()) {
+      std::vector<int64_t> table;
+      for (const auto& d : rep.flip_defects) table.insert(table.end(), {d.id, static_cast<int64_t>(d.frame), d.step});
+      h5::write_dataset(scene, "flip_velocity_defect_id_frame_step", table, {rep.flip_defects.size(), 3});
+    }
+    if (common_.provenance) append_provenance(out.file(), provenance(input_ == "-" ? "stdin" : input_));
+    out.commit();
+
+    if (rep.image_overflow_repairs)
+      warn("repaired " + std::to_string(rep.image_overflow_repairs) + " image flags that LAMMPS wrapped at +-512");
+    if (!rep.flip_defects.empty()) {
+      std::ostringstream os;
+      os << rep.flip_defects.size() << " atom(s) lost the remap-v shift at a box flip (LAMMPS defect, v_x off by "
+         << "+-shear_rate*Lz)" << (repair_ ? ", repaired" : "; --repair-flip-velocities corrects them") << ": id@frame";
+      for (size_t i = 0; i < rep.flip_defects.size() && i < 20; ++i)
+        os << ' ' << rep.flip_defects[i].id << '@' << rep.flip_defects[i].frame;
+      if (rep.flip_defects.size() > 20) os << " ...";
+      warn(os.str());
+    }
+  }
+
+ private:
+  bool shear_rate_set() const { return shear_rate_ == shear_rate_; }
+  std::string input_ = "-";
+  std::string positional_output_;
+  double dt_ = 0;
+  double shear_rate_ = std::nan("");
+  std::vector<std::string> require_;
+  bool repair_ = false;
+  hsize_t chunk_frames_ = 0, chunk_particles_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Tool> make_import_lammps() { return std::make_unique<ImportLammps>(); }
+
+}  // namespace grantraj::cli

@@ -1,0 +1,13 @@
+#include "tool.hpp"
+
+namespace grantraj::cli {
+
+std::vector<std::unique_ptr<Tool>> all_tools() {
+  std::vector<std::unique_ptr<Tool>> tools;
+  tools.push_back(make_import_lammps());
+  tools.push_back(make_show());
+  tools.push_back(make_export());
+  return tools;
+}
+
+}  // namespace grantraj::cli

@@ -1,0 +1,66 @@
+#include "tool.hpp"
+
+#include <omp.h>
+
+#include <cstdio>
+
+#include "grantraj/error.hpp"
+#include "grantraj/version.hpp"
+
+namespace grantraj::cli {
+
+ProvenanceRecord Tool::provenance(const std::string& input) const {
+  return {name(), kVersion, kGitRevision, command_line_, input};
+}
+
+int Tool::main(int argc, const char* const* argv) {
+  const std::string prog = "grantraj " + name();
+  command_line_ = "grantraj " + quote_command_line(argc, argv);
+  set_warning_prefix(prog);
+  CLI::App app{summary(), prog};
+  app.footer(description());
+  app.set_version_flag("--version", std::string("grantraj ") + kVersion + " (" + kGitRevision + ")");
+  app.get_formatter()->column_width(34);
+  if (writes_document()) {
+    app.add_option("-o,--output", common_.output, "output document: a path, or - for stdout")
+        ->capture_default_str();
+    app.add_flag("!--no-provenance", common_.provenance, "do not append a /parameters/provenance record");
+  }
+  app.add_flag("-q,--quiet", common_.quiet, "no progress or warnings on stderr");
+  app.add_option("--threads", common_.threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  try {
+    configure(app);
+    app.parse(argc, argv);  // CLI11 skips argv[0], the tool name
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::fprintf(stderr, "%s: %s\nRun 'grantraj help %s' for the options.\n", prog.c_str(), e.what(),
+                 name().c_str());
+    return 2;
+  }
+  set_quiet(common_.quiet);
+  if (common_.threads > 0) omp_set_num_threads(common_.threads);
+  int rc = 0;
+  try {
+    run();
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s: %s\n", prog.c_str(), e.what());
+    rc = 2;
+  } catch (const DataError& e) {
+    if (e.where().empty()) std::fprintf(stderr, "%s: %s\n", prog.c_str(), e.what());
+    else std::fprintf(stderr, "%s: %s: %s\n", prog.c_str(), e.what(), e.where().c_str());
+    rc = 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "%s: out of memory\n", prog.c_str());
+    rc = 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: internal error: %s (please report)\n", prog.c_str(), e.what());
+    rc = 1;
+  }
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::fprintf(stderr, "%s: cannot write to stdout\n", prog.c_str());
+    rc = rc ? rc : 1;
+  }
+  return rc;
+}
+
+}  // namespace grantraj::cli

@@ -1,0 +1,48 @@
+// The base of every subcommand (PDAL's Kernel): standard options, one place that turns
+// exceptions into `grantraj <tool>: <what>: <where>` and exit codes 0/1/2.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "grantraj/provenance.hpp"
+
+namespace grantraj::cli {
+
+struct CommonOptions {
+  std::string output = "-";  //!< -o: path or "-" (stdout)
+  bool quiet = false;        //!< -q: no progress, no warnings
+  int threads = 0;           //!< --threads: 0 = all cores
+  bool provenance = true;    //!< --no-provenance clears it
+};
+
+class Tool {
+ public:
+  virtual ~Tool() = default;
+  virtual std::string name() const = 0;
+  virtual std::string summary() const = 0;      //!< one line for `grantraj help`
+  virtual std::string description() const = 0;  //!< what, formula, units, an example
+  virtual bool writes_document() const { return true; }  //!< adds -o and provenance options
+  virtual void configure(CLI::App& app) = 0;
+  virtual void run() = 0;
+
+  //! Parses argv (argv[0] = the tool name), runs, returns the exit code.
+  int main(int argc, const char* const* argv);
+
+ protected:
+  //! The record this run appends to its output.
+  ProvenanceRecord provenance(const std::string& input) const;
+  CommonOptions common_;
+
+ private:
+  std::string command_line_;
+};
+
+std::vector<std::unique_ptr<Tool>> all_tools();  //!< the registry, in help order
+
+std::unique_ptr<Tool> make_import_lammps();
+std::unique_ptr<Tool> make_show();
+std::unique_ptr<Tool> make_export();
+
+}  // namespace grantraj::cli
