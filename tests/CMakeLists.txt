@@ -1,1 +1,32 @@
+# Unit tests of the library, in memory (label: unit; io/parser ones also run under ASan in CI).
+function(grantraj_unit_test name)
+  cmake_parse_arguments(T "" "" "LABELS" ${ARGN})
+  add_executable(${name} unit/${name}.cpp)
+  target_link_libraries(${name} PRIVATE grantraj::grantraj GTest::gtest_main grantraj_warnings)
+  target_compile_definitions(${name} PRIVATE
+    GRANTRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GRANTRAJ_LMP="${GRANTRAJ_LMP}")
+  # One CTest test per executable: labels stay simple and gtest prints each failure.
+  add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
+  set_tests_properties(${name} PROPERTIES LABELS "unit;${T_LABELS}")
+endfunction()
 
+find_program(GRANTRAJ_LMP lmp)
+if(NOT GRANTRAJ_LMP)
+  set(GRANTRAJ_LMP "")
+endif()
+
+grantraj_unit_test(test_box LABELS io)
+grantraj_unit_test(test_h5md LABELS io)
+grantraj_unit_test(test_lammps_dump LABELS "io;parser")
+grantraj_unit_test(test_import LABELS "io;parser")
+grantraj_unit_test(test_lammps_crosscheck LABELS lammps)
+
+# Process-level tests of the built command (exit codes, messages, pipes).
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli PROPERTIES LABELS "cli;io")
+
+# h5py reads what we write (Debian's python3 with python3-h5py).
+find_program(GRANTRAJ_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME python_h5py COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_h5py_read.py
+  $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(python_h5py PROPERTIES LABELS "python;io")

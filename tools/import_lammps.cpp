@@ -1,4 +1,5 @@
 // grantraj import-lammps: a LAMMPS text dump (plain or gzip) -> H5MD trajectory.
+#include <algorithm>
 #include <sstream>
 
 #include "grantraj/error.hpp"
@@ -42,8 +43,8 @@ Example:
     app.add_option("--dt", dt_, "time step (time per LAMMPS step), when the dump has no ITEM: TIME")
         ->check(CLI::PositiveNumber);
     app.add_option("--shear-rate", shear_rate_, "imposed shear rate (1/time); default: fitted to the tilt history");
-    app.add_option("--require", require_, "fields that must be in the dump: image velocity force angular_velocity diameter mass")
-        ->delimiter(',');
+    app.add_option("--require", require_,
+                   "comma-separated fields the dump must have: image,velocity,force,angular_velocity,diameter,mass");
     app.add_flag("--repair-flip-velocities", repair_, "subtract the lost remap-v shift where it is detected");
     app.add_option("--chunk-frames", chunk_frames_, "HDF5 chunk: frames per chunk (default: measured rule)");
     app.add_option("--chunk-particles", chunk_particles_, "HDF5 chunk: particles per chunk (default: measured rule)");
@@ -56,7 +57,10 @@ Example:
     ImportOptions opt;
     if (dt_ > 0) opt.dt = dt_;
     if (shear_rate_set()) opt.shear_rate = shear_rate_;
-    opt.require = require_;
+    for (size_t a = 0, b; a < require_.size(); a = b + 1) {
+      b = std::min(require_.find(',', a), require_.size());
+      if (b > a) opt.require.push_back(require_.substr(a, b - a));
+    }
     opt.repair_flip_velocities = repair_;
     opt.chunking = {chunk_frames_, chunk_particles_};
     Progress progress("import-lammps");
@@ -106,7 +110,7 @@ Example:
   std::string positional_output_;
   double dt_ = 0;
   double shear_rate_ = std::nan("");
-  std::vector<std::string> require_;
+  std::string require_;
   bool repair_ = false;
   hsize_t chunk_frames_ = 0, chunk_particles_ = 0;
 };

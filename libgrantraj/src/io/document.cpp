@@ -36,8 +36,8 @@ bool file_has_hdf5_signature(const std::string& path) {
 
 h5::Handle file_access() {
   h5::Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
-  // Latest format would be faster to append but h5py/h5dump of Debian 12 read 1.8 fine.
-  H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+  // Default (earliest) format on purpose: with newer superblocks the core driver's
+  // file image keeps the "open for writing" flag and cannot be reopened from a pipe.
   // Closing the file closes every object still open in it, so commit() really closes.
   H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
   return fapl;
