@@ -133,30 +133,29 @@ void write_attr_raw(hid_t loc, const std::string& name, hid_t type, hid_t space,
                      "cannot create attribute " + name, loc, "");
   check(H5Awrite(a, type, buf), "cannot write attribute " + name, loc);
 }
-Handle string_type(size_t n) {
+// Variable-length UTF-8: h5py returns str (not bytes), h5dump prints it plainly.
+Handle string_type() {
   Handle t(H5Tcopy(H5T_C_S1));
-  H5Tset_size(t, std::max<size_t>(n, 1));
-  H5Tset_strpad(t, H5T_STR_NULLTERM);
+  H5Tset_size(t, H5T_VARIABLE);
   H5Tset_cset(t, H5T_CSET_UTF8);
   return t;
 }
 }  // namespace
 
 void write_attr(hid_t loc, const std::string& name, const std::string& value) {
-  Handle t = string_type(value.size() + 1);
+  Handle t = string_type();
   Handle s(H5Screate(H5S_SCALAR));
-  write_attr_raw(loc, name, t, s, value.c_str());
+  const char* p = value.c_str();
+  write_attr_raw(loc, name, t, s, &p);
 }
 
 void write_attr(hid_t loc, const std::string& name, const std::vector<std::string>& values) {
-  size_t width = 1;
-  for (const auto& v : values) width = std::max(width, v.size() + 1);
-  std::vector<char> buf(width * values.size(), '\0');
-  for (size_t i = 0; i < values.size(); ++i) values[i].copy(&buf[i * width], values[i].size());
-  Handle t = string_type(width);
+  std::vector<const char*> ptrs;
+  for (const auto& v : values) ptrs.push_back(v.c_str());
+  Handle t = string_type();
   const hsize_t n = values.size();
   Handle s(H5Screate_simple(1, &n, nullptr));
-  write_attr_raw(loc, name, t, s, buf.data());
+  write_attr_raw(loc, name, t, s, ptrs.data());
 }
 
 void write_attr(hid_t loc, const std::string& name, double value) {
@@ -186,10 +185,8 @@ std::string read_attr_string(hid_t loc, const std::string& name) {
   if (H5Sget_simple_extent_npoints(space) != 1)
     throw DataError("attribute " + name + " is not a scalar string", path_of(loc));
   if (H5Tis_variable_str(t) > 0) {
-    char* p = nullptr;
-    Handle mt(H5Tcopy(H5T_C_S1));
-    H5Tset_size(mt, H5T_VARIABLE);
-    check(H5Aread(a, mt, &p), "cannot read attribute " + name, loc);
+    char* p = nullptr;  // read with the file's own type: HDF5 cannot convert ASCII <-> UTF-8
+    check(H5Aread(a, t, &p), "cannot read attribute " + name, loc);
     std::string out = p ? p : "";
     H5free_memory(p);
     return out;
@@ -231,12 +228,13 @@ void write_scalar(hid_t loc, const std::string& name, T value, const std::string
 }
 
 void write_string(hid_t loc, const std::string& name, const std::string& value) {
-  Handle t = string_type(value.size() + 1);
+  Handle t = string_type();
   Handle s(H5Screate(H5S_SCALAR));
   Handle dcpl = dataset_creation();
   Handle d = checked(H5Dcreate2(loc, name.c_str(), t, s, H5P_DEFAULT, dcpl, H5P_DEFAULT),
                      "cannot create dataset", loc, name);
-  check(H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, value.c_str()), "cannot write", loc, name);
+  const char* p = value.c_str();
+  check(H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, &p), "cannot write", loc, name);
 }
 
 template <class T>
