@@ -10,7 +10,7 @@ bash "$root/cmake/build.sh" "$root/build"
 G=$root/build/tools/grantraj
 mkdir -p "$out"
 dump=$root/datasets/lammps/sheared_box/dump.sheared.gz
-"$G" import-lammps --dt 0.02 "$dump" -o "$out/sheared_box.h5"
+"$G" import-lammps "$dump" -o "$out/sheared_box.h5"
 "$G" show "$out/sheared_box.h5"
 "$G" export "$out/sheared_box.h5" lees_edwards/strain -o "$out/strain.tsv"
 echo

@@ -29,8 +29,10 @@ no_output() {
 }
 
 DUMP_GZ=$SRC/datasets/lammps/sheared_box/dump.sheared.gz
-# Three frames of the shipped dump (9 header + 362 atom lines each).
-zcat "$DUMP_GZ" | head -n $((3 * 371)) >"$T/small.dump"
+# Three frames of the shipped dump: UNITS (2 lines, first frame only), TIME, TIMESTEP,
+# NUMBER OF ATOMS (2 lines each), BOX BOUNDS (4), ATOMS header, 362 atom lines.
+zcat "$DUMP_GZ" | head -n $((375 + 2 * 373)) >"$T/small.dump"
+awk '/^ITEM: TIME$/ {getline; next} {print}' "$T/small.dump" >"$T/notime.dump"
 gzip -n -c "$T/small.dump" >"$T/small.dump.gz"
 
 # --- the command line ---
@@ -43,11 +45,13 @@ expect 0 'Example' "help CMD" -- "$G" help import-lammps
 expect 0 'Example' "CMD --help" -- "$G" show --help
 expect 0 'grantraj 0' "CMD --version" -- "$G" export --version
 if diff <("$G" help import-lammps) <("$G" import-lammps --help) >/dev/null; then ok; else bad "help CMD differs from CMD --help"; fi
-expect 2 'pass --dt' "no time information" -- "$G" import-lammps "$T/small.dump" -o "$T/notime.h5"
+expect 2 'pass --dt' "no time information" -- "$G" import-lammps "$T/notime.dump" -o "$T/notime.h5"
 no_output "$T/notime.h5" "no time information"
 
 # --- good input ---
 expect 0 '' "import plain" -- "$G" import-lammps --dt 0.02 "$T/small.dump" -o "$T/a.h5"
+expect 0 '' "import without ITEM: TIME, with --dt" -- "$G" import-lammps --dt 0.02 "$T/notime.dump" -o "$T/nt.h5"
+if [[ $("$G" export "$T/nt.h5" lees_edwards/strain | sed -n 3p) == $'100000\t2000\t0' ]]; then ok; else bad "time = step * dt"; fi
 expect 0 '362 particles, 3 frames' "show" -- "$G" show "$T/a.h5"
 expect 0 'import-lammps --dt 0.02' "show lists provenance" -- "$G" show "$T/a.h5"
 expect 0 '' "import gzip" -- "$G" import-lammps --dt 0.02 "$T/small.dump.gz" -o "$T/b.h5"
@@ -68,7 +72,7 @@ out=$("$G" export "$T/a.h5" lees_edwards/strain)
 if [[ $(sed -n 2p <<<"$out") == $'step\ttime[tau]\tstrain[1]' && $(wc -l <<<"$out") -eq 5 ]]; then ok; else bad "export strain: $out"; fi
 out=$("$G" export "$T/a.h5" position --particle 1 --csv)
 if [[ $(sed -n 2p <<<"$out") == 'step,time[tau],position_x[d],position_y[d],position_z[d]' ]] &&
-  [[ $(sed -n 3p <<<"$out") == 100000,2000,2.5074637276567548,0.15629220300287155,0.90758987601330343 ]]; then ok; else bad "export particle: $out"; fi
+  [[ $(sed -n 3p <<<"$out") == 100000,2100,2.5074637276567548,0.15629220300287155,0.90758987601330343 ]]; then ok; else bad "export particle: $out"; fi
 expect 2 'choose --frame K or --particle ID' "export per-particle needs a choice" -- "$G" export "$T/a.h5" velocity
 expect 1 "no dataset or group 'nothing'" "export missing dataset" -- "$G" export "$T/a.h5" nothing
 
@@ -76,8 +80,8 @@ expect 1 "no dataset or group 'nothing'" "export missing dataset" -- "$G" export
 : >"$T/empty.dump"
 expect 1 'empty dump: no ITEM: TIMESTEP found: .*empty.dump' "empty file" -- "$G" import-lammps --dt 0.02 "$T/empty.dump" -o "$T/o1.h5"
 no_output "$T/o1.h5" "empty file"
-head -n $((3 * 371 - 100)) "$T/small.dump" >"$T/trunc.dump"
-expect 1 'truncated frame 2 \(timestep 105000\): file ends after 262 of 362 atoms: .*trunc.dump:1013' "truncated last frame" -- \
+head -n $((1121 - 100)) "$T/small.dump" >"$T/trunc.dump"
+expect 1 'truncated frame 2 \(timestep 105000\): file ends after 262 of 362 atoms: .*trunc.dump:1021' "truncated last frame" -- \
   "$G" import-lammps --dt 0.02 "$T/trunc.dump" -o "$T/o2.h5"
 no_output "$T/o2.h5" "truncated"
 expect 1 'lacks column\(s\) fx fy fz needed for force: .*small.dump:1' "missing column" -- \
@@ -91,8 +95,8 @@ sed '20s/^\(\([^ ]* \)\{8\}\)[^ ]*/\1nan/' "$T/small.dump" >"$T/nan.dump"
 expect 1 "column 'vx' holds a non-finite value \(frame 0 \(timestep 100000\)\): .*nan.dump:20" "NaN" -- \
   "$G" import-lammps --dt 0.02 "$T/nan.dump" -o "$T/o5.h5"
 no_output "$T/o5.h5" "NaN"
-awk 'NR==746{print 361; next} NR==760{next} {print}' "$T/small.dump" >"$T/count.dump"
-expect 1 'frame 2 \(timestep 105000\) has 361 atoms, frame 0 had 362: .*count.dump:743' "atom count differs" -- \
+awk 'NR==754{print 361; next} NR==770{next} {print}' "$T/small.dump" >"$T/count.dump"
+expect 1 'frame 2 \(timestep 105000\) has 361 atoms, frame 0 had 362: .*count.dump:749' "atom count differs" -- \
   "$G" import-lammps --dt 0.02 "$T/count.dump" -o "$T/o6.h5"
 no_output "$T/o6.h5" "atom count"
 cp "$T/small.dump.gz" "$T/corrupt.dump.gz"

@@ -29,9 +29,15 @@ def check(cond, what):
 
 def read_dump(path, n_frames):
     """The first n_frames of a LAMMPS text dump: (steps, boxes, {column: [T][N]}), sorted by id."""
-    steps, tilts, frames = [], [], []
+    steps, times, tilts, frames = [], [], [], []
     with gzip.open(path, "rt") as f:
         for _ in range(n_frames):
+            line = f.readline()
+            if line.startswith("ITEM: UNITS"):
+                f.readline()
+                line = f.readline()
+            assert line.startswith("ITEM: TIME")
+            times.append(float(f.readline()))
             assert f.readline().startswith("ITEM: TIMESTEP")
             steps.append(int(f.readline()))
             f.readline()
@@ -44,13 +50,13 @@ def read_dump(path, n_frames):
             data = data[np.argsort(data[:, cols.index("id")])]
             frames.append(data)
     data = np.stack(frames)
-    return np.array(steps), np.array(tilts), {c: data[:, :, i] for i, c in enumerate(cols)}
+    return np.array(steps), np.array(times), np.array(tilts), {c: data[:, :, i] for i, c in enumerate(cols)}
 
 
 with tempfile.TemporaryDirectory() as tmp:
     out = os.path.join(tmp, "run.h5")
-    subprocess.run([grantraj, "import-lammps", "-q", "--dt", "0.02", dump_gz, "-o", out], check=True)
-    steps, tilts, cols = read_dump(dump_gz, 101)
+    subprocess.run([grantraj, "import-lammps", "-q", dump_gz, "-o", out], check=True)
+    steps, times, tilts, cols = read_dump(dump_gz, 101)
     with h5py.File(out, "r") as f:
         check(list(f["h5md"].attrs["version"]) == [1, 1], "h5md version is [1,1]")
         check(f["h5md/creator"].attrs["name"] == "grantraj", "creator name")
@@ -68,7 +74,7 @@ with tempfile.TemporaryDirectory() as tmp:
         check(np.array_equal(p["diameter"][()], cols["diameter"][0]), "diameters")
         check(np.array_equal(p["mass"][()], cols["mass"][0]), "masses")
         check(np.array_equal(p["position/step"][()], steps), "steps")
-        check(np.allclose(p["position/time"][()], steps * 0.02, rtol=1e-15), "time = step * dt")
+        check(np.array_equal(p["position/time"][()], times), "time from ITEM: TIME")
         info = [h5py.h5o.get_info(p[name].id).addr for name in
                 ("position/step", "velocity/step", "box/edges/step", "lees_edwards/strain/step")]
         check(len(set(info)) == 1, "step is one dataset shared by hard links")
@@ -87,7 +93,7 @@ with tempfile.TemporaryDirectory() as tmp:
         zu = pos[()][..., 2] + p["image/value"][()][..., 2] * edges[:, None, 2, 2]
         check(np.abs(np.diff(zu, axis=0)).max() < 1.0, "unwrapped z continuous")
         prov = f["parameters/provenance/0"].attrs
-        check(prov["tool"] == "import-lammps" and "--dt 0.02" in prov["command_line"], "provenance record")
+        check(prov["tool"] == "import-lammps" and "import-lammps -q" in prov["command_line"], "provenance record")
         check(f["parameters/scene/dt"].attrs["unit"] == "tau", "scene parameters carry units")
     listing = subprocess.run(["h5ls", "-r", out], capture_output=True, text=True, check=True).stdout
     check("/particles/all/position/value Dataset {101/Inf, 362, 3}" in listing, "h5ls -r shows the trajectory")
