@@ -44,7 +44,9 @@ Example:
         const auto& s = tr.step();
         const auto& t = tr.time();
         std::printf("  steps     %lld .. %lld\n", static_cast<long long>(s.front()), static_cast<long long>(s.back()));
-        std::printf("  time      %.10g .. %.10g [%s]\n", t.front(), t.back(), tr.unit("position").empty() ? "" : "time");
+        h5::Handle td = h5::open_dataset(doc.file(), "/particles/all/position/time");
+        const std::string tu = h5::has_attr(td, "unit") ? h5::read_attr_string(td, "unit") : "?";
+        std::printf("  time      %.10g .. %.10g [%s]\n", t.front(), t.back(), tu.c_str());
         for (size_t k : {size_t{0}, tr.frames() - 1}) {
           const Box& b = tr.boxes()[k];
           std::printf("  box@%-5zu a=(%.6g %.6g %.6g) b=(%.6g %.6g %.6g) c=(%.6g %.6g %.6g) origin=(%.6g %.6g %.6g)\n", k,
