@@ -30,3 +30,7 @@ find_program(GRANTRAJ_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH
 add_test(NAME python_h5py COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_h5py_read.py
   $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_h5py PROPERTIES LABELS "python;io")
+
+# `cmake --install` + find_package(grantraj) in a separate project.
+add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_consumer PROPERTIES LABELS install)
