@@ -19,6 +19,7 @@ grantraj_unit_test(test_box LABELS io)
 grantraj_unit_test(test_h5md LABELS io)
 grantraj_unit_test(test_lammps_dump LABELS "io;parser")
 grantraj_unit_test(test_import LABELS "io;parser")
+grantraj_unit_test(test_fuzz_regressions LABELS "io;parser")
 grantraj_unit_test(test_lammps_crosscheck LABELS lammps)
 
 # Process-level tests of the built command (exit codes, messages, pipes).

@@ -88,16 +88,17 @@ class IdIndex {
   explicit IdIndex(std::vector<int64_t> sorted) : ids_(std::move(sorted)) {
     if (ids_.empty()) return;
     lo_ = ids_.front();
-    const int64_t span = ids_.back() - lo_ + 1;
-    if (span <= static_cast<int64_t>(4 * ids_.size() + 16)) {
+    // Unsigned: ids may span the whole int64 range.
+    const uint64_t span = static_cast<uint64_t>(ids_.back()) - static_cast<uint64_t>(lo_) + 1;
+    if (span <= 4 * ids_.size() + 16) {
       dense_.assign(static_cast<size_t>(span), -1);
       for (size_t i = 0; i < ids_.size(); ++i) dense_[static_cast<size_t>(ids_[i] - lo_)] = static_cast<int64_t>(i);
     }
   }
   int64_t row(int64_t id) const {
     if (!dense_.empty()) {
-      const int64_t k = id - lo_;
-      return (k < 0 || k >= static_cast<int64_t>(dense_.size())) ? -1 : dense_[static_cast<size_t>(k)];
+      const uint64_t k = static_cast<uint64_t>(id) - static_cast<uint64_t>(lo_);
+      return k >= dense_.size() ? -1 : dense_[static_cast<size_t>(k)];
     }
     auto it = std::lower_bound(ids_.begin(), ids_.end(), id);
     return (it == ids_.end() || *it != id) ? -1 : static_cast<int64_t>(it - ids_.begin());
@@ -131,6 +132,15 @@ struct TiltTrack {
     cumulative.push_back(tilt + static_cast<double>(n) * period);
   }
 };
+
+// Integer columns arrive as doubles (exact below 2^53); flags and types must fit int32.
+int32_t to_int32(double v, const char* what, const std::string& where) {
+  if (!(std::abs(v) <= 2147483647.0))
+    throw DataError(std::string(what) + " " + std::to_string(v) + " does not fit a 32-bit integer", where);
+  return static_cast<int32_t>(v);
+}
+
+double step_span(int64_t a, int64_t b) { return static_cast<double>(a) - static_cast<double>(b); }
 
 double slope(const std::vector<double>& x, const std::vector<double>& y) {
   const size_t n = x.size();
@@ -229,7 +239,7 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
   for (size_t a = 0; a < n; ++a) {
     const double* r = &raw[a * nsel];
     const size_t i = static_cast<size_t>(index.row(ids[a]));
-    if (s_type >= 0) props.species[i] = static_cast<int32_t>(r[s_type]);
+    if (s_type >= 0) props.species[i] = to_int32(r[s_type], "atom type", name + ": " + first.where());
     if (s_diam >= 0) props.diameter[i] = r[s_diam];
     if (s_rad >= 0) props.diameter[i] = 2 * r[s_rad];
     if (s_mass >= 0) props.mass[i] = r[s_mass];
@@ -294,7 +304,7 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
     std::optional<double> predicted;
     if (k > 0 && opt.shear_rate) {
       const double dt_frames = times_from_dump ? h.time.value() - dump_times[k - 1]
-                               : opt.dt             ? static_cast<double>(h.step - steps[k - 1]) * *opt.dt
+                               : opt.dt             ? step_span(h.step, steps[k - 1]) * *opt.dt
                                                     : std::nan("");
       if (std::isfinite(dt_frames)) predicted = *opt.shear_rate * box.lz() * dt_frames;
     }
@@ -306,7 +316,7 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
     std::optional<double> rate = opt.shear_rate;
     if (!rate && k > 0) {
       const double dtf = times_from_dump ? h.time.value() - dump_times[k - 1]
-                         : opt.dt        ? static_cast<double>(h.step - steps[k - 1]) * *opt.dt
+                         : opt.dt        ? step_span(h.step, steps[k - 1]) * *opt.dt
                                          : std::nan("");
       if (std::isfinite(dtf) && dtf > 0)
         rate = (track_xz.cumulative[k] - track_xz.cumulative[k - 1]) / (box.lz() * dtf);
@@ -331,12 +341,13 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
         case PositionForm::scaled: x = box.from_fractional(x); [[fallthrough]];
         case PositionForm::wrapped:
           if (flags_given)
-            for (int d = 0; d < 3; ++d) im[d] = static_cast<int32_t>(r[s_img[d]]);
+            for (int d = 0; d < 3; ++d) im[d] = to_int32(r[s_img[d]], "image flag", name + ": " + h.where());
           break;
         case PositionForm::scaled_unwrapped: x = box.from_fractional(x); [[fallthrough]];
         case PositionForm::unwrapped: {
           const Eigen::Vector3d s = inv_edges_t * (x - box.origin);
-          for (int d = 0; d < 3; ++d) im[d] = static_cast<int32_t>(std::floor(s[d]));
+          for (int d = 0; d < 3; ++d)
+            im[d] = to_int32(std::floor(s[d]), "image (from an unwrapped position)", name + ": " + h.where());
           x -= box.edges.transpose() * Eigen::Vector3d(im[0], im[1], im[2]);
           break;
         }
@@ -345,9 +356,9 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
         for (int d = 0; d < 3; ++d) {
           const int32_t raw_flag = im[d];
           if (k > 0) {
-            const int32_t corrected = unwrap_image_flag(prev_image[3 * i + d], prev_raw_image[3 * i + d], raw_flag);
-            if (std::abs(raw_flag - prev_raw_image[3 * i + d]) >= 512) ++rep.image_overflow_repairs;
-            im[d] = corrected;
+            const int64_t corrected = unwrap_image_flag(prev_image[3 * i + d], prev_raw_image[3 * i + d], raw_flag);
+            if (std::abs(int64_t{raw_flag} - prev_raw_image[3 * i + d]) >= 512) ++rep.image_overflow_repairs;
+            im[d] = to_int32(static_cast<double>(corrected), "repaired image flag", name + ": " + h.where());
           }
           prev_raw_image[3 * i + d] = raw_flag;
         }

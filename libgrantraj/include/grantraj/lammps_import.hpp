@@ -50,9 +50,9 @@ struct ImportReport {
 ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptions& opt);
 
 //! Repairs a flag that LAMMPS stores in 10 bits: the change since the previous frame
-//! is taken modulo 1024 into [-512, 512).
-inline int32_t unwrap_image_flag(int32_t previous_corrected, int32_t previous_raw, int32_t raw) {
-  int32_t d = (raw - previous_raw) % 1024;
+//! is taken modulo 1024 into [-512, 512). 64-bit so no input can overflow it.
+inline int64_t unwrap_image_flag(int64_t previous_corrected, int64_t previous_raw, int64_t raw) {
+  int64_t d = (raw - previous_raw) % 1024;
   if (d >= 512) d -= 1024;
   if (d < -512) d += 1024;
   return previous_corrected + d;

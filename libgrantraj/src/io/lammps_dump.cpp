@@ -1,5 +1,6 @@
 #include "grantraj/io/lammps_dump.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -120,7 +121,8 @@ bool DumpReader::next_header(DumpHeader& h) {
           for (int c = 0; c < 3; ++c) h.box.edges(r, c) = v[r][c];
           h.box.origin[r] = v[r][3];
         }
-        if (std::abs(h.box.edges.determinant()) <= 0) fail("BOX BOUNDS abc vectors are degenerate");
+        const double det = h.box.edges.determinant();
+        if (!std::isfinite(det) || !(std::abs(det) > 0)) fail("BOX BOUNDS abc vectors are degenerate");
       } else if (tilted) {
         // Line 1 carries xy, line 2 xz, line 3 yz; x needs all of them (physics.md b).
         h.box_form = BoxForm::tilted;
@@ -129,8 +131,9 @@ bool DumpReader::next_header(DumpHeader& h) {
       } else {
         h.box = Box::from_lammps(v[0][0], v[0][1], v[1][0], v[1][1], v[2][0], v[2][1]);
       }
-      if (h.box.lx() <= 0 || h.box.ly() <= 0 || h.box.lz() <= 0)
-        if (!general) fail("BOX BOUNDS give a non-positive box length");
+      if (!general)
+        for (double len : {h.box.lx(), h.box.ly(), h.box.lz()})
+          if (!(len > 0) || !std::isfinite(len)) fail("BOX BOUNDS give a non-positive or infinite box length");
       have_box = true;
     } else if (starts_with(what, "ATOMS")) {
       for (auto w : split(what.substr(5))) h.columns.emplace_back(w);
@@ -152,9 +155,14 @@ void DumpReader::read_atoms(const DumpHeader& h, const std::vector<int>& select,
   const size_t ncol = h.columns.size(), nsel = select.size();
   col_to_slot_.assign(ncol, -1);
   for (size_t j = 0; j < nsel; ++j) col_to_slot_[static_cast<size_t>(select[j])] = static_cast<int>(j);
-  out.resize(h.atoms * nsel);
+  if (nsel > 0 && h.atoms > out.max_size() / nsel) fail("NUMBER OF ATOMS is too large");
+  // Grow with the lines actually read, so a corrupt NUMBER OF ATOMS cannot allocate a
+  // huge buffer before the first atom line is seen.
+  const size_t needed = h.atoms * nsel;
+  if (out.size() > needed) out.resize(needed);
   std::string_view line;
   for (size_t a = 0; a < h.atoms; ++a) {
+    if ((a + 1) * nsel > out.size()) out.resize(std::min(needed, std::max<size_t>(2 * out.size(), 65536 * nsel)));
     if (!next_line(line))
       throw DataError("truncated " + h.where() + ": file ends after " + std::to_string(a) + " of " +
                           std::to_string(h.atoms) + " atoms",
@@ -185,8 +193,8 @@ void DumpReader::read_atoms(const DumpHeader& h, const std::vector<int>& select,
       }
       if (!std::isfinite(v))
         fail("column '" + h.columns[c] + "' holds a non-finite value (" + h.where() + ")");
-      if (integral[static_cast<size_t>(slot)] && v != std::floor(v))
-        fail("column '" + h.columns[c] + "' must hold integers, found '" + std::string(p, ptr) + "' (" +
+      if (integral[static_cast<size_t>(slot)] && (v != std::floor(v) || std::abs(v) > 9007199254740992.0))
+        fail("column '" + h.columns[c] + "' must hold integers below 2^53, found '" + std::string(p, ptr) + "' (" +
              h.where() + ")");
       row[slot] = v;
       p = ptr;
