@@ -301,26 +301,21 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
     // Tilt history. With a known rate and time step the flips are counted from the
     // predicted tilt, so frames may be many flips apart.
     const bool restricted = box.is_restricted();
+    // Time since the previous frame, when it is known while streaming.
+    const double interval = k == 0            ? std::nan("")
+                            : times_from_dump ? h.time.value() - dump_times[k - 1]
+                            : opt.dt          ? step_span(h.step, steps[k - 1]) * *opt.dt
+                                              : std::nan("");
     std::optional<double> predicted;
-    if (k > 0 && opt.shear_rate) {
-      const double dt_frames = times_from_dump ? h.time.value() - dump_times[k - 1]
-                               : opt.dt             ? step_span(h.step, steps[k - 1]) * *opt.dt
-                                                    : std::nan("");
-      if (std::isfinite(dt_frames)) predicted = *opt.shear_rate * box.lz() * dt_frames;
-    }
+    if (opt.shear_rate && std::isfinite(interval)) predicted = *opt.shear_rate * box.lz() * interval;
     track_xy.add(restricted ? box.xy() : 0.0, box.lx(), std::nullopt);
     track_xz.add(restricted ? box.xz() : 0.0, box.lx(), predicted);
     track_yz.add(restricted ? box.yz() : 0.0, box.ly(), std::nullopt);
 
     // Shear rate for velocity checks at this frame.
     std::optional<double> rate = opt.shear_rate;
-    if (!rate && k > 0) {
-      const double dtf = times_from_dump ? h.time.value() - dump_times[k - 1]
-                         : opt.dt        ? step_span(h.step, steps[k - 1]) * *opt.dt
-                                         : std::nan("");
-      if (std::isfinite(dtf) && dtf > 0)
-        rate = (track_xz.cumulative[k] - track_xz.cumulative[k - 1]) / (box.lz() * dtf);
-    }
+    if (!rate && std::isfinite(interval) && interval > 0)
+      rate = (track_xz.cumulative[k] - track_xz.cumulative[k - 1]) / (box.lz() * interval);
     const bool flipped = k > 0 && track_xz.flips[k] != track_xz.flips[k - 1];
     const bool check_defect = fields.velocity && flags_given && wrapped_form && k > 0 && flipped && rate;
 
