@@ -12,6 +12,8 @@ add_library(grantraj
   src/io/byte_source.cpp
   src/io/lammps_dump.cpp
   src/io/table.cpp
+  src/io/carry.cpp
+  src/shear_flow.cpp
 )
 add_library(grantraj::grantraj ALIAS grantraj)
 target_include_directories(grantraj PUBLIC

@@ -88,8 +88,7 @@ Example:
       for (const auto& d : rep.flip_defects) table.insert(table.end(), {d.id, static_cast<int64_t>(d.frame), d.step});
       h5::write_dataset(scene, "flip_velocity_defect_id_frame_step", table, {rep.flip_defects.size(), 3});
     }
-    if (common_.provenance) append_provenance(out.file(), provenance(input_ == "-" ? "stdin" : input_));
-    out.commit();
+    finish_output(out, input_ == "-" ? "stdin" : input_);
 
     if (rep.image_overflow_repairs)
       warn("repaired " + std::to_string(rep.image_overflow_repairs) + " image flags that LAMMPS wrapped at +-512");

@@ -5,12 +5,24 @@
 #include <cstdio>
 
 #include "grantraj/error.hpp"
+#include "grantraj/io/carry.hpp"
 #include "grantraj/version.hpp"
 
 namespace grantraj::cli {
 
 ProvenanceRecord Tool::provenance(const std::string& input) const {
   return {name(), kVersion, kGitRevision, command_line_, input};
+}
+
+io::OutputDocument Tool::derive_output(const io::InputDocument& in, const std::vector<std::string>& skip) const {
+  auto out = io::OutputDocument::create(common_.output);
+  io::copy_contents(in.file(), out.file(), skip);
+  return out;
+}
+
+void Tool::finish_output(io::OutputDocument& out, const std::string& input) const {
+  if (common_.provenance) append_provenance(out.file(), provenance(input));
+  out.commit();
 }
 
 int Tool::main(int argc, const char* const* argv) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "grantraj/io/document.hpp"
 #include "grantraj/provenance.hpp"
 
 namespace grantraj::cli {
@@ -33,6 +34,11 @@ class Tool {
  protected:
   //! The record this run appends to its output.
   ProvenanceRecord provenance(const std::string& input) const;
+  //! The output of a tool that derives a document from `in`: starts as a copy of it
+  //! (minus the top-level or /observables/... names in `skip`), so the chain's story stays.
+  io::OutputDocument derive_output(const io::InputDocument& in, const std::vector<std::string>& skip = {}) const;
+  //! Appends this run's provenance record (unless --no-provenance) and commits.
+  void finish_output(io::OutputDocument& out, const std::string& input) const;
   CommonOptions common_;
 
  private:

@@ -1,0 +1,43 @@
+#include "grantraj/shear_flow.hpp"
+
+#include <stdexcept>
+
+namespace grantraj {
+
+FluctuationFrame fluctuation_velocity(const Frame& f, double rate, int flow, int grad) {
+  const size_t n = f.position.size() / 3;
+  if (f.velocity.size() != 3 * n) throw std::invalid_argument("fluctuation_velocity: the frame has no velocities");
+  FluctuationFrame out;
+  out.velocity.resize(3 * n);
+  if (n == 0) return out;
+  double mz = 0, mv = 0;
+  for (size_t i = 0; i < n; ++i) {
+    mz += f.position[3 * i + grad];
+    mv += f.velocity[3 * i + flow];
+  }
+  mz /= static_cast<double>(n);
+  mv /= static_cast<double>(n);
+  double szz = 0, szv = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double dz = f.position[3 * i + grad] - mz;
+    szz += dz * dz;
+    szv += dz * (f.velocity[3 * i + flow] - mv);
+  }
+  out.profile_slope = szz > 0 ? szv / szz : 0.0;
+  out.z0 = rate != 0 ? mz - mv / rate : mz;
+  double mean[3] = {0, 0, 0};
+  for (size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) {
+      double v = f.velocity[3 * i + d];
+      if (d == flow) v -= rate * (f.position[3 * i + grad] - out.z0);
+      out.velocity[3 * i + d] = v;
+      mean[d] += v;
+    }
+  // Remove the residual mean (zero along the flow by construction when rate != 0).
+  for (int d = 0; d < 3; ++d) mean[d] /= static_cast<double>(n);
+  for (size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) out.velocity[3 * i + d] -= mean[d];
+  return out;
+}
+
+}  // namespace grantraj
