@@ -14,6 +14,11 @@ add_library(grantraj
   src/io/table.cpp
   src/io/carry.cpp
   src/shear_flow.cpp
+  src/velocity_stats.cpp
+  src/kinetic_theory.cpp
+  src/unshear.cpp
+  src/msd.cpp
+  src/diffusion.cpp
 )
 add_library(grantraj::grantraj ALIAS grantraj)
 target_include_directories(grantraj PUBLIC
@@ -22,7 +27,7 @@ target_include_directories(grantraj PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(grantraj SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(grantraj
-  PUBLIC Eigen3::Eigen ${HDF5_C_LIBRARIES} ${HDF5_HL_LIBRARIES}
+  PUBLIC Eigen3::Eigen FFTW3::fftw3 OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES} ${HDF5_HL_LIBRARIES}
   PRIVATE grantraj_warnings ZLIB::ZLIB Threads::Threads)
 target_compile_definitions(grantraj PUBLIC ${HDF5_DEFINITIONS})
 target_compile_features(grantraj PUBLIC cxx_std_20)

@@ -21,10 +21,17 @@ grantraj_unit_test(test_lammps_dump LABELS "io;parser")
 grantraj_unit_test(test_import LABELS "io;parser")
 grantraj_unit_test(test_fuzz_regressions LABELS "io;parser")
 grantraj_unit_test(test_lammps_crosscheck LABELS lammps)
+grantraj_unit_test(test_msd LABELS diffusion)
+grantraj_unit_test(test_kinetic_theory)
+grantraj_unit_test(test_velocity_stats)
 
 # Process-level tests of the built command (exit codes, messages, pipes).
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES LABELS "cli;io")
+add_test(NAME cli_ktcompare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_ktcompare.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_ktcompare PROPERTIES LABELS cli)
+add_test(NAME cli_vpdf COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_vpdf.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_vpdf PROPERTIES LABELS cli)
 
 # h5py reads what we write (Debian's python3 with python3-h5py).
 find_program(GRANTRAJ_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -3,8 +3,12 @@ add_executable(grantraj_cli
   tool.cpp
   registry.cpp
   import_lammps.cpp
+  unshear.cpp
+  msd_tensor.cpp
   show.cpp
   export.cpp
+  vpdf.cpp
+  ktcompare.cpp
 )
 set_target_properties(grantraj_cli PROPERTIES OUTPUT_NAME grantraj)
 target_link_libraries(grantraj_cli PRIVATE grantraj::grantraj CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)

@@ -63,6 +63,7 @@ Example:
     }
     opt.repair_flip_velocities = repair_;
     opt.chunking = {chunk_frames_, chunk_particles_};
+    opt.parse_thread = common_.threads != 1;
     Progress progress("import-lammps");
     opt.progress = [&](double f, size_t frames) { progress.update(f, "frame " + std::to_string(frames)); };
 

@@ -48,7 +48,11 @@ class Tool {
 std::vector<std::unique_ptr<Tool>> all_tools();  //!< the registry, in help order
 
 std::unique_ptr<Tool> make_import_lammps();
+std::unique_ptr<Tool> make_unshear();
+std::unique_ptr<Tool> make_msd_tensor();
 std::unique_ptr<Tool> make_show();
 std::unique_ptr<Tool> make_export();
+std::unique_ptr<Tool> make_vpdf();
+std::unique_ptr<Tool> make_ktcompare();
 
 }  // namespace grantraj::cli

@@ -3,6 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <numeric>
 #include <unordered_map>
 
@@ -142,6 +147,92 @@ int32_t to_int32(double v, const char* what, const std::string& where) {
 
 double step_span(int64_t a, int64_t b) { return static_cast<double>(a) - static_cast<double>(b); }
 
+// Parses frames on a second thread, two ahead, while the caller sorts, unwraps and
+// writes the previous one (text parsing is about half of an import). Errors surface in
+// frame order, after every earlier frame has been handed out.
+class FramePipeline {
+ public:
+  FramePipeline(io::DumpReader& reader, std::vector<int> select, std::vector<bool> integral, bool threaded)
+      : reader_(reader), select_(std::move(select)), integral_(std::move(integral)), threaded_(threaded) {
+    if (threaded_) worker_ = std::thread([this] { produce(); });
+  }
+  ~FramePipeline() {
+    if (!threaded_) return;
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    worker_.join();
+  }
+  //! The next frame's header and parsed columns; false at the end of the dump.
+  bool next(io::DumpHeader& h, std::vector<double>& raw) {
+    if (!threaded_) {
+      if (!reader_.next_header(h)) return false;
+      reader_.read_atoms(h, select_, integral_, raw);
+      return true;
+    }
+    std::unique_lock<std::mutex> lk(m_);
+    cv_.wait(lk, [this] { return !ready_.empty() || done_; });
+    if (ready_.empty()) {
+      if (error_) std::rethrow_exception(error_);
+      return false;
+    }
+    Slot s = std::move(ready_.front());
+    ready_.pop_front();
+    h = std::move(s.header);
+    std::swap(raw, s.raw);
+    free_.push_back(std::move(s.raw));  // the caller's old buffer is reused
+    lk.unlock();
+    cv_.notify_all();
+    return true;
+  }
+
+ private:
+  struct Slot {
+    io::DumpHeader header;
+    std::vector<double> raw;
+  };
+  void produce() {
+    try {
+      for (;;) {
+        Slot s;
+        {
+          std::unique_lock<std::mutex> lk(m_);
+          cv_.wait(lk, [this] { return ready_.size() < 2 || stop_; });
+          if (stop_) return;
+          if (!free_.empty()) {
+            s.raw = std::move(free_.back());
+            free_.pop_back();
+          }
+        }
+        if (!reader_.next_header(s.header)) break;
+        reader_.read_atoms(s.header, select_, integral_, s.raw);
+        std::lock_guard<std::mutex> lk(m_);
+        ready_.push_back(std::move(s));
+        cv_.notify_all();
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lk(m_);
+      error_ = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lk(m_);
+    done_ = true;
+    cv_.notify_all();
+  }
+  io::DumpReader& reader_;
+  std::vector<int> select_;
+  std::vector<bool> integral_;
+  bool threaded_;
+  std::thread worker_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<Slot> ready_;
+  std::vector<std::vector<double>> free_;
+  bool stop_ = false, done_ = false;
+  std::exception_ptr error_;
+};
+
 double slope(const std::vector<double>& x, const std::vector<double>& y) {
   const size_t n = x.size();
   if (n < 2) return std::nan("");
@@ -275,6 +366,7 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
   std::vector<double> lz, ly;  // gradient lengths per frame
   bool times_from_dump = first.time.has_value();
 
+  FramePipeline frames(reader, select, integral, opt.parse_thread);
   for (;;) {
     const size_t k = h.index;
     if (k > 0) {
@@ -286,7 +378,6 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
       if (h.step <= steps.back())
         throw DataError(h.where() + ": timesteps must increase (previous " + std::to_string(steps.back()) + ")",
                         name + ":" + std::to_string(h.line));
-      reader.read_atoms(h, select, integral, raw);
     }
     const Box& box = h.box;
     fr.step = h.step;
@@ -394,7 +485,7 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
       opt.progress(src.raw_size() ? static_cast<double>(src.raw_position()) / static_cast<double>(src.raw_size()) : -1.0,
                    k + 1);
     }
-    if (!reader.next_header(h)) break;
+    if (!frames.next(h, raw)) break;
   }
 
   // Times: from the dump, from --dt, or dt inferred from --shear-rate and the tilts.

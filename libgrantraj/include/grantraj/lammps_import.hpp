@@ -21,6 +21,7 @@ struct ImportOptions {
   //! "diameter", "mass". Everything present is imported either way.
   std::vector<std::string> require;
   bool repair_flip_velocities = false;
+  bool parse_thread = true;  //!< parse the next frames on a second thread
   io::Chunking chunking;
   std::function<void(double fraction, size_t frames)> progress;  //!< may be empty
 };

@@ -234,7 +234,10 @@ void write_string(hid_t loc, const std::string& name, const std::string& value) 
   Handle d = checked(H5Dcreate2(loc, name.c_str(), t, s, H5P_DEFAULT, dcpl, H5P_DEFAULT),
                      "cannot create dataset", loc, name);
   const char* p = value.c_str();
-  check(H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, &p), "cannot write", loc, name);
+  // A small conversion buffer: the default 1 MiB is calloc'ed on every string write.
+  Handle dxpl(H5Pcreate(H5P_DATASET_XFER));
+  H5Pset_buffer(dxpl, 4096, nullptr, nullptr);
+  check(H5Dwrite(d, t, H5S_ALL, H5S_ALL, dxpl, &p), "cannot write", loc, name);
 }
 
 template <class T>

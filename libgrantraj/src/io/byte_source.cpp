@@ -139,6 +139,7 @@ class GzipSource : public ByteSource {
 };
 
 // Reads the inner source ahead on its own thread, in blocks, a few blocks deep.
+// Blocks are recycled (and never zero-filled): allocation was measurable at 1 MiB each.
 class ReadAheadSource : public ByteSource {
  public:
   explicit ReadAheadSource(std::unique_ptr<ByteSource> inner) : inner_(std::move(inner)) {
@@ -155,8 +156,12 @@ class ReadAheadSource : public ByteSource {
   size_t read(char* buf, size_t n) override {
     size_t got = 0;
     while (got < n) {
-      if (cur_off_ == cur_.size()) {
+      if (cur_off_ == cur_.size) {
         std::unique_lock<std::mutex> lk(m_);
+        if (cur_.data) free_.push_back(std::move(cur_));
+        cur_ = Block{};
+        cur_off_ = 0;
+        cv_.notify_all();
         cv_.wait(lk, [this] { return !queue_.empty() || finished_; });
         if (queue_.empty()) {
           if (error_) std::rethrow_exception(error_);
@@ -164,12 +169,11 @@ class ReadAheadSource : public ByteSource {
         }
         cur_ = std::move(queue_.front());
         queue_.pop_front();
-        cur_off_ = 0;
         lk.unlock();
         cv_.notify_all();
       }
-      const size_t k = std::min(n - got, cur_.size() - cur_off_);
-      std::memcpy(buf + got, cur_.data() + cur_off_, k);
+      const size_t k = std::min(n - got, cur_.size - cur_off_);
+      std::memcpy(buf + got, cur_.data.get() + cur_off_, k);
       got += k;
       cur_off_ += k;
     }
@@ -179,20 +183,32 @@ class ReadAheadSource : public ByteSource {
   uint64_t raw_size() const override { return inner_->raw_size(); }
 
  private:
+  struct Block {
+    std::unique_ptr<char[]> data;
+    size_t size = 0;
+  };
   static constexpr size_t kBlock = 1 << 20;
   static constexpr size_t kDepth = 4;
   void produce() {
     try {
       for (;;) {
-        std::vector<char> block(kBlock);
+        Block block;
+        {
+          std::lock_guard<std::mutex> lk(m_);
+          if (!free_.empty()) {
+            block = std::move(free_.back());
+            free_.pop_back();
+          }
+        }
+        if (!block.data) block.data.reset(new char[kBlock]);
         size_t filled = 0;
         while (filled < kBlock) {
-          const size_t k = inner_->read(block.data() + filled, kBlock - filled);
+          const size_t k = inner_->read(block.data.get() + filled, kBlock - filled);
           if (k == 0) break;
           filled += k;
         }
+        block.size = filled;
         raw_pos_.store(inner_->raw_position());
-        block.resize(filled);
         std::unique_lock<std::mutex> lk(m_);
         cv_.wait(lk, [this] { return queue_.size() < kDepth || stop_; });
         if (stop_) return;
@@ -215,15 +231,16 @@ class ReadAheadSource : public ByteSource {
   std::thread worker_;
   std::mutex m_;
   std::condition_variable cv_;
-  std::deque<std::vector<char>> queue_;
-  std::vector<char> cur_;
+  std::deque<Block> queue_;
+  std::vector<Block> free_;
+  Block cur_;
   size_t cur_off_ = 0;
   bool stop_ = false, finished_ = false;
   std::exception_ptr error_;
   std::atomic<uint64_t> raw_pos_{0};
 };
 
-std::unique_ptr<ByteSource> sniff(std::unique_ptr<ByteSource> raw, const std::string& name) {
+std::unique_ptr<ByteSource> sniff(std::unique_ptr<ByteSource> raw, const std::string& name, bool* gzipped = nullptr) {
   std::string head(2, '\0');
   size_t got = 0;
   while (got < 2) {
@@ -236,6 +253,7 @@ std::unique_ptr<ByteSource> sniff(std::unique_ptr<ByteSource> raw, const std::st
                   static_cast<unsigned char>(head[1]) == 0x8b;
   std::unique_ptr<ByteSource> src = std::make_unique<PrefixedSource>(std::move(raw), head);
   if (gz) src = std::make_unique<GzipSource>(std::move(src), name);
+  if (gzipped) *gzipped = gz;
   return src;
 }
 
@@ -255,8 +273,11 @@ std::unique_ptr<ByteSource> open_byte_source(const std::string& path, bool read_
     }
     raw = std::make_unique<RawSource>(fd, true, path);
   }
-  auto src = sniff(std::move(raw), path == "-" ? "stdin" : path);
-  if (read_ahead) src = std::make_unique<ReadAheadSource>(std::move(src));
+  const bool regular = raw->raw_size() > 0;
+  bool gz = false;
+  auto src = sniff(std::move(raw), path == "-" ? "stdin" : path, &gz);
+  // A second thread pays off for decompression and pipes, not for plain files.
+  if (read_ahead && (gz || !regular)) src = std::make_unique<ReadAheadSource>(std::move(src));
   return src;
 }
 

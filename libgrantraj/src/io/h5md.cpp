@@ -9,8 +9,6 @@ namespace grantraj::io {
 
 namespace {
 constexpr const char* kRoot = "/particles/all";
-const std::array<const char*, 5> kVectorFields = {"position", "image", "velocity", "force",
-                                                  "angular_velocity"};
 
 std::string element_path(const std::string& name) { return std::string(kRoot) + "/" + name; }
 }  // namespace
@@ -40,10 +38,6 @@ bool is_trajectory(hid_t file) { return h5::exists(file, element_path("position/
 TrajectoryWriter::TrajectoryWriter(hid_t file, const ParticleProperties& props, Fields fields,
                                    UnitSystem units, Chunking chunking)
     : file_(file), n_(props.size()), fields_(fields), units_(std::move(units)), chunk_(chunking) {
-  const Chunking def = default_chunking(n_);
-  if (chunk_.frames == 0) chunk_.frames = def.frames;
-  if (chunk_.particles == 0) chunk_.particles = def.particles;
-  chunk_.particles = std::clamp<hsize_t>(chunk_.particles, 1, std::max<size_t>(n_, 1));
   write_h5md_header(file_);
   h5::Handle root = h5::require_group(file_, kRoot);
   const hsize_t n = n_;
@@ -51,56 +45,68 @@ TrajectoryWriter::TrajectoryWriter(hid_t file, const ParticleProperties& props, 
   h5::write_dataset(root, "species", props.species, {n});
   h5::write_dataset(root, "diameter", props.diameter, {n}, units_.length);
   h5::write_dataset(root, "mass", props.mass, {n}, units_.mass);
-  elements_.push_back(make_element("position", H5T_NATIVE_DOUBLE, units_.length));
-  elements_.push_back(make_element("image", H5T_NATIVE_INT32, ""));
-  if (fields_.velocity) elements_.push_back(make_element("velocity", H5T_NATIVE_DOUBLE, units_.velocity()));
-  if (fields_.force) elements_.push_back(make_element("force", H5T_NATIVE_DOUBLE, units_.force()));
+  elements_.emplace_back(file_, "position", H5T_NATIVE_DOUBLE, n_, units_.length, chunk_);
+  elements_.emplace_back(file_, "image", H5T_NATIVE_INT32, n_, "", chunk_);
+  if (fields_.velocity) elements_.emplace_back(file_, "velocity", H5T_NATIVE_DOUBLE, n_, units_.velocity(), chunk_);
+  if (fields_.force) elements_.emplace_back(file_, "force", H5T_NATIVE_DOUBLE, n_, units_.force(), chunk_);
   if (fields_.angular_velocity)
-    elements_.push_back(make_element("angular_velocity", H5T_NATIVE_DOUBLE, units_.angular_velocity()));
+    elements_.emplace_back(file_, "angular_velocity", H5T_NATIVE_DOUBLE, n_, units_.angular_velocity(), chunk_);
 }
 
-TrajectoryWriter::Element TrajectoryWriter::make_element(const std::string& name, hid_t type,
-                                                         const std::string& unit) {
-  h5::Handle g = h5::create_group(file_, element_path(name));
+ElementWriter::ElementWriter(hid_t file, std::string name, hid_t type, size_t n, const std::string& unit,
+                             Chunking chunk)
+    : name_(std::move(name)), type_(type), n_(n) {
+  const Chunking def = default_chunking(n);
+  if (chunk.frames == 0) chunk.frames = def.frames;
+  if (chunk.particles == 0) chunk.particles = def.particles;
+  chunk.particles = std::clamp<hsize_t>(chunk.particles, 1, std::max<size_t>(n, 1));
+  h5::Handle g = h5::create_group(file, element_path(name_));
   const hsize_t dims[3] = {0, n_, 3};
   const hsize_t maxdims[3] = {H5S_UNLIMITED, n_, 3};
   h5::Handle space(H5Screate_simple(3, dims, maxdims));
-  h5::Handle dcpl = h5::dataset_creation({chunk_.frames, chunk_.particles, 3});
-  // A chunk cache that holds one full row of chunks, so frame-wise appends never
-  // evict a partly written chunk (which would then be read back and rewritten).
+  h5::Handle dcpl = h5::dataset_creation({chunk.frames, chunk.particles, 3});
+  // Every element is written before it is read, so no fill values; and no chunk cache:
+  // HDF5 then writes each frame's slab straight through instead of staging (and
+  // zeroing) whole chunks (bench/README.md: 2-8x faster appends, no memory per row).
+  H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);
   h5::Handle dapl(H5Pcreate(H5P_DATASET_ACCESS));
-  const size_t row_bytes = chunk_.frames * std::max<size_t>(n_, 1) * 3 * 8;
-  const size_t n_chunks = (n_ + chunk_.particles - 1) / chunk_.particles + 1;
-  H5Pset_chunk_cache(dapl, std::max<size_t>(521, 20 * n_chunks + 1), row_bytes + (1u << 20), 1.0);
+  H5Pset_chunk_cache(dapl, 0, 0, 1.0);
   const hid_t d = H5Dcreate2(g, "value", type, space, H5P_DEFAULT, dcpl, dapl);
-  if (d < 0) throw DataError("cannot create dataset", element_path(name) + "/value");
-  h5::Handle value(d);
-  if (!unit.empty()) h5::write_attr(value, "unit", unit);
-  return {name, std::move(value)};
+  if (d < 0) throw DataError("cannot create dataset", element_path(name_) + "/value");
+  value_ = h5::Handle(d);
+  if (!unit.empty()) h5::write_attr(value_, "unit", unit);
+}
+
+void ElementWriter::append(const void* data) {
+  const hsize_t dims[3] = {frames_ + 1, n_, 3};
+  if (H5Dset_extent(value_, dims) < 0) throw DataError("cannot extend", element_path(name_));
+  h5::Handle fspace(H5Dget_space(value_));
+  const hsize_t start[3] = {frames_, 0, 0}, count[3] = {1, n_, 3};
+  H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr);
+  h5::Handle mspace(H5Screate_simple(3, count, nullptr));
+  if (n_ > 0 && H5Dwrite(value_, type_, mspace, fspace, H5P_DEFAULT, data) < 0)
+    throw DataError("cannot write frame " + std::to_string(frames_), element_path(name_));
+  ++frames_;
+}
+
+void ElementWriter::link_time(hid_t file) const {
+  const std::string primary = element_path("position");
+  h5::hard_link(file, primary + "/step", element_path(name_) + "/step");
+  h5::hard_link(file, primary + "/time", element_path(name_) + "/time");
 }
 
 void TrajectoryWriter::append(const Frame& f) {
-  const hsize_t t = steps_.size();
-  auto write = [&](Element& e, const void* data, hid_t type) {
-    const hsize_t dims[3] = {t + 1, n_, 3};
-    if (H5Dset_extent(e.value, dims) < 0) throw DataError("cannot extend", element_path(e.name));
-    h5::Handle fspace(H5Dget_space(e.value));
-    const hsize_t start[3] = {t, 0, 0}, count[3] = {1, n_, 3};
-    H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr);
-    h5::Handle mspace(H5Screate_simple(3, count, nullptr));
-    if (n_ > 0 && H5Dwrite(e.value, type, mspace, fspace, H5P_DEFAULT, data) < 0)
-      throw DataError("cannot write frame " + std::to_string(t), element_path(e.name));
+  auto need = [&](const auto& v, const std::string& what) {
+    if (v.size() != 3 * n_) throw std::logic_error("TrajectoryWriter::append: wrong size of " + what);
+    return static_cast<const void*>(v.data());
   };
-  auto need = [&](const auto& v, const char* what) {
-    if (v.size() != 3 * n_)
-      throw std::logic_error(std::string("TrajectoryWriter::append: wrong size of ") + what);
-  };
-  for (Element& e : elements_) {
-    if (e.name == "position") { need(f.position, "position"); write(e, f.position.data(), H5T_NATIVE_DOUBLE); }
-    else if (e.name == "image") { need(f.image, "image"); write(e, f.image.data(), H5T_NATIVE_INT32); }
-    else if (e.name == "velocity") { need(f.velocity, "velocity"); write(e, f.velocity.data(), H5T_NATIVE_DOUBLE); }
-    else if (e.name == "force") { need(f.force, "force"); write(e, f.force.data(), H5T_NATIVE_DOUBLE); }
-    else { need(f.angular_velocity, "angular_velocity"); write(e, f.angular_velocity.data(), H5T_NATIVE_DOUBLE); }
+  for (ElementWriter& e : elements_) {
+    const std::string& nm = e.name();
+    if (nm == "position") e.append(need(f.position, nm));
+    else if (nm == "image") e.append(need(f.image, nm));
+    else if (nm == "velocity") e.append(need(f.velocity, nm));
+    else if (nm == "force") e.append(need(f.force, nm));
+    else e.append(need(f.angular_velocity, nm));
   }
   steps_.push_back(f.step);
   times_.push_back(f.time);
@@ -124,7 +130,7 @@ void TrajectoryWriter::finish(const ShearHistory& shear) {
     h5::hard_link(file_, primary + "/step", group + "/step");
     h5::hard_link(file_, primary + "/time", group + "/time");
   };
-  for (size_t i = 1; i < elements_.size(); ++i) link_time(element_path(elements_[i].name));
+  for (size_t i = 1; i < elements_.size(); ++i) elements_[i].link_time(file_);
 
   h5::Handle box = h5::create_group(file_, element_path("box"));
   h5::write_attr(box, "dimension", int64_t{3});
@@ -219,11 +225,21 @@ std::string TrajectoryReader::unit(const std::string& field) const {
   return h5::has_attr(d, "unit") ? h5::read_attr_string(d, "unit") : std::string();
 }
 
-h5::Handle TrajectoryReader::open_value(const std::string& field) const {
-  if (std::find(kVectorFields.begin(), kVectorFields.end(), field) == kVectorFields.end())
-    throw std::logic_error("not a per-particle vector field: " + field);
+hid_t TrajectoryReader::open_value(const std::string& field) const {
+  auto it = open_.find(field);
+  if (it != open_.end()) return it->second.get();
   if (!has(field)) throw DataError("the trajectory has no " + field, where_ + ":" + element_path(field));
-  return h5::open_dataset(file_, element_path(field + "/value"));
+  // Kept open with no chunk cache: reopening per read would start an empty cache and
+  // load whole chunks for every slab (bench/README.md: 5-12x on frame reads).
+  h5::Handle dapl(H5Pcreate(H5P_DATASET_ACCESS));
+  H5Pset_chunk_cache(dapl, 0, 0, 1.0);
+  const hid_t id = H5Dopen2(file_, element_path(field + "/value").c_str(), dapl);
+  if (id < 0) throw DataError("cannot open dataset", where_ + ":" + element_path(field + "/value"));
+  h5::Handle d(id);
+  const auto dims = h5::shape(d);
+  if (dims.size() != 3 || dims[0] != frames_ || dims[1] != n_ || dims[2] != 3)
+    throw DataError(field + " is not a [T][N][3] element of this trajectory", where_ + ":" + element_path(field));
+  return open_.emplace(field, std::move(d)).first->second.get();
 }
 
 void TrajectoryReader::read_frame(const std::string& field, size_t k, double* out) const {

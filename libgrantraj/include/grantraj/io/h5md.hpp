@@ -4,6 +4,7 @@
 // lees_edwards/{offset,strain,shear_rate,flips}, and fixed id/species/diameter/mass.
 #pragma once
 #include <array>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -20,6 +21,24 @@ struct Chunking {
 //! The measured default (bench/h5md_layout): see docs/file-format.md.
 Chunking default_chunking(size_t n_particles);
 
+//! Appends frames of one per-particle element /particles/all/<name>/value [T][N][3],
+//! chunked by `chunking`, with a chunk cache that holds one row of chunks.
+class ElementWriter {
+ public:
+  ElementWriter(hid_t file, std::string name, hid_t type, size_t n, const std::string& unit, Chunking chunking);
+  void append(const void* data);  //!< n*3 values of the element's type
+  //! Hard-links /particles/all/position/{step,time} into this element.
+  void link_time(hid_t file) const;
+  const std::string& name() const { return name_; }
+
+ private:
+  std::string name_;
+  hid_t type_;
+  size_t n_;
+  hsize_t frames_ = 0;
+  h5::Handle value_;
+};
+
 class TrajectoryWriter {
  public:
   TrajectoryWriter(hid_t file, const ParticleProperties& props, Fields fields,
@@ -33,17 +52,12 @@ class TrajectoryWriter {
   size_t frames() const { return steps_.size(); }
 
  private:
-  struct Element {
-    std::string name;
-    h5::Handle value;
-  };
-  Element make_element(const std::string& name, hid_t type, const std::string& unit);
   hid_t file_;
   size_t n_;
   Fields fields_;
   UnitSystem units_;
   Chunking chunk_;
-  std::vector<Element> elements_;  // position, image, then the optional ones
+  std::vector<ElementWriter> elements_;  // position, image, then the optional ones
   std::vector<int64_t> steps_;
   std::vector<double> times_;
   std::vector<double> edges_;
@@ -73,7 +87,8 @@ class TrajectoryReader {
   Frame frame(size_t k) const;
 
  private:
-  h5::Handle open_value(const std::string& field) const;
+  hid_t open_value(const std::string& field) const;
+  mutable std::map<std::string, h5::Handle> open_;  //!< datasets kept open between reads
   hid_t file_;
   std::string where_;
   size_t frames_ = 0, n_ = 0;

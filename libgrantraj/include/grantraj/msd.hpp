@@ -1,0 +1,69 @@
+// Mean squared displacement tensor over all time origins (physics.md d):
+//   M_ab(m) = 1/(T-m) sum_{k=0}^{T-m-1} (a_{k+m} - a_k)(b_{k+m} - b_k)
+//           = [Q_ab(m) - (C_ab + C_ba)(m)] / (T-m),
+//   Q_ab(0) = 2 sum_k a_k b_k,  Q_ab(m) = Q_ab(m-1) - a_{m-1}b_{m-1} - a_{T-m}b_{T-m},
+//   (C_ab + C_ba)(m) = IFFT(2 Re[conj(FFT a) FFT b])[m], zero-padded to M >= 2T-1.
+// Double precision throughout; each series has its mean removed first, because the
+// cancellation between Q and C loses eps*max|x|^2.
+#pragma once
+#include <fftw3.h>
+
+#include <array>
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace grantraj::msd {
+
+//! The six independent components, in this order.
+inline constexpr std::array<std::array<int, 2>, 6> kPairs = {{{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}}};
+
+//! Smallest M >= n of the form 2^a 3^b 5^c 7^d (FFTW's fast sizes).
+size_t fft_size(size_t n);
+
+//! FFT evaluation for series of length T; one instance per thread (owns plans and buffers).
+class TensorFFT {
+ public:
+  explicit TensorFFT(size_t frames);
+  ~TensorFFT();
+  TensorFFT(const TensorFFT&) = delete;
+  TensorFFT& operator=(const TensorFFT&) = delete;
+  //! series [T][3] of one particle; adds M_ab(m) into acc[m * 6 + c] for m < T.
+  void add(const double* series, double* acc);
+  size_t frames() const { return t_; }
+
+ private:
+  size_t t_, m_;
+  double* in_;
+  fftw_complex* spec_[3];
+  fftw_complex* cross_;
+  double* out_;
+  fftw_plan forward_, backward_;
+  std::vector<double> centered_;
+};
+
+//! The same sums by the O(T^2) definition (the --direct method, for checking).
+void add_direct(const double* series, size_t frames, double* acc);
+
+struct Options {
+  size_t blocks = 8;                    //!< independent time blocks for the error bars
+  bool direct = false;                  //!< O(T^2) definition instead of FFT
+  size_t memory_bytes = size_t{512} << 20;  //!< budget for one particle block
+  int threads = 0;                      //!< 0 = OpenMP default
+};
+
+struct Result {
+  size_t frames = 0, particles = 0;
+  std::vector<double> full;                 //!< [T][6] particle average over the whole run
+  size_t block_frames = 0;                  //!< frames per block (T / blocks)
+  std::vector<std::vector<double>> blocks;  //!< per block [Tb][6]
+};
+
+//! Reads particles in blocks through `read_block(p0, p1, out[T][p1-p0][3])` and averages
+//! the MSD tensor over particles, for the whole run and for each time block.
+Result compute(size_t frames, size_t particles,
+               const std::function<void(size_t, size_t, double*)>& read_block, const Options& opt,
+               const std::function<void(double)>& progress = {});
+
+}  // namespace grantraj::msd

@@ -1,0 +1,137 @@
+#include "grantraj/diffusion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace grantraj::diffusion {
+
+double anisotropy(const Eigen::Vector3d& e) {
+  const double den = 2 * e.squaredNorm();
+  if (!(den > 0)) return 0.0;
+  const double num = std::pow(e[0] - e[1], 2) + std::pow(e[1] - e[2], 2) + std::pow(e[2] - e[0], 2);
+  return std::sqrt(num / den);
+}
+
+Eigen::Matrix3d tensor(const double* six) {
+  Eigen::Matrix3d m;
+  for (size_t c = 0; c < 6; ++c) {
+    const auto [a, b] = msd::kPairs[c];
+    m(a, b) = six[c];
+    m(b, a) = six[c];
+  }
+  return m;
+}
+
+std::vector<size_t> lags(size_t frames, size_t count) {
+  std::vector<size_t> out;
+  if (frames == 0) return out;
+  if (count == 0 || count >= frames) {
+    for (size_t m = 0; m < frames; ++m) out.push_back(m);
+    return out;
+  }
+  out.push_back(0);
+  const double top = std::log(static_cast<double>(frames - 1));
+  for (size_t i = 0; i < count; ++i) {
+    const size_t m = static_cast<size_t>(std::llround(std::exp(top * static_cast<double>(i) / static_cast<double>(count - 1))));
+    if (m > out.back() && m < frames) out.push_back(m);
+  }
+  return out;
+}
+
+std::vector<double> alpha(const std::vector<double>& msd6, size_t frames, const std::vector<size_t>& at) {
+  std::vector<double> out(at.size() * 3, std::nan(""));
+  for (size_t i = 0; i < at.size(); ++i) {
+    const size_t m = at[i];
+    if (m == 0) continue;
+    const size_t lo = std::max<size_t>(1, static_cast<size_t>(std::floor(static_cast<double>(m) / 1.2)));
+    const size_t hi = std::min(frames - 1, static_cast<size_t>(std::ceil(static_cast<double>(m) * 1.2)));
+    if (hi <= lo) continue;
+    for (int d = 0; d < 3; ++d) {
+      const double a = msd6[lo * 6 + d], b = msd6[hi * 6 + d];
+      if (a > 0 && b > 0)
+        out[i * 3 + d] = std::log(b / a) / std::log(static_cast<double>(hi) / static_cast<double>(lo));
+    }
+  }
+  return out;
+}
+
+namespace {
+
+Eigen::Matrix3d slope_fit(const std::vector<double>& msd6, double dt, size_t lo, size_t hi) {
+  double st = 0, st2 = 0;
+  double sy[6] = {}, sty[6] = {};
+  const double n = static_cast<double>(hi - lo + 1);
+  for (size_t m = lo; m <= hi; ++m) {
+    const double t = static_cast<double>(m) * dt;
+    st += t;
+    st2 += t * t;
+    for (size_t c = 0; c < 6; ++c) {
+      sy[c] += msd6[m * 6 + c];
+      sty[c] += t * msd6[m * 6 + c];
+    }
+  }
+  const double den = n * st2 - st * st;
+  double six[6];
+  for (size_t c = 0; c < 6; ++c) six[c] = den > 0 ? 0.5 * (n * sty[c] - st * sy[c]) / den : std::nan("");
+  return tensor(six);
+}
+
+struct Eig {
+  Eigen::Vector3d values;
+  Eigen::Matrix3d vectors;
+};
+Eig eigen_descending(const Eigen::Matrix3d& d) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d);
+  Eig e;
+  for (int i = 0; i < 3; ++i) {  // Eigen sorts ascending
+    e.values[i] = es.eigenvalues()[2 - i];
+    e.vectors.col(i) = es.eigenvectors().col(2 - i);
+    // A sign convention so that blocks and runs compare: largest component positive.
+    Eigen::Index k;
+    e.vectors.col(i).cwiseAbs().maxCoeff(&k);
+    if (e.vectors(k, i) < 0) e.vectors.col(i) *= -1;
+  }
+  return e;
+}
+
+}  // namespace
+
+Fit fit(const msd::Result& r, double dt, size_t lo, size_t hi) {
+  if (lo < 1 || hi < lo + 1 || hi >= r.frames) throw std::invalid_argument("fit window outside the lags");
+  Fit f;
+  f.lag_lo = lo;
+  f.lag_hi = hi;
+  f.D = slope_fit(r.full, dt, lo, hi);
+  const Eig e = eigen_descending(f.D);
+  f.eigenvalues = e.values;
+  f.eigenvectors = e.vectors;
+  f.anisotropy = anisotropy(e.values);
+  if (hi >= r.block_frames || r.blocks.size() < 2) return f;
+  const size_t nb = r.blocks.size();
+  std::vector<Eigen::Matrix3d> Ds;
+  std::vector<Eigen::Vector3d> evs;
+  std::vector<double> an;
+  for (const auto& b : r.blocks) {
+    Ds.push_back(slope_fit(b, dt, lo, hi));
+    const Eig eb = eigen_descending(Ds.back());
+    evs.push_back(eb.values);
+    an.push_back(anisotropy(eb.values));
+  }
+  auto sem = [&](auto get) {
+    double mean = 0, ss = 0;
+    for (size_t b = 0; b < nb; ++b) mean += get(b);
+    mean /= static_cast<double>(nb);
+    for (size_t b = 0; b < nb; ++b) ss += std::pow(get(b) - mean, 2);
+    return std::sqrt(ss / static_cast<double>(nb - 1) / static_cast<double>(nb));
+  };
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) f.D_error(i, j) = sem([&](size_t b) { return Ds[b](i, j); });
+    f.eigenvalues_error[i] = sem([&](size_t b) { return evs[b][i]; });
+  }
+  f.anisotropy_error = sem([&](size_t b) { return an[b]; });
+  f.blocks = nb;
+  return f;
+}
+
+}  // namespace grantraj::diffusion

@@ -1,0 +1,147 @@
+#include "grantraj/msd.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+
+namespace grantraj::msd {
+
+namespace {
+std::mutex g_plan_mutex;  // FFTW planning is not thread-safe; execution is
+}
+
+size_t fft_size(size_t n) {
+  for (size_t m = std::max<size_t>(n, 1);; ++m) {
+    size_t r = m;
+    for (size_t p : {2, 3, 5, 7})
+      while (r % p == 0) r /= p;
+    if (r == 1) return m;
+  }
+}
+
+TensorFFT::TensorFFT(size_t frames) : t_(frames), m_(fft_size(2 * std::max<size_t>(frames, 1) - 1)) {
+  std::lock_guard<std::mutex> lk(g_plan_mutex);
+  in_ = fftw_alloc_real(m_);
+  out_ = fftw_alloc_real(m_);
+  for (auto& s : spec_) s = fftw_alloc_complex(m_ / 2 + 1);
+  cross_ = fftw_alloc_complex(m_ / 2 + 1);
+  const int m = static_cast<int>(m_);
+  forward_ = fftw_plan_dft_r2c_1d(m, in_, spec_[0], FFTW_ESTIMATE);
+  backward_ = fftw_plan_dft_c2r_1d(m, cross_, out_, FFTW_ESTIMATE);
+  centered_.resize(3 * t_);
+}
+
+TensorFFT::~TensorFFT() {
+  std::lock_guard<std::mutex> lk(g_plan_mutex);
+  fftw_destroy_plan(forward_);
+  fftw_destroy_plan(backward_);
+  fftw_free(in_);
+  fftw_free(out_);
+  for (auto& s : spec_) fftw_free(s);
+  fftw_free(cross_);
+}
+
+void TensorFFT::add(const double* series, double* acc) {
+  const size_t t = t_, half = m_ / 2 + 1;
+  for (int d = 0; d < 3; ++d) {
+    double mean = 0;
+    for (size_t k = 0; k < t; ++k) mean += series[3 * k + d];
+    mean /= static_cast<double>(t);
+    for (size_t k = 0; k < t; ++k) centered_[d * t + k] = series[3 * k + d] - mean;
+    std::memcpy(in_, &centered_[d * t], t * sizeof(double));
+    std::fill(in_ + t, in_ + m_, 0.0);
+    fftw_execute_dft_r2c(forward_, in_, spec_[d]);
+  }
+  const double inv_m = 1.0 / static_cast<double>(m_);
+  for (size_t c = 0; c < 6; ++c) {
+    const auto [a, b] = kPairs[c];
+    const fftw_complex* A = spec_[a];
+    const fftw_complex* B = spec_[b];
+    for (size_t j = 0; j < half; ++j) {
+      cross_[j][0] = 2.0 * (A[j][0] * B[j][0] + A[j][1] * B[j][1]);
+      cross_[j][1] = 0.0;
+    }
+    fftw_execute_dft_c2r(backward_, cross_, out_);
+    const double* x = &centered_[static_cast<size_t>(a) * t];
+    const double* y = &centered_[static_cast<size_t>(b) * t];
+    double q = 0;
+    for (size_t k = 0; k < t; ++k) q += x[k] * y[k];
+    q *= 2;
+    for (size_t m = 0; m < t; ++m) {
+      if (m > 0) q -= x[m - 1] * y[m - 1] + x[t - m] * y[t - m];
+      acc[m * 6 + c] += (q - out_[m] * inv_m) / static_cast<double>(t - m);
+    }
+  }
+}
+
+void add_direct(const double* s, size_t t, double* acc) {
+  for (size_t m = 0; m < t; ++m)
+    for (size_t c = 0; c < 6; ++c) {
+      const auto [a, b] = kPairs[c];
+      double sum = 0;
+      for (size_t k = 0; k + m < t; ++k)
+        sum += (s[3 * (k + m) + a] - s[3 * k + a]) * (s[3 * (k + m) + b] - s[3 * k + b]);
+      acc[m * 6 + c] += sum / static_cast<double>(t - m);
+    }
+}
+
+Result compute(size_t frames, size_t particles, const std::function<void(size_t, size_t, double*)>& read_block,
+               const Options& opt, const std::function<void(double)>& progress) {
+  if (opt.blocks < 1) throw std::invalid_argument("msd: blocks must be >= 1");
+  Result r;
+  r.frames = frames;
+  r.particles = particles;
+  r.full.assign(frames * 6, 0.0);
+  r.block_frames = opt.blocks > 1 ? frames / opt.blocks : 0;
+  const size_t nb = r.block_frames >= 2 ? opt.blocks : 0;
+  r.blocks.assign(nb, std::vector<double>(r.block_frames * 6, 0.0));
+  if (frames == 0 || particles == 0) return r;
+  const size_t per_particle = frames * 3 * sizeof(double);
+  const size_t chunk = std::clamp<size_t>(opt.memory_bytes / std::max<size_t>(per_particle, 1), 1, particles);
+  std::vector<double> buf(chunk * frames * 3);
+  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  for (size_t p0 = 0; p0 < particles; p0 += chunk) {
+    const size_t p1 = std::min(particles, p0 + chunk), np = p1 - p0;
+    read_block(p0, p1, buf.data());
+#pragma omp parallel num_threads(threads)
+    {
+      std::vector<double> series(frames * 3), acc(frames * 6, 0.0);
+      std::vector<std::vector<double>> bacc(nb, std::vector<double>(r.block_frames * 6, 0.0));
+      std::unique_ptr<TensorFFT> fft, bfft;
+      if (!opt.direct) {
+        fft = std::make_unique<TensorFFT>(frames);
+        if (nb) bfft = std::make_unique<TensorFFT>(r.block_frames);
+      }
+#pragma omp for schedule(static)
+      for (size_t i = 0; i < np; ++i) {
+        for (size_t k = 0; k < frames; ++k)
+          for (int d = 0; d < 3; ++d) series[3 * k + d] = buf[(k * np + i) * 3 + d];
+        if (opt.direct) add_direct(series.data(), frames, acc.data());
+        else fft->add(series.data(), acc.data());
+        for (size_t b = 0; b < nb; ++b) {
+          const double* seg = &series[3 * b * r.block_frames];
+          if (opt.direct) add_direct(seg, r.block_frames, bacc[b].data());
+          else bfft->add(seg, bacc[b].data());
+        }
+      }
+#pragma omp critical
+      {
+        for (size_t j = 0; j < acc.size(); ++j) r.full[j] += acc[j];
+        for (size_t b = 0; b < nb; ++b)
+          for (size_t j = 0; j < bacc[b].size(); ++j) r.blocks[b][j] += bacc[b][j];
+      }
+    }
+    if (progress) progress(static_cast<double>(p1) / static_cast<double>(particles));
+  }
+  const double inv = 1.0 / static_cast<double>(particles);
+  for (double& v : r.full) v *= inv;
+  for (auto& b : r.blocks)
+    for (double& v : b) v *= inv;
+  return r;
+}
+
+}  // namespace grantraj::msd

@@ -1,0 +1,193 @@
+// grantraj msd-tensor: the non-affine MSD tensor over all time origins and the
+// self-diffusion tensor with block-averaged error bars.
+#include <cmath>
+#include <cstdio>
+
+#include "grantraj/diffusion.hpp"
+#include "grantraj/error.hpp"
+#include "grantraj/io/document.hpp"
+#include "grantraj/io/h5md.hpp"
+#include "grantraj/msd.hpp"
+#include "grantraj/progress.hpp"
+#include "tool.hpp"
+
+namespace grantraj::cli {
+namespace {
+
+size_t parse_bytes(const std::string& s) {
+  size_t pos = 0;
+  const double v = std::stod(s, &pos);
+  const std::string unit = s.substr(pos);
+  const double mult = unit.empty() || unit == "B" ? 1.0
+                      : unit == "K" || unit == "KiB" ? 1024.0
+                      : unit == "M" || unit == "MiB" ? 1048576.0
+                      : unit == "G" || unit == "GiB" ? 1073741824.0
+                                                      : -1.0;
+  if (mult < 0 || !(v > 0)) throw UsageError("--memory: expected a size like 512M or 2G, got '" + s + "'");
+  return static_cast<size_t>(v * mult);
+}
+
+class MsdTensor final : public Tool {
+ public:
+  std::string name() const override { return "msd-tensor"; }
+  std::string summary() const override { return "MSD tensor over all time origins (FFT) and D_ij with block error bars"; }
+  std::string description() const override {
+    return R"(
+From the non-affine displacements u (written by `unshear`):
+  M_ij(lag) = < (u_i(t+lag) - u_i(t)) (u_j(t+lag) - u_j(t)) >  over all origins t and grains,
+all six components, by FFT in double precision (exact against --direct, the O(T^2) sum).
+Particles are read in blocks under --memory, so trajectories larger than RAM work.
+  alpha_ii(lag) = d ln M_ii / d ln lag   (local exponent; ~1.8 ballistic-like, 1 diffusive)
+  D_ij = slope of M_ij against lag time / 2, fitted over the diffusive window: by default
+         lag strain from 1 (the crossover reported by the paper) to half a block;
+         or --fit-strain LO,HI.
+Error bars: the run is cut into --blocks B independent time blocks; D (and its
+eigenvalues and anisotropy) are fitted in each, error = std/sqrt(B). Not a bootstrap
+over grains: grains in a dense flow move collectively and are not independent.
+Anisotropy = sqrt(((D1-D2)^2+(D2-D3)^2+(D3-D1)^2) / (2 (D1^2+D2^2+D3^2))), D_k eigenvalues.
+Units: M in length^2, D in length^2/time (d^2/tau in reduced units). Frames must be
+evenly spaced in time.
+
+Example:
+  grantraj import-lammps dump.gz | grantraj unshear | grantraj msd-tensor -o msd.h5
+  grantraj export msd.h5 msd --csv > msd.csv)";
+  }
+  void configure(CLI::App& app) override {
+    app.add_option("INPUT", input_, "document with /particles/all/nonaffine_displacement (- = stdin)")
+        ->capture_default_str();
+    app.add_option("--field", field_, "per-particle element to analyse")->capture_default_str();
+    app.add_option("--blocks", blocks_, "independent time blocks for the error bars")
+        ->check(CLI::Range(2, 1000))
+        ->capture_default_str();
+    app.add_option("--fit-strain", fit_strain_, "diffusive window in lag strain: LO,HI")->delimiter(',')->expected(2);
+    app.add_option("--fit-time", fit_time_, "diffusive window in lag time: LO,HI (for unsheared runs)")
+        ->delimiter(',')
+        ->expected(2);
+    app.add_option("--log-lags", log_lags_, "write about K log-spaced lags instead of all")->check(CLI::Range(2, 1000000));
+    app.add_flag("--direct", direct_, "O(T^2) direct sum instead of FFT (for checking)");
+    app.add_option("--memory", memory_, "memory for one block of particles, e.g. 512M, 2G")->capture_default_str();
+  }
+  void run() override {
+    const size_t budget = parse_bytes(memory_);
+    auto in = io::InputDocument::open(input_);
+    io::TrajectoryReader tr(in.file(), in.name());
+    if (!tr.has(field_))
+      throw DataError("no /particles/all/" + field_ + ": run `grantraj unshear` first", in.name());
+    const size_t t = tr.frames();
+    if (t < 4) throw DataError("need at least 4 frames, found " + std::to_string(t), in.name());
+    const auto& time = tr.time();
+    const double dt = (time.back() - time.front()) / static_cast<double>(t - 1);
+    for (size_t k = 1; k < t; ++k)
+      if (std::abs((time[k] - time[k - 1]) - dt) > 1e-6 * std::abs(dt))
+        throw DataError("frames are not evenly spaced in time (frame " + std::to_string(k) + ")", in.name());
+    const ShearHistory& sh = tr.shear();
+    const double rate = std::isfinite(sh.nominal_rate) ? sh.nominal_rate : 0.0;
+
+    msd::Options opt;
+    opt.blocks = blocks_;
+    opt.direct = direct_;
+    opt.memory_bytes = budget;
+    opt.threads = common_.threads;
+    Progress progress("msd-tensor");
+    const msd::Result r = msd::compute(
+        t, tr.particles(), [&](size_t p0, size_t p1, double* out) { tr.read_particles(field_, p0, p1, out); }, opt,
+        [&](double f) { progress.update(f, "particles"); });
+    progress.finish();
+
+    // Diffusive window.
+    const size_t half_block = r.block_frames / 2;
+    double lo_t = 0, hi_t = 0;
+    if (fit_time_.size() == 2) {
+      lo_t = fit_time_[0];
+      hi_t = fit_time_[1];
+    } else if (fit_strain_.size() == 2 || rate > 0) {
+      const double lo_s = fit_strain_.size() == 2 ? fit_strain_[0] : 1.0;
+      const double hi_s = fit_strain_.size() == 2 ? fit_strain_[1] : static_cast<double>(half_block) * dt * rate;
+      if (!(rate > 0)) throw UsageError("--fit-strain needs a sheared trajectory; use --fit-time");
+      lo_t = lo_s / rate;
+      hi_t = hi_s / rate;
+    } else {
+      throw UsageError("the trajectory is not sheared: give the diffusive window with --fit-time LO,HI");
+    }
+    const size_t lo = static_cast<size_t>(std::ceil(lo_t / dt - 1e-9)), hi = static_cast<size_t>(std::floor(hi_t / dt + 1e-9));
+    if (lo < 1 || hi <= lo || hi >= half_block * 2 || hi >= t)
+      throw DataError("the diffusive window (lags " + std::to_string(lo) + ".." + std::to_string(hi) +
+                          " frames) does not fit in a block of " + std::to_string(r.block_frames) +
+                          " frames: use a longer run, fewer --blocks, or --fit-strain/--fit-time",
+                      in.name());
+    const diffusion::Fit fit = diffusion::fit(r, dt, lo, hi);
+
+    auto out = derive_output(in, {"observables/msd", "observables/diffusion"});
+    const std::string len = tr.unit(field_);
+    const std::string tu = "tau";
+    const std::string len2 = len + "^2";
+    const auto lags = diffusion::lags(t, log_lags_);
+    const size_t nl = lags.size();
+    std::vector<int64_t> lag_step(nl), n_origins(nl);
+    std::vector<double> lag_time(nl), lag_strain(nl), value(nl * 9);
+    const double step_per_frame = static_cast<double>(tr.step().back() - tr.step().front()) / static_cast<double>(t - 1);
+    for (size_t i = 0; i < nl; ++i) {
+      const size_t m = lags[i];
+      lag_step[i] = static_cast<int64_t>(std::llround(static_cast<double>(m) * step_per_frame));
+      lag_time[i] = static_cast<double>(m) * dt;
+      lag_strain[i] = lag_time[i] * rate;
+      n_origins[i] = static_cast<int64_t>(t - m);
+      const Eigen::Matrix3d mt = diffusion::tensor(&r.full[m * 6]);
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) value[i * 9 + static_cast<size_t>(3 * a + b)] = mt(a, b);
+    }
+    const auto alpha = diffusion::alpha(r.full, t, lags);
+    h5::Handle g = h5::create_group(out.file(), "/observables/msd");
+    h5::write_attr(g, "method", std::string(direct_ ? "direct" : "fft"));
+    h5::write_attr(g, "field", field_);
+    h5::write_dataset(g, "lag_step", lag_step, {nl});
+    h5::write_dataset(g, "lag_time", lag_time, {nl}, tu);
+    h5::write_dataset(g, "lag_strain", lag_strain, {nl}, "1");
+    h5::write_dataset(g, "value", value, {nl, 3, 3}, len2);
+    h5::write_dataset(g, "alpha", alpha, {nl, 3}, "1");
+    h5::write_dataset(g, "n_origins", n_origins, {nl});
+
+    auto mat = [](const Eigen::Matrix3d& m) {
+      std::vector<double> v(9);
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) v[static_cast<size_t>(3 * a + b)] = m(a, b);
+      return v;
+    };
+    h5::Handle d = h5::create_group(out.file(), "/observables/diffusion");
+    const std::string dunit = len2 + "/" + tu;
+    h5::write_dataset(d, "D", mat(fit.D), {3, 3}, dunit);
+    h5::write_dataset(d, "D_error", mat(fit.D_error), {3, 3}, dunit);
+    h5::write_dataset(d, "fit_strain", std::vector<double>{static_cast<double>(lo) * dt * rate, static_cast<double>(hi) * dt * rate}, {2}, "1");
+    h5::write_dataset(d, "fit_time", std::vector<double>{static_cast<double>(lo) * dt, static_cast<double>(hi) * dt}, {2}, tu);
+    h5::write_dataset(d, "eigenvalues", std::vector<double>(fit.eigenvalues.data(), fit.eigenvalues.data() + 3), {3}, dunit);
+    h5::write_dataset(d, "eigenvalues_error", std::vector<double>(fit.eigenvalues_error.data(), fit.eigenvalues_error.data() + 3), {3}, dunit);
+    h5::write_dataset(d, "eigenvectors", mat(fit.eigenvectors), {3, 3}, "1");
+    h5::write_scalar<double>(d, "anisotropy", fit.anisotropy, "1");
+    h5::write_scalar<double>(d, "anisotropy_error", fit.anisotropy_error, "1");
+    h5::write_scalar<int64_t>(d, "blocks", static_cast<int64_t>(fit.blocks));
+    h5::write_attr(d, "error_method", std::string("block averaging over independent time blocks: std/sqrt(B)"));
+    finish_output(out, in.identity());
+
+    if (!quiet()) {
+      std::fprintf(stderr, "msd-tensor: D [%s] from lag strain %.3g..%.3g, %zu blocks\n", dunit.c_str(),
+                   static_cast<double>(lo) * dt * rate, static_cast<double>(hi) * dt * rate, fit.blocks);
+      const char* ax = "xyz";
+      for (size_t c = 0; c < 6; ++c) {
+        const auto [a, b] = msd::kPairs[c];
+        std::fprintf(stderr, "  D_%c%c = %.5g +- %.2g\n", ax[a], ax[b], fit.D(a, b), fit.D_error(a, b));
+      }
+    }
+  }
+
+ private:
+  std::string input_ = "-", field_ = "nonaffine_displacement", memory_ = "512M";
+  size_t blocks_ = 8, log_lags_ = 0;
+  std::vector<double> fit_strain_, fit_time_;
+  bool direct_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Tool> make_msd_tensor() { return std::make_unique<MsdTensor>(); }
+
+}  // namespace grantraj::cli

@@ -1,0 +1,117 @@
+// grantraj unshear: non-affine displacements and fluctuation velocities of a sheared trajectory.
+#include <cmath>
+
+#include "grantraj/error.hpp"
+#include "grantraj/io/document.hpp"
+#include "grantraj/io/h5md.hpp"
+#include "grantraj/progress.hpp"
+#include "grantraj/shear_flow.hpp"
+#include "grantraj/unshear.hpp"
+#include "tool.hpp"
+
+namespace grantraj::cli {
+namespace {
+
+class UnshearTool final : public Tool {
+ public:
+  std::string name() const override { return "unshear"; }
+  std::string summary() const override { return "remove the mean shear flow: non-affine displacements, fluctuation velocities"; }
+  std::string description() const override {
+    return R"(
+Adds to the trajectory
+  /particles/all/nonaffine_displacement  u(t) = x_u(t) - x_u(0) - x * integral rate (z_u - z0) dt'
+                                         minus the centre-of-mass drift   [length]
+  /particles/all/fluctuation_velocity    dv = v - rate (z - z0') x, z0' chosen per frame so
+                                         that <dv_x> = 0 (needs velocities)   [velocity]
+  /observables/unshear/                  z0, the per-frame velocity-profile slope against the
+                                         imposed rate, the removed drift
+x_u are the unwrapped positions (image flags, each frame's own tilts); the integral
+runs over frame intervals with rate*dt = the change of the box strain, so box flips and
+a varying rate are handled; z0 = zlo of the first frame (LAMMPS's stream reference).
+Quadrature: trapezoid (default; biases D_xx by rate^2 Delta^2 D_zz / 12 for a snapshot
+interval Delta) or hermite (adds Delta^2 (vz_a - vz_b)/12; exact for cubic z(t), helps
+only while Delta is shorter than the velocity decorrelation time).
+
+Example:
+  grantraj import-lammps dump.gz | grantraj unshear | grantraj msd-tensor -o msd.h5)";
+  }
+  void configure(CLI::App& app) override {
+    app.add_option("INPUT", input_, "trajectory document (- = stdin)")->capture_default_str();
+    app.add_option("--quadrature", quadrature_, "trapezoid or hermite")
+        ->check(CLI::IsMember({"trapezoid", "hermite"}))
+        ->capture_default_str();
+    app.add_flag("!--keep-drift", remove_drift_, "do not remove the centre-of-mass drift");
+  }
+  void run() override {
+    auto in = io::InputDocument::open(input_);
+    io::TrajectoryReader tr(in.file(), in.name());
+    const Quadrature q = quadrature_ == "hermite" ? Quadrature::hermite : Quadrature::trapezoid;
+    const bool have_v = tr.has("velocity");
+    if (q == Quadrature::hermite && !have_v)
+      throw DataError("--quadrature hermite needs velocities, and the trajectory has none", in.name());
+    const ShearHistory& sh = tr.shear();
+    if (sh.strain.size() != tr.frames())
+      throw DataError("the trajectory has no shear history (/particles/all/lees_edwards)", in.name());
+    auto out = derive_output(in);
+    for (const char* old : {"/particles/all/nonaffine_displacement", "/particles/all/fluctuation_velocity",
+                            "/observables/unshear"})
+      if (h5::exists(out.file(), old)) H5Ldelete(out.file(), old, H5P_DEFAULT);
+
+    const size_t n = tr.particles(), t = tr.frames();
+    const UnitSystem units;
+    const std::string len_unit = tr.unit("position");
+    const std::string vel_unit = have_v ? tr.unit("velocity") : "";
+    io::ElementWriter u_out(out.file(), "nonaffine_displacement", H5T_NATIVE_DOUBLE, n, len_unit, {});
+    std::optional<io::ElementWriter> dv_out;
+    if (have_v) dv_out.emplace(out.file(), "fluctuation_velocity", H5T_NATIVE_DOUBLE, n, vel_unit, io::Chunking{});
+    const double z0 = t > 0 ? tr.boxes()[0].origin[sh.gradient_axis] : 0.0;
+    Unshear un(tr.properties(), sh.flow_axis, sh.gradient_axis, z0, q, remove_drift_);
+    std::vector<double> u, z0s, slopes, rates;
+    Progress progress("unshear");
+    for (size_t k = 0; k < t; ++k) {
+      const Frame f = tr.frame(k);
+      un.add_frame(f, sh.strain[k], u);
+      u_out.append(u.data());
+      if (have_v) {
+        const double rate = sh.rate.empty() ? sh.nominal_rate : sh.rate[k];
+        const FluctuationFrame fl = fluctuation_velocity(f, rate, sh.flow_axis, sh.gradient_axis);
+        dv_out->append(fl.velocity.data());
+        z0s.push_back(fl.z0);
+        slopes.push_back(fl.profile_slope);
+        rates.push_back(rate);
+      }
+      progress.update(static_cast<double>(k + 1) / static_cast<double>(t), "frame " + std::to_string(k + 1));
+    }
+    progress.finish();
+    u_out.link_time(out.file());
+    if (dv_out) dv_out->link_time(out.file());
+
+    h5::Handle g = h5::create_group(out.file(), "/observables/unshear");
+    h5::write_attr(g, "quadrature", quadrature_);
+    h5::write_scalar<double>(g, "z0_integral", z0, len_unit);
+    h5::write_dataset(g, "drift", un.drift(), {t, 3}, len_unit);
+    if (have_v) {
+      h5::write_dataset(g, "z0", z0s, {t}, len_unit);
+      h5::write_dataset(g, "velocity_profile_slope", slopes, {t}, units.rate());
+      double mean_ratio = 0;
+      for (size_t k = 0; k < t; ++k) mean_ratio += slopes[k] / rates[k];
+      mean_ratio /= static_cast<double>(t);
+      h5::write_scalar<double>(g, "slope_over_shear_rate", mean_ratio, "1");
+      if (std::isfinite(mean_ratio) && std::abs(mean_ratio - 1) > 0.2)
+        warn("the measured velocity profile slope is " + std::to_string(mean_ratio) +
+             " x the imposed shear rate: the flow is not simple shear (banding?) or the rate is wrong");
+    }
+    finish_output(out, in.identity());
+  }
+
+ private:
+  std::string input_ = "-";
+  std::string quadrature_ = "trapezoid";
+  bool remove_drift_ = true;
+};
+
+}  // namespace
+
+std::unique_ptr<Tool> make_unshear() { return std::make_unique<UnshearTool>(); }
+
+}  // namespace grantraj::cli

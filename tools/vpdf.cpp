@@ -1,0 +1,245 @@
+// grantraj vpdf: per-component PDFs and moments of the fluctuation velocity.
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <string_view>
+#include <utility>
+
+#include "grantraj/error.hpp"
+#include "grantraj/io/document.hpp"
+#include "grantraj/io/h5md.hpp"
+#include "grantraj/progress.hpp"
+#include "grantraj/shear_flow.hpp"
+#include "grantraj/velocity_stats.hpp"
+#include "tool.hpp"
+
+namespace grantraj::cli {
+namespace {
+
+constexpr const char* kFluctuation = "/particles/all/fluctuation_velocity/value";
+
+std::vector<double> vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+
+// "A:B" -> [A, B) clipped to [0, total); either bound may be left out.
+std::pair<size_t, size_t> parse_frames(const std::string& s, size_t total) {
+  const auto bad = [&] {
+    return UsageError("--frames wants A:B (0-based frame indices, B excluded, either may be left out), got '" + s + "'");
+  };
+  const auto colon = s.find(':');
+  if (colon == std::string::npos) throw bad();
+  auto bound = [&](std::string_view part, size_t fallback) {
+    if (part.empty()) return fallback;
+    size_t v = 0;
+    const auto [p, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+    if (ec != std::errc() || p != part.data() + part.size()) throw bad();
+    return v;
+  };
+  const std::string_view sv(s);
+  return {bound(sv.substr(0, colon), 0), std::min(bound(sv.substr(colon + 1), total), total)};
+}
+
+class Vpdf final : public Tool {
+ public:
+  std::string name() const override { return "vpdf"; }
+  std::string summary() const override {
+    return "velocity PDFs, variance, excess kurtosis, granular temperature, exponential-tail slope";
+  }
+  std::string description() const override {
+    return R"(
+Statistics of the fluctuation velocity dv = v - rate (z - z0) x (x flow, z gradient),
+z0 chosen per frame so that the frame's mean dv_x vanishes (every grain counts once).
+dv is read from /particles/all/fluctuation_velocity (written by `unshear`) when
+present, else computed per frame from velocity and position with that frame's shear
+rate (lees_edwards/shear_rate; the nominal rate where missing). Each component
+i = x, y, z pools all particles of the selected frames (n samples); m_k are central
+moments:
+  variance_i  = n m_2 / (n - 1)                                     [velocity^2]
+  G2_i        = [(n^2-1) m_4/m_2^2 - 3 (n-1)^2] / ((n-2)(n-3))      excess kurtosis,
+                as scipy.stats.kurtosis(bias=False); NaN if n < 4 or m_2 = 0
+  T           = (variance_x + variance_y + variance_z) / 3          [velocity^2]
+  variance_over_shear_scale_i = variance_i / (rate d)^2, d = mean diameter
+  tail_slope_i = 1 / mean(|x| - u) over |x| > u, x = dv_i/sigma_i    [1/sigma]
+                (threshold MLE of p ~ exp(-beta |x|); error beta/sqrt(n_tail);
+                a Gaussian gives no straight tail, a Laplace law beta = sqrt(2))
+Units: those of the trajectory's velocity (d/tau in reduced granular units), so
+variance and T are in (d/tau)^2; PDF axes and tail slopes are in units of each
+component's sigma_i = sqrt(variance_i).
+Errors: the frames are cut into --blocks contiguous blocks; error = standard
+deviation of the block values / sqrt(blocks). Frames, not particles, because the
+particles of one frame are correlated.
+
+PDFs of x = (dv_i - mean_i)/sigma_i over [-range, range] (units of sigma, samples
+beyond are counted in n_outside), normalised to unit integral over the bins:
+  velocity/pdf      --bins equal bins: bin_center, bin_lower, bin_upper, count, density
+  velocity/pdf_log  log-spaced |x| bins mirrored about 0 (tails on log axes): a middle
+                    bin |x| < range/100, then bins/2 per side; centres are geometric means
+Two passes over the frames (sigma first), memory of one frame.
+
+Output: the input document plus /observables/velocity/{variance, variance_error,
+variance_over_shear_scale, excess_kurtosis, excess_kurtosis_error, T, T_error,
+tail_slope, tail_slope_error, n_samples, mean, n_tail, n_outside, n_frames,
+shear_rate, mean_diameter, pdf/..., pdf_log/...}, each with a `unit` attribute.
+
+Example:
+  grantraj import-lammps dump.gz | grantraj vpdf | grantraj export - velocity/pdf
+  grantraj vpdf run.h5 --skip-strain 1 --tail-threshold 3 -o vpdf.h5)";
+  }
+  void configure(CLI::App& app) override {
+    app.add_option("INPUT", input_, "trajectory document (- = stdin)")->capture_default_str();
+    app.add_option("--bins", opt_.bins, "PDF bins (linear; the log PDF has 2*(bins/2)+1)")
+        ->check(CLI::Range(size_t{2}, size_t{1} << 24))
+        ->capture_default_str();
+    app.add_option("--range", opt_.range, "PDF half-width in units of sigma")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    app.add_option("--tail-threshold", opt_.tail_threshold, "u: the tail fit uses |dv|/sigma > u")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+    app.add_option("--blocks", blocks_, "contiguous blocks of frames for the error bars (>= 5)")
+        ->check(CLI::Range(size_t{5}, size_t{1} << 24))
+        ->capture_default_str();
+    app.add_option("--skip-strain", skip_strain_, "ignore frames whose |strain| since the first frame is below this (transients)")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--frames", frames_, "frames A:B to use (0-based, B excluded; default all)");
+  }
+  void run() override {
+    auto in = io::InputDocument::open(input_);
+    io::TrajectoryReader tr(in.file(), in.name());
+    const size_t n = tr.particles();
+    const ShearHistory& sh = tr.shear();
+
+    // Where dv comes from.
+    const bool stored = h5::exists(in.file(), kFluctuation);
+    h5::Handle dv_set;
+    std::string vel_unit;
+    if (stored) {
+      dv_set = h5::open_dataset(in.file(), kFluctuation);
+      const auto dims = h5::shape(dv_set);
+      if (dims.size() != 3 || dims[0] != tr.frames() || dims[1] != n || dims[2] != 3)
+        throw DataError("fluctuation_velocity is not a [T][N][3] element of this trajectory",
+                        in.name() + ":" + kFluctuation);
+      if (h5::has_attr(dv_set, "unit")) vel_unit = h5::read_attr_string(dv_set, "unit");
+    } else {
+      if (!tr.has("velocity"))
+        throw DataError("the trajectory has no velocities; dump vx vy vz in LAMMPS and import again",
+                        in.name() + ":/particles/all/velocity");
+      vel_unit = tr.unit("velocity");
+      if (sh.strain.empty() && !std::isfinite(sh.nominal_rate))
+        warn("no shear history (/particles/all/lees_edwards): dv = v - <v> per frame");
+    }
+    if (vel_unit.empty()) vel_unit = UnitSystem{}.velocity();
+    auto rate_of = [&](size_t k) {
+      if (k < sh.rate.size() && std::isfinite(sh.rate[k])) return sh.rate[k];
+      return std::isfinite(sh.nominal_rate) ? sh.nominal_rate : 0.0;
+    };
+
+    // Which frames.
+    auto [first, last] = parse_frames(frames_, tr.frames());
+    std::vector<size_t> use;
+    if (skip_strain_ > 0 && sh.strain.size() != tr.frames())
+      throw DataError("--skip-strain needs the strain history (/particles/all/lees_edwards), and there is none",
+                      in.name());
+    for (size_t k = first; k < last; ++k)
+      if (skip_strain_ <= 0 || std::abs(sh.strain[k] - sh.strain[0]) >= skip_strain_) use.push_back(k);
+    if (use.empty())
+      throw DataError("no frames left to analyse (" + std::to_string(tr.frames()) + " frames; --frames '" + frames_ +
+                          "', --skip-strain " + std::to_string(skip_strain_) + ")",
+                      in.name());
+
+    // dv of frame k into `dv`; memory of one frame.
+    Frame f;
+    std::vector<double> dv(3 * n);
+    auto load = [&](size_t k) {
+      if (n == 0) return;
+      if (stored) {
+        h5::read_slab(dv_set.get(), {k, 0, 0}, {1, n, 3}, dv.data());
+        return;
+      }
+      f.position.resize(3 * n);
+      f.velocity.resize(3 * n);
+      tr.read_frame("position", k, f.position.data());
+      tr.read_frame("velocity", k, f.velocity.data());
+      dv = fluctuation_velocity(f, rate_of(k), sh.flow_axis, sh.gradient_axis).velocity;
+    };
+    Progress progress("vpdf");
+    const double total = 2.0 * static_cast<double>(use.size());
+    VelocityMoments moments(blocks_);
+    for (size_t i = 0; i < use.size(); ++i) {
+      load(use[i]);
+      moments.accumulate(dv.data(), n);
+      progress.update(static_cast<double>(i + 1) / total, "moments, frame " + std::to_string(use[i]));
+    }
+    const VelocityMomentsResult mr = moments.reduce();
+    VelocityDistribution dist(mr, opt_);
+    for (size_t i = 0; i < use.size(); ++i) {
+      load(use[i]);
+      dist.accumulate(dv.data(), n);
+      progress.update((static_cast<double>(use.size() + i) + 1) / total, "PDFs, frame " + std::to_string(use[i]));
+    }
+    progress.finish();
+    const VelocityDistributionResult dr = dist.reduce();
+
+    // The shear scale: the nominal rate, else the mean rate of the frames used.
+    double rate = sh.nominal_rate;
+    if (!std::isfinite(rate) || rate == 0) {
+      rate = 0;
+      for (size_t k : use) rate += rate_of(k) / static_cast<double>(use.size());
+    }
+    const auto& diam = tr.properties().diameter;
+    double d = 0;
+    for (double x : diam) d += x / static_cast<double>(diam.size());
+    const auto scaled = variance_over_shear_scale(mr.variance, rate, d);
+
+    auto out = derive_output(in, {"observables/velocity"});
+    const std::string v2 = "(" + vel_unit + ")^2";
+    const std::string len_unit = tr.unit("position").empty() ? UnitSystem{}.length : tr.unit("position");
+    h5::Handle g = h5::create_group(out.file(), "/observables/velocity");
+    h5::write_attr(g, "source", stored ? "/particles/all/fluctuation_velocity" : "velocity and position, per-frame z0");
+    h5::write_attr(g, "frames", std::to_string(first) + ":" + std::to_string(last));
+    h5::write_attr(g, "skip_strain", skip_strain_);
+    h5::write_attr(g, "blocks", static_cast<int64_t>(blocks_));
+    h5::write_attr(g, "range_sigma", opt_.range);
+    h5::write_attr(g, "tail_threshold_sigma", opt_.tail_threshold);
+    h5::write_dataset(g, "mean", vec(mr.mean), {3}, vel_unit);
+    h5::write_dataset(g, "variance", vec(mr.variance), {3}, v2);
+    h5::write_dataset(g, "variance_error", vec(mr.variance_error), {3}, v2);
+    h5::write_dataset(g, "variance_over_shear_scale", vec(scaled), {3}, "1");
+    h5::write_dataset(g, "excess_kurtosis", vec(mr.excess_kurtosis), {3}, "1");
+    h5::write_dataset(g, "excess_kurtosis_error", vec(mr.excess_kurtosis_error), {3}, "1");
+    h5::write_scalar<double>(g, "T", mr.temperature, v2);
+    h5::write_scalar<double>(g, "T_error", mr.temperature_error, v2);
+    h5::write_dataset(g, "tail_slope", vec(dr.tail_slope), {3}, "1/sigma");
+    h5::write_dataset(g, "tail_slope_error", vec(dr.tail_slope_error), {3}, "1/sigma");
+    h5::write_dataset(g, "n_tail", std::vector<int64_t>(dr.n_tail.begin(), dr.n_tail.end()), {3}, "1");
+    h5::write_dataset(g, "n_outside", std::vector<int64_t>(dr.linear.outside.begin(), dr.linear.outside.end()), {3}, "1");
+    h5::write_scalar<int64_t>(g, "n_samples", static_cast<int64_t>(mr.n_samples), "1");
+    h5::write_scalar<int64_t>(g, "n_frames", static_cast<int64_t>(mr.frames), "1");
+    h5::write_scalar<double>(g, "shear_rate", rate, UnitSystem{}.rate());
+    h5::write_scalar<double>(g, "mean_diameter", d, len_unit);
+    write_pdf(out.file(), "/observables/velocity/pdf", dr.linear);
+    write_pdf(out.file(), "/observables/velocity/pdf_log", dr.log);
+    finish_output(out, in.identity());
+  }
+
+ private:
+  static void write_pdf(hid_t file, const std::string& path, const Histogram& h) {
+    const hsize_t k = h.size();
+    h5::Handle g = h5::create_group(file, path);
+    h5::write_dataset(g, "bin_center", h.center, {k}, "sigma");
+    h5::write_dataset(g, "bin_lower", std::vector<double>(h.edges.begin(), h.edges.end() - 1), {k}, "sigma");
+    h5::write_dataset(g, "bin_upper", std::vector<double>(h.edges.begin() + 1, h.edges.end()), {k}, "sigma");
+    h5::write_dataset(g, "density", h.density, {k, 3}, "1/sigma");
+    h5::write_dataset(g, "count", std::vector<int64_t>(h.count.begin(), h.count.end()), {k, 3}, "1");
+  }
+  std::string input_ = "-";
+  DistributionOptions opt_;
+  size_t blocks_ = 10;
+  double skip_strain_ = 0;
+  std::string frames_ = ":";
+};
+
+}  // namespace
+
+std::unique_ptr<Tool> make_vpdf() { return std::make_unique<Vpdf>(); }
+
+}  // namespace grantraj::cli
