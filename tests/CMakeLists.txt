@@ -33,6 +33,10 @@ set_tests_properties(cli_ktcompare PROPERTIES LABELS cli)
 add_test(NAME cli_vpdf COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_vpdf.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_vpdf PROPERTIES LABELS cli)
 
+# The whole diffusion chain on a LAMMPS run, through pipes.
+add_test(NAME pipeline_lammps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_pipeline.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(pipeline_lammps PROPERTIES LABELS "lammps;diffusion")
+
 # h5py reads what we write (Debian's python3 with python3-h5py).
 find_program(GRANTRAJ_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME python_h5py COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_h5py_read.py

@@ -167,7 +167,10 @@ Example:
     const Sourced phi = solid_fraction(in);
     const Sourced e =
         parameter(in, restitution_, "restitution", "--restitution E (the e_n of the contact law)", "1");
-    const Sourced d = parameter(in, diameter_, "diameter", "--diameter D (1 in reduced units)", "d");
+    const Sourced d = diameter_ || h5::exists(in.file(), std::string(kScene) + "/diameter") ||
+                              !h5::exists(in.file(), "/particles/all/diameter")
+                          ? parameter(in, diameter_, "diameter", "--diameter D (1 in reduced units)", "d")
+                          : mean_diameter(in);
     const Sourced rate =
         parameter(in, shear_rate_, "shear_rate", "--shear-rate RATE (the imposed rate)", "1/tau");
     // Where a value came from, for messages: the document's dataset, or the option.
@@ -227,6 +230,15 @@ Example:
     if (option) return {*option, flag.substr(0, flag.find(' ')), unit};
     if (!h5::exists(in.file(), path)) throw DataError("missing " + path + ": pass " + flag, in.name());
     return {read_number(in, path), path, unit_of(in, path, unit)};
+  }
+
+  // The mean grain diameter of the trajectory (the paper's d for a polydisperse packing).
+  static Sourced mean_diameter(const io::InputDocument& in) {
+    const auto dia = h5::read_dataset<double>(in.file(), "/particles/all/diameter");
+    if (dia.empty()) throw DataError("no grains to take the diameter from: pass --diameter", in.name());
+    double sum = 0;
+    for (double v : dia) sum += v;
+    return {sum / static_cast<double>(dia.size()), "mean of /particles/all/diameter", "d"};
   }
 
   Sourced solid_fraction(const io::InputDocument& in) const {

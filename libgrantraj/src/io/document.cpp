@@ -1,7 +1,6 @@
 #include "grantraj/io/document.hpp"
 
 #include <fcntl.h>
-#include <hdf5_hl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -82,8 +81,14 @@ InputDocument InputDocument::open(const std::string& path) {
     if (doc.image_.empty()) throw DataError("empty input (expected an HDF5 document)", "stdin");
     if (!has_hdf5_signature(doc.image_.data(), doc.image_.size()))
       throw DataError("not an HDF5 document", "stdin");
-    const hid_t id = H5LTopen_file_image(doc.image_.data(), doc.image_.size(),
-                                         H5LT_FILE_IMAGE_DONT_COPY | H5LT_FILE_IMAGE_DONT_RELEASE);
+    // Core driver + H5Pset_file_image (which copies the bytes): H5LTopen_file_image's
+    // callbacks leak their bookkeeping in HDF5 1.10 (LeakSanitizer sees it).
+    h5::Handle fapl = file_access();
+    H5Pset_fapl_core(fapl, 1 << 20, 0);
+    if (H5Pset_file_image(fapl, doc.image_.data(), doc.image_.size()) < 0)
+      throw DataError("cannot hold the HDF5 document in memory", "stdin");
+    std::vector<char>().swap(doc.image_);  // the property list has its own copy
+    const hid_t id = H5Fopen("grantraj-stdin.h5", H5F_ACC_RDONLY, fapl);
     if (id < 0) throw DataError("cannot open the HDF5 document (corrupt?)", "stdin");
     doc.file_ = h5::Handle(id);
     return doc;
