@@ -1,4 +1,5 @@
 // grantraj show: a human summary of any grantraj document.
+#include <cmath>
 #include <cstdio>
 
 #include "grantraj/io/document.hpp"
@@ -14,6 +15,77 @@ std::string shape_string(const std::vector<hsize_t>& dims) {
   std::string s;
   for (auto d : dims) s += "[" + std::to_string(d) + "]";
   return s;
+}
+
+// Small readers for the observables summary; absent datasets read as NaN.
+double scalar(hid_t f, const std::string& p) {
+  return h5::exists(f, p) ? h5::read_dataset<double>(f, p).at(0) : std::nan("");
+}
+std::vector<double> values(hid_t f, const std::string& p, size_t n) {
+  if (!h5::exists(f, p)) return std::vector<double>(n, std::nan(""));
+  auto v = h5::read_dataset<double>(f, p);
+  v.resize(n, std::nan(""));
+  return v;
+}
+std::string unit_at(hid_t f, const std::string& p) {
+  if (!h5::exists(f, p)) return "";
+  h5::Handle d = h5::open_dataset(f, p);
+  return h5::has_attr(d, "unit") ? h5::read_attr_string(d, "unit") : "";
+}
+
+// The results of the analysis tools, as a table a person reads.
+void print_observables(hid_t f) {
+  static const char* ax = "xyz";
+  if (h5::exists(f, "/observables/diffusion/D")) {
+    const std::string g = "/observables/diffusion/";
+    const auto D = values(f, g + "D", 9), E = values(f, g + "D_error", 9), w = values(f, g + "fit_strain", 2);
+    std::printf("self-diffusion tensor [%s], fitted over lag strain %.3g..%.3g, %g blocks:\n",
+                unit_at(f, g + "D").c_str(), w[0], w[1], scalar(f, g + "blocks"));
+    for (auto [a, b] : {std::pair{0, 0}, {2, 2}, {1, 1}, {0, 2}, {0, 1}, {1, 2}})
+      std::printf("  D_%c%c  %12.5g +- %.2g\n", ax[a], ax[b], D[3 * a + b], E[3 * a + b]);
+    const auto ev = values(f, g + "eigenvalues", 3), ee = values(f, g + "eigenvalues_error", 3);
+    std::printf("  eigenvalues %.5g +- %.2g, %.5g +- %.2g, %.5g +- %.2g; anisotropy %.4g +- %.2g\n", ev[0], ee[0],
+                ev[1], ee[1], ev[2], ee[2], scalar(f, g + "anisotropy"), scalar(f, g + "anisotropy_error"));
+  }
+  if (h5::exists(f, "/observables/msd/alpha")) {
+    const auto s = h5::read_dataset<double>(f, "/observables/msd/lag_strain");
+    const auto a = h5::read_dataset<double>(f, "/observables/msd/alpha");
+    std::printf("local exponent alpha = d ln MSD / d ln lag (xx yy zz), mean over lag-strain ranges:\n");
+    const double edges[] = {0, 0.2, 1, 3, 1e300};
+    for (int r = 0; r < 4; ++r) {
+      double sum[3] = {0, 0, 0};
+      int n = 0;
+      for (size_t i = 0; i < s.size(); ++i)
+        if (s[i] > edges[r] && s[i] <= edges[r + 1] && std::isfinite(a[3 * i]) && std::isfinite(a[3 * i + 1])) {
+          for (int d = 0; d < 3; ++d) sum[d] += a[3 * i + d];
+          ++n;
+        }
+      if (n == 0) continue;
+      std::printf("  strain %-9s %6.3f %6.3f %6.3f\n",
+                  (r == 3 ? std::string("> 3") : std::to_string(edges[r]).substr(0, 3) + "-" + std::to_string(edges[r + 1]).substr(0, 3)).c_str(),
+                  sum[0] / n, sum[1] / n, sum[2] / n);
+    }
+  }
+  if (h5::exists(f, "/observables/velocity/T")) {
+    const std::string g = "/observables/velocity/";
+    const auto v = values(f, g + "variance", 3), ve = values(f, g + "variance_error", 3);
+    const auto vs = values(f, g + "variance_over_shear_scale", 3);
+    const auto k = values(f, g + "excess_kurtosis", 3), ke = values(f, g + "excess_kurtosis_error", 3);
+    const auto ts = values(f, g + "tail_slope", 3), te = values(f, g + "tail_slope_error", 3);
+    std::printf("velocity fluctuations [%s]:\n", unit_at(f, g + "variance").c_str());
+    for (int d = 0; d < 3; ++d)
+      std::printf("  %c  variance %10.4g +- %.2g (%.4g (gdot d)^2)  excess kurtosis %6.3f +- %.2g  tail slope %.3f +- %.2g\n",
+                  ax[d], v[d], ve[d], vs[d], k[d], ke[d], ts[d], te[d]);
+    std::printf("  granular temperature T = %.5g +- %.2g\n", scalar(f, g + "T"), scalar(f, g + "T_error"));
+  }
+  if (h5::exists(f, "/observables/kinetic_theory/xi")) {
+    const std::string g = "/observables/kinetic_theory/";
+    std::printf("kinetic theory: phi %.4g, e_n %.3g, g0 %.4g, D_KT %.5g +- %.2g, xi = D_yy/D_KT = %.4g +- %.2g,\n"
+                "  (tr D/3)/(0.05 gdot d^2) = %.4g +- %.2g\n",
+                scalar(f, g + "phi"), scalar(f, g + "restitution"), scalar(f, g + "g0"), scalar(f, g + "D_KT"),
+                scalar(f, g + "D_KT_error"), scalar(f, g + "xi"), scalar(f, g + "xi_error"),
+                scalar(f, g + "empirical_ratio"), scalar(f, g + "empirical_ratio_error"));
+  }
 }
 
 class Show final : public Tool {
@@ -33,6 +105,7 @@ Example:
   bool writes_document() const override { return false; }
   void configure(CLI::App& app) override {
     app.add_option("INPUT", input_, "document to describe (- = stdin)")->capture_default_str();
+    app.add_flag("!--brief", all_, "skip the list of datasets");
   }
   void run() override {
     auto doc = io::InputDocument::open(input_);
@@ -66,8 +139,10 @@ Example:
         std::printf("\n");
       }
     }
-    std::printf("datasets:\n");
+    print_observables(doc.file());
+    if (all_) std::printf("datasets:\n");
     for (const auto& p : io::exportable_paths(doc.file())) {
+      if (!all_) break;
       h5::Handle d = h5::open_dataset(doc.file(), p);
       const std::string unit = h5::has_attr(d, "unit") ? " [" + h5::read_attr_string(d, "unit") + "]" : "";
       std::printf("  %-52s %s%s\n", p.c_str(), shape_string(h5::shape(d)).c_str(), unit.c_str());
@@ -82,6 +157,7 @@ Example:
 
  private:
   std::string input_ = "-";
+  bool all_ = true;
 };
 
 }  // namespace
