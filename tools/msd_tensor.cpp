@@ -1,5 +1,6 @@
 // grantraj msd-tensor: the non-affine MSD tensor over all time origins and the
 // self-diffusion tensor with block-averaged error bars.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -45,6 +46,8 @@ Error bars: the run is cut into --blocks B independent time blocks; D (and its
 eigenvalues and anisotropy) are fitted in each, error = std/sqrt(B). Not a bootstrap
 over grains: grains in a dense flow move collectively and are not independent.
 Anisotropy = sqrt(((D1-D2)^2+(D2-D3)^2+(D3-D1)^2) / (2 (D1^2+D2^2+D3^2))), D_k eigenvalues.
+--diameter-bins K adds /observables/diffusion_by_diameter/{bin_edges, count, D, D_error}
+for K equal-width bins of grain diameter (same window, same blocks).
 Units: M in length^2, D in length^2/time (d^2/tau in reduced units). Frames must be
 evenly spaced in time.
 
@@ -65,6 +68,8 @@ Example:
         ->expected(2);
     app.add_option("--log-lags", log_lags_, "write about K log-spaced lags instead of all")->check(CLI::Range(2, 1000000));
     app.add_flag("--direct", direct_, "O(T^2) direct sum instead of FFT (for checking)");
+    app.add_option("--diameter-bins", diameter_bins_, "also D per bin of K equal-width diameter bins")
+        ->check(CLI::Range(1, 100));
     app.add_option("--memory", memory_, "memory for one block of particles, e.g. 512M, 2G")->capture_default_str();
   }
   void run() override {
@@ -117,7 +122,7 @@ Example:
                       in.name());
     const diffusion::Fit fit = diffusion::fit(r, dt, lo, hi);
 
-    auto out = derive_output(in, {"observables/msd", "observables/diffusion"});
+    auto out = derive_output(in, {"observables/msd", "observables/diffusion", "observables/diffusion_by_diameter"});
     const std::string len = tr.unit(field_);
     const std::string tu = "tau";
     const std::string len2 = len + "^2";
@@ -166,6 +171,36 @@ Example:
     h5::write_scalar<double>(d, "anisotropy_error", fit.anisotropy_error, "1");
     h5::write_scalar<int64_t>(d, "blocks", static_cast<int64_t>(fit.blocks));
     h5::write_attr(d, "error_method", std::string("block averaging over independent time blocks: std/sqrt(B)"));
+    if (diameter_bins_ > 0) {
+      // Equal-width bins over [d_min, d_max]; the top edge belongs to the last bin.
+      const auto& dia = tr.properties().diameter;
+      const auto [mn, mx] = std::minmax_element(dia.begin(), dia.end());
+      const size_t nbins = diameter_bins_;
+      std::vector<double> edges(nbins + 1);
+      for (size_t b = 0; b <= nbins; ++b) edges[b] = *mn + (*mx - *mn) * static_cast<double>(b) / static_cast<double>(nbins);
+      std::vector<int> group(dia.size());
+      for (size_t i = 0; i < dia.size(); ++i) {
+        const double w = *mx > *mn ? (dia[i] - *mn) / (*mx - *mn) : 0.0;
+        group[i] = static_cast<int>(std::min(nbins - 1, static_cast<size_t>(w * static_cast<double>(nbins))));
+      }
+      const auto per_bin = msd::compute_groups(
+          t, tr.particles(), [&](size_t p0, size_t p1, double* o) { tr.read_particles(field_, p0, p1, o); }, opt,
+          group, nbins);
+      std::vector<double> Db, Eb;
+      std::vector<int64_t> count;
+      for (const auto& res : per_bin) {
+        count.push_back(static_cast<int64_t>(res.particles));
+        diffusion::Fit fb;
+        if (res.particles > 0) fb = diffusion::fit(res, dt, lo, hi);
+        for (double v : mat(fb.D)) Db.push_back(res.particles > 0 ? v : std::nan(""));
+        for (double v : mat(fb.D_error)) Eb.push_back(v);
+      }
+      h5::Handle gb = h5::create_group(out.file(), "/observables/diffusion_by_diameter");
+      h5::write_dataset(gb, "bin_edges", edges, {nbins + 1}, tr.unit("position"));
+      h5::write_dataset(gb, "count", count, {nbins});
+      h5::write_dataset(gb, "D", Db, {nbins, 3, 3}, dunit);
+      h5::write_dataset(gb, "D_error", Eb, {nbins, 3, 3}, dunit);
+    }
     finish_output(out, in.identity());
 
     if (!quiet()) {
@@ -181,7 +216,7 @@ Example:
 
  private:
   std::string input_ = "-", field_ = "nonaffine_displacement", memory_ = "512M";
-  size_t blocks_ = 8, log_lags_ = 0;
+  size_t blocks_ = 8, log_lags_ = 0, diameter_bins_ = 0;
   std::vector<double> fit_strain_, fit_time_;
   bool direct_ = false;
 };

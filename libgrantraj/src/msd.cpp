@@ -89,17 +89,26 @@ void add_direct(const double* s, size_t t, double* acc) {
     }
 }
 
-Result compute(size_t frames, size_t particles, const std::function<void(size_t, size_t, double*)>& read_block,
-               const Options& opt, const std::function<void(double)>& progress) {
+std::vector<Result> compute_groups(size_t frames, size_t particles,
+                                   const std::function<void(size_t, size_t, double*)>& read_block,
+                                   const Options& opt, const std::vector<int>& group, size_t ngroups,
+                                   const std::function<void(double)>& progress) {
   if (opt.blocks < 1) throw std::invalid_argument("msd: blocks must be >= 1");
-  Result r;
-  r.frames = frames;
-  r.particles = particles;
-  r.full.assign(frames * 6, 0.0);
-  r.block_frames = opt.blocks > 1 ? frames / opt.blocks : 0;
-  const size_t nb = r.block_frames >= 2 ? opt.blocks : 0;
-  r.blocks.assign(nb, std::vector<double>(r.block_frames * 6, 0.0));
-  if (frames == 0 || particles == 0) return r;
+  if (group.size() != particles) throw std::invalid_argument("msd: one group index per particle");
+  const size_t block_frames = opt.blocks > 1 ? frames / opt.blocks : 0;
+  const size_t nb = block_frames >= 2 ? opt.blocks : 0;
+  std::vector<Result> res(ngroups);
+  std::vector<size_t> members(ngroups, 0);
+  for (int g : group)
+    if (g >= 0) ++members.at(static_cast<size_t>(g));
+  for (size_t g = 0; g < ngroups; ++g) {
+    res[g].frames = frames;
+    res[g].particles = members[g];
+    res[g].full.assign(frames * 6, 0.0);
+    res[g].block_frames = block_frames;
+    res[g].blocks.assign(nb, std::vector<double>(block_frames * 6, 0.0));
+  }
+  if (frames == 0 || particles == 0) return res;
   const size_t per_particle = frames * 3 * sizeof(double);
   const size_t chunk = std::clamp<size_t>(opt.memory_bytes / std::max<size_t>(per_particle, 1), 1, particles);
   std::vector<double> buf(chunk * frames * 3);
@@ -109,39 +118,52 @@ Result compute(size_t frames, size_t particles, const std::function<void(size_t,
     read_block(p0, p1, buf.data());
 #pragma omp parallel num_threads(threads)
     {
-      std::vector<double> series(frames * 3), acc(frames * 6, 0.0);
-      std::vector<std::vector<double>> bacc(nb, std::vector<double>(r.block_frames * 6, 0.0));
+      std::vector<double> series(frames * 3);
+      std::vector<std::vector<double>> acc(ngroups, std::vector<double>(frames * 6, 0.0));
+      std::vector<std::vector<std::vector<double>>> bacc(
+          ngroups, std::vector<std::vector<double>>(nb, std::vector<double>(block_frames * 6, 0.0)));
       std::unique_ptr<TensorFFT> fft, bfft;
       if (!opt.direct) {
         fft = std::make_unique<TensorFFT>(frames);
-        if (nb) bfft = std::make_unique<TensorFFT>(r.block_frames);
+        if (nb) bfft = std::make_unique<TensorFFT>(block_frames);
       }
 #pragma omp for schedule(static)
       for (size_t i = 0; i < np; ++i) {
+        const int g = group[p0 + i];
+        if (g < 0) continue;
+        const size_t gi = static_cast<size_t>(g);
         for (size_t k = 0; k < frames; ++k)
           for (int d = 0; d < 3; ++d) series[3 * k + d] = buf[(k * np + i) * 3 + d];
-        if (opt.direct) add_direct(series.data(), frames, acc.data());
-        else fft->add(series.data(), acc.data());
+        if (opt.direct) add_direct(series.data(), frames, acc[gi].data());
+        else fft->add(series.data(), acc[gi].data());
         for (size_t b = 0; b < nb; ++b) {
-          const double* seg = &series[3 * b * r.block_frames];
-          if (opt.direct) add_direct(seg, r.block_frames, bacc[b].data());
-          else bfft->add(seg, bacc[b].data());
+          const double* seg = &series[3 * b * block_frames];
+          if (opt.direct) add_direct(seg, block_frames, bacc[gi][b].data());
+          else bfft->add(seg, bacc[gi][b].data());
         }
       }
 #pragma omp critical
-      {
-        for (size_t j = 0; j < acc.size(); ++j) r.full[j] += acc[j];
+      for (size_t g = 0; g < ngroups; ++g) {
+        for (size_t j = 0; j < acc[g].size(); ++j) res[g].full[j] += acc[g][j];
         for (size_t b = 0; b < nb; ++b)
-          for (size_t j = 0; j < bacc[b].size(); ++j) r.blocks[b][j] += bacc[b][j];
+          for (size_t j = 0; j < bacc[g][b].size(); ++j) res[g].blocks[b][j] += bacc[g][b][j];
       }
     }
     if (progress) progress(static_cast<double>(p1) / static_cast<double>(particles));
   }
-  const double inv = 1.0 / static_cast<double>(particles);
-  for (double& v : r.full) v *= inv;
-  for (auto& b : r.blocks)
-    for (double& v : b) v *= inv;
-  return r;
+  for (size_t g = 0; g < ngroups; ++g) {
+    if (members[g] == 0) continue;
+    const double inv = 1.0 / static_cast<double>(members[g]);
+    for (double& v : res[g].full) v *= inv;
+    for (auto& b : res[g].blocks)
+      for (double& v : b) v *= inv;
+  }
+  return res;
+}
+
+Result compute(size_t frames, size_t particles, const std::function<void(size_t, size_t, double*)>& read_block,
+               const Options& opt, const std::function<void(double)>& progress) {
+  return compute_groups(frames, particles, read_block, opt, std::vector<int>(particles, 0), 1, progress).at(0);
 }
 
 }  // namespace grantraj::msd

@@ -281,3 +281,42 @@ TEST(Diffusion, DegenerateCases) {
   EXPECT_EQ(lags.back(), 999u);
   EXPECT_TRUE(std::is_sorted(lags.begin(), lags.end()));
 }
+
+TEST(Diffusion, GroupsPartitionTheAverage) {
+  // Per-group averages weighted by their sizes give back the all-particle average;
+  // particles in group -1 are left out.
+  const SyntheticRun r = brownian_run(30, 200, known_D(), 0.02, 1.0, 51);
+  const size_t n = 30, t = 200;
+  std::vector<double> all;
+  Unshear un(r.props, 0, 2, -5.0, Quadrature::trapezoid);
+  std::vector<double> u;
+  for (size_t k = 0; k < t; ++k) {
+    un.add_frame(r.frames[k], r.strain[k], u);
+    all.insert(all.end(), u.begin(), u.end());
+  }
+  auto read = [&](size_t p0, size_t p1, double* out) {
+    for (size_t k = 0; k < t; ++k)
+      for (size_t i = p0; i < p1; ++i)
+        for (int d = 0; d < 3; ++d) out[(k * (p1 - p0) + (i - p0)) * 3 + d] = all[(k * n + i) * 3 + d];
+  };
+  msd::Options opt;
+  opt.blocks = 4;
+  opt.memory_bytes = 7 * t * 3 * sizeof(double);  // 7 particles per block: exercises the blocking
+  const msd::Result whole = msd::compute(t, n, read, opt);
+  std::vector<int> group(n);
+  for (size_t i = 0; i < n; ++i) group[i] = static_cast<int>(i % 3) - 1;  // -1, 0, 1
+  const auto parts = msd::compute_groups(t, n, read, opt, group, 2);
+  ASSERT_EQ(parts.size(), 2u);
+  EXPECT_EQ(parts[0].particles, 10u);
+  std::vector<int> only01(n);
+  for (size_t i = 0; i < n; ++i) only01[i] = group[i] < 0 ? -1 : 0;
+  const msd::Result both = msd::compute_groups(t, n, read, opt, only01, 1)[0];
+  for (size_t j = 0; j < t * 6; ++j)
+    EXPECT_NEAR(both.full[j], 0.5 * (parts[0].full[j] + parts[1].full[j]), 1e-12 * (1 + std::abs(both.full[j])));
+  EXPECT_NEAR(whole.full[50 * 6], (10 * both.full[50 * 6] * 2 + 10 * msd::compute_groups(t, n, read, opt, [&] {
+                                     std::vector<int> g(n);
+                                     for (size_t i = 0; i < n; ++i) g[i] = group[i] < 0 ? 0 : -1;
+                                     return g;
+                                   }(), 1)[0].full[50 * 6]) / 30,
+              1e-12);
+}

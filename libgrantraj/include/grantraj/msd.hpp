@@ -62,8 +62,14 @@ struct Result {
 
 //! Reads particles in blocks through `read_block(p0, p1, out[T][p1-p0][3])` and averages
 //! the MSD tensor over particles, for the whole run and for each time block.
-Result compute(size_t frames, size_t particles,
-               const std::function<void(size_t, size_t, double*)>& read_block, const Options& opt,
-               const std::function<void(double)>& progress = {});
+//! With `group` (one index in [0, G) per particle, or -1 to leave it out) the averages
+//! are taken per group instead, one Result per group, in the same pass over the data.
+std::vector<Result> compute_groups(size_t frames, size_t particles,
+                                   const std::function<void(size_t, size_t, double*)>& read_block,
+                                   const Options& opt, const std::vector<int>& group, size_t groups,
+                                   const std::function<void(double)>& progress = {});
+//! All particles in one group.
+Result compute(size_t frames, size_t particles, const std::function<void(size_t, size_t, double*)>& read_block,
+               const Options& opt, const std::function<void(double)>& progress = {});
 
 }  // namespace grantraj::msd
