@@ -1,5 +1,9 @@
 # Benchmarks, run by hand (never by ctest): see bench/README.md.
 #   bench_h5md_layout           chunk shapes of the H5MD [T][N][3] datasets
+#   bench_read_positions        reading a [T][N][3] element in particle blocks, as msd-tensor does
 #   bench/import_throughput.sh  import-lammps vs cat, zcat and MDAnalysis (a script)
+#   bench/msd_throughput.sh     msd-tensor (FFT, --direct) vs MDAnalysis EinsteinMSD and plain reads (a script)
 add_executable(bench_h5md_layout h5md_layout.cpp)
 target_link_libraries(bench_h5md_layout PRIVATE grantraj::grantraj CLI11::CLI11 grantraj_warnings)
+add_executable(bench_read_positions read_positions.cpp)
+target_link_libraries(bench_read_positions PRIVATE grantraj::grantraj CLI11::CLI11 grantraj_warnings)
