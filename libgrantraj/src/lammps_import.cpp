@@ -139,9 +139,11 @@ struct TiltTrack {
 };
 
 // Integer columns arrive as doubles (exact below 2^53); flags and types must fit int32.
-int32_t to_int32(double v, const char* what, const std::string& where) {
-  if (!(std::abs(v) <= 2147483647.0))
-    throw DataError(std::string(what) + " " + std::to_string(v) + " does not fit a 32-bit integer", where);
+// The message is built only on failure: this runs for every atom and component.
+template <class Where>
+int32_t to_int32(double v, const char* what, const Where& where) {
+  if (!(std::abs(v) <= 2147483647.0)) [[unlikely]]
+    throw DataError(std::string(what) + " " + std::to_string(v) + " does not fit a 32-bit integer", where());
   return static_cast<int32_t>(v);
 }
 
@@ -330,7 +332,7 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
   for (size_t a = 0; a < n; ++a) {
     const double* r = &raw[a * nsel];
     const size_t i = static_cast<size_t>(index.row(ids[a]));
-    if (s_type >= 0) props.species[i] = to_int32(r[s_type], "atom type", name + ": " + first.where());
+    if (s_type >= 0) props.species[i] = to_int32(r[s_type], "atom type", [&] { return name + ": " + first.where(); });
     if (s_diam >= 0) props.diameter[i] = r[s_diam];
     if (s_rad >= 0) props.diameter[i] = 2 * r[s_rad];
     if (s_mass >= 0) props.mass[i] = r[s_mass];
@@ -411,6 +413,7 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
     const bool check_defect = fields.velocity && flags_given && wrapped_form && k > 0 && flipped && rate;
 
     const Eigen::Matrix3d inv_edges_t = box.edges.transpose().inverse();
+    const auto where_frame = [&] { return name + ": " + h.where(); };
     std::fill(seen.begin(), seen.end(), 0);
     for (size_t a = 0; a < n; ++a) {
       const double* r = &raw[a * nsel];
@@ -427,13 +430,13 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
         case PositionForm::scaled: x = box.from_fractional(x); [[fallthrough]];
         case PositionForm::wrapped:
           if (flags_given)
-            for (int d = 0; d < 3; ++d) im[d] = to_int32(r[s_img[d]], "image flag", name + ": " + h.where());
+            for (int d = 0; d < 3; ++d) im[d] = to_int32(r[s_img[d]], "image flag", where_frame);
           break;
         case PositionForm::scaled_unwrapped: x = box.from_fractional(x); [[fallthrough]];
         case PositionForm::unwrapped: {
           const Eigen::Vector3d s = inv_edges_t * (x - box.origin);
           for (int d = 0; d < 3; ++d)
-            im[d] = to_int32(std::floor(s[d]), "image (from an unwrapped position)", name + ": " + h.where());
+            im[d] = to_int32(std::floor(s[d]), "image (from an unwrapped position)", where_frame);
           x -= box.edges.transpose() * Eigen::Vector3d(im[0], im[1], im[2]);
           break;
         }
@@ -444,7 +447,7 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
           if (k > 0) {
             const int64_t corrected = unwrap_image_flag(prev_image[3 * i + d], prev_raw_image[3 * i + d], raw_flag);
             if (std::abs(int64_t{raw_flag} - prev_raw_image[3 * i + d]) >= 512) ++rep.image_overflow_repairs;
-            im[d] = to_int32(static_cast<double>(corrected), "repaired image flag", name + ": " + h.where());
+            im[d] = to_int32(static_cast<double>(corrected), "repaired image flag", where_frame);
           }
           prev_raw_image[3 * i + d] = raw_flag;
         }

@@ -150,59 +150,145 @@ bool DumpReader::next_header(DumpHeader& h) {
   }
 }
 
+namespace {
+
+// Clinger's fast path: a decimal with at most 15 significant digits and a power of ten
+// within 1e+-22 is m * 10^e with m and 10^e exact doubles, so one multiply or divide
+// is correctly rounded, the same double std::from_chars gives. Anything else (more
+// digits, nan, inf, hex) goes to std::from_chars.
+const char* parse_double(const char* p, const char* end, double& v) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                      1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char* q = p;
+  bool neg = false;
+  if (q < end && (*q == '-' || *q == '+')) neg = *q++ == '-';
+  uint64_t m = 0;
+  int digits = 0, exp10 = 0;
+  bool any = false;
+  while (q < end && *q >= '0' && *q <= '9') {
+    if (m != 0 || *q != '0') ++digits;
+    m = m * 10 + static_cast<uint64_t>(*q++ - '0');
+    any = true;
+    if (digits > 15) goto slow;
+  }
+  if (q < end && *q == '.') {
+    ++q;
+    while (q < end && *q >= '0' && *q <= '9') {
+      if (m != 0 || *q != '0') ++digits;
+      m = m * 10 + static_cast<uint64_t>(*q++ - '0');
+      --exp10;
+      any = true;
+      if (digits > 15) goto slow;
+    }
+  }
+  if (!any) goto slow;
+  if (q < end && (*q == 'e' || *q == 'E')) {
+    const char* r = q + 1;
+    bool eneg = false;
+    if (r < end && (*r == '-' || *r == '+')) eneg = *r++ == '-';
+    int e = 0;
+    const char* digits_start = r;
+    while (r < end && *r >= '0' && *r <= '9' && e < 10000) e = e * 10 + (*r++ - '0');
+    if (r == digits_start) goto slow;
+    exp10 += eneg ? -e : e;
+    q = r;
+  }
+  if (exp10 < -22 || exp10 > 22) goto slow;
+  {
+    const double mv = static_cast<double>(m);
+    v = exp10 < 0 ? mv / kPow10[-exp10] : mv * kPow10[exp10];
+    if (neg) v = -v;
+    return q;
+  }
+slow:
+  auto [ptr, ec] = std::from_chars(p, end, v);
+  return ec == std::errc() ? ptr : nullptr;
+}
+
+struct LineError {
+  std::string what;  // empty: the line is fine
+};
+
+// Parses one atom line into row[slot] for the selected columns.
+LineError parse_atom_line(std::string_view line, const DumpHeader& h, const std::vector<int>& col_to_slot,
+                          const std::vector<bool>& integral, double* row) {
+  const size_t ncol = h.columns.size();
+  const char* p = line.data();
+  const char* const end = p + line.size();
+  size_t c = 0;
+  for (;; ++c) {
+    while (p < end && is_space(*p)) ++p;
+    if (p == end) break;
+    if (c >= ncol) return {"atom line has more than " + std::to_string(ncol) + " fields (" + h.where() + ")"};
+    const int slot = col_to_slot[c];
+    if (slot < 0) {
+      while (p < end && !is_space(*p)) ++p;
+      continue;
+    }
+    double v = 0;
+    const char* ptr = parse_double(p, end, v);
+    if (!ptr || (ptr < end && !is_space(*ptr))) {
+      const char* q = p;
+      while (q < end && !is_space(*q)) ++q;
+      return {"column '" + h.columns[c] + "' holds a non-numeric value '" + std::string(p, q) + "' (" + h.where() + ")"};
+    }
+    if (!std::isfinite(v)) return {"column '" + h.columns[c] + "' holds a non-finite value (" + h.where() + ")"};
+    if (integral[static_cast<size_t>(slot)] && (v != std::floor(v) || std::abs(v) > 9007199254740992.0))
+      return {"column '" + h.columns[c] + "' must hold integers below 2^53, found '" + std::string(p, ptr) + "' (" +
+              h.where() + ")"};
+    row[slot] = v;
+    p = ptr;
+  }
+  if (c != ncol)
+    return {"atom line has " + std::to_string(c) + " fields, the ATOMS header names " + std::to_string(ncol) + " (" +
+            h.where() + ")"};
+  return {};
+}
+}  // namespace
+
+// Lines are first copied out of the reader (which refills its buffer) into one block,
+// then parsed in parallel: number parsing is most of an import.
 void DumpReader::read_atoms(const DumpHeader& h, const std::vector<int>& select,
                             const std::vector<bool>& integral, std::vector<double>& out) {
   const size_t ncol = h.columns.size(), nsel = select.size();
   col_to_slot_.assign(ncol, -1);
   for (size_t j = 0; j < nsel; ++j) col_to_slot_[static_cast<size_t>(select[j])] = static_cast<int>(j);
   if (nsel > 0 && h.atoms > out.max_size() / nsel) fail("NUMBER OF ATOMS is too large");
-  // Grow with the lines actually read, so a corrupt NUMBER OF ATOMS cannot allocate a
-  // huge buffer before the first atom line is seen.
-  const size_t needed = h.atoms * nsel;
-  if (out.size() > needed) out.resize(needed);
+  text_.clear();
+  starts_.clear();
   std::string_view line;
   for (size_t a = 0; a < h.atoms; ++a) {
-    if ((a + 1) * nsel > out.size()) out.resize(std::min(needed, std::max<size_t>(2 * out.size(), 65536 * nsel)));
     if (!next_line(line))
       throw DataError("truncated " + h.where() + ": file ends after " + std::to_string(a) + " of " +
                           std::to_string(h.atoms) + " atoms",
                       lines_.where());
-    const char* p = line.data();
-    const char* const end = p + line.size();
     if (line.size() >= 5 && line.substr(0, 5) == "ITEM:")
       fail(h.where() + " has only " + std::to_string(a) + " atom lines, NUMBER OF ATOMS says " +
            std::to_string(h.atoms));
-    double* row = out.data() + a * nsel;
-    size_t c = 0;
-    for (;; ++c) {
-      while (p < end && is_space(*p)) ++p;
-      if (p == end) break;
-      if (c >= ncol) fail("atom line has more than " + std::to_string(ncol) + " fields (" + h.where() + ")");
-      const int slot = col_to_slot_[c];
-      if (slot < 0) {
-        while (p < end && !is_space(*p)) ++p;
-        continue;
-      }
-      double v = 0;
-      auto [ptr, ec] = std::from_chars(p, end, v);
-      if (ec != std::errc() || (ptr < end && !is_space(*ptr))) {
-        const char* q = p;
-        while (q < end && !is_space(*q)) ++q;
-        fail("column '" + h.columns[c] + "' holds a non-numeric value '" + std::string(p, q) + "' (" +
-             h.where() + ")");
-      }
-      if (!std::isfinite(v))
-        fail("column '" + h.columns[c] + "' holds a non-finite value (" + h.where() + ")");
-      if (integral[static_cast<size_t>(slot)] && (v != std::floor(v) || std::abs(v) > 9007199254740992.0))
-        fail("column '" + h.columns[c] + "' must hold integers below 2^53, found '" + std::string(p, ptr) + "' (" +
-             h.where() + ")");
-      row[slot] = v;
-      p = ptr;
-    }
-    if (c != ncol)
-      fail("atom line has " + std::to_string(c) + " fields, the ATOMS header names " + std::to_string(ncol) +
-           " (" + h.where() + ")");
+    starts_.push_back(text_.size());
+    text_.append(line);
   }
+  starts_.push_back(text_.size());
+  const uint64_t first_line = lines_.line_number() + 1 - h.atoms;
+  // Sized only now, when the lines exist: a corrupt NUMBER OF ATOMS cannot allocate.
+  out.resize(h.atoms * nsel);
+  const auto n = static_cast<std::ptrdiff_t>(h.atoms);
+  size_t bad = h.atoms;
+  std::string bad_what;
+#pragma omp parallel for schedule(static) if (n > 2048)
+  for (std::ptrdiff_t a = 0; a < n; ++a) {
+    const size_t i = static_cast<size_t>(a);
+    const std::string_view l(text_.data() + starts_[i], starts_[i + 1] - starts_[i]);
+    LineError e = parse_atom_line(l, h, col_to_slot_, integral, out.data() + i * nsel);
+    if (!e.what.empty()) {
+#pragma omp critical(grantraj_dump_error)
+      if (i < bad) {  // report the first bad line, as a serial reader would
+        bad = i;
+        bad_what = std::move(e.what);
+      }
+    }
+  }
+  if (bad < h.atoms) throw DataError(bad_what, lines_.name() + ":" + std::to_string(first_line + bad));
 }
 
 }  // namespace grantraj::io

@@ -49,6 +49,8 @@ class DumpReader {
   size_t frames_ = 0;
   std::optional<std::string> pending_units_;
   std::vector<int> col_to_slot_;
+  std::string text_;            //!< the current frame's atom lines, back to back
+  std::vector<size_t> starts_;  //!< where each line starts in text_ (+ the end)
 };
 
 }  // namespace grantraj::io
