@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include "grantraj/error.hpp"
@@ -147,4 +151,42 @@ TEST(DumpReader, CorruptGzipIsAnError) {
   std::string cut = gzip(kTriclinic);
   cut.resize(cut.size() - 12);
   EXPECT_NE(error_of(cut).find("truncated"), std::string::npos) << error_of(cut);
+}
+
+// The reader's fast decimal path must give exactly the double std::from_chars gives,
+// for every precision LAMMPS users write (%g, %.11g, %.15g, %.17g, exponents, signs).
+TEST(DumpReader, NumbersParseExactlyLikeFromChars) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> mant(-1, 1);
+  std::uniform_int_distribution<int> ex(-30, 30);
+  std::string text = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n4000\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ATOMS id x\n";
+  std::vector<std::string> written;
+  auto format = [](int k, double v, char* buf, size_t n) {  // literal formats keep -Wformat-nonliteral quiet
+    switch (k) {
+      case 0: std::snprintf(buf, n, "%g", v); break;
+      case 1: std::snprintf(buf, n, "%.11g", v); break;
+      case 2: std::snprintf(buf, n, "%.15g", v); break;
+      case 3: std::snprintf(buf, n, "%.17g", v); break;
+      case 4: std::snprintf(buf, n, "%.3e", v); break;
+      case 5: std::snprintf(buf, n, "%.16e", v); break;
+      default: std::snprintf(buf, n, "%f", v); break;
+    }
+  };
+  for (int i = 0; i < 4000; ++i) {
+    char buf[64];
+    format(i % 7, mant(rng) * std::pow(10.0, ex(rng)), buf, sizeof buf);
+    written.emplace_back(buf);
+    text += std::to_string(i + 1) + " " + buf + "\n";
+  }
+  written.emplace_back("0.000");
+  auto r = reader(text);
+  DumpHeader h;
+  ASSERT_TRUE(r.next_header(h));
+  std::vector<double> out;
+  r.read_atoms(h, {1}, {false}, out);
+  for (int i = 0; i < 4000; ++i) {
+    double want = 0;
+    std::from_chars(written[static_cast<size_t>(i)].data(), written[static_cast<size_t>(i)].data() + written[static_cast<size_t>(i)].size(), want);
+    ASSERT_EQ(out[static_cast<size_t>(i)], want) << written[static_cast<size_t>(i)];
+  }
 }
