@@ -3,30 +3,7 @@
 # file and line, no output left behind on failure, pipes, determinism.
 # usage: test_cli.sh GRANTRAJ SOURCE_DIR
 set -u
-G=$1
-SRC=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
-
-# expect RC PATTERN DESC -- CMD...: runs CMD, checks exit code and that stderr+stdout match PATTERN.
-expect() {
-  local rc=$1 pat=$2 desc=$3
-  shift 4
-  local out got
-  out=$("$@" 2>&1)
-  got=$?
-  if [[ $got -ne $rc ]]; then bad "$desc: exit $got, expected $rc; output: $out"; return; fi
-  if [[ -n $pat ]] && ! grep -qE -- "$pat" <<<"$out"; then bad "$desc: output lacks /$pat/: $out"; return; fi
-  ok
-}
-# no_output FILE DESC: the failed command left neither FILE nor a temporary beside it.
-no_output() {
-  if [[ -e $1 ]] || compgen -G "$(dirname "$1")/.*.tmp-*" >/dev/null; then bad "$2: output left behind"; else ok; fi
-}
+source "$(dirname "$0")/harness.sh"
 
 DUMP_GZ=$SRC/datasets/lammps/sheared_box/dump.sheared.gz
 # Three frames of the shipped dump: UNITS (2 lines, first frame only), TIME, TIMESTEP,
@@ -108,5 +85,4 @@ expect 1 'not an HDF5 document: stdin' "show text on stdin" -- bash -c "'$G' sho
 expect 1 'cannot open: No such file or directory: .*missing.dump' "missing input" -- "$G" import-lammps --dt 0.02 "$T/missing.dump" -o "$T/o8.h5"
 expect 1 'output directory does not exist' "bad output dir" -- "$G" import-lammps --dt 0.02 "$T/small.dump" -o "$T/nodir/x.h5"
 
-echo "$pass passed, $fail failed"
-[[ $fail -eq 0 ]]
+finish

@@ -3,30 +3,8 @@
 # exit codes and messages, pipes, export.
 # usage: test_ktcompare.sh GRANTRAJ SOURCE_DIR
 set -u
-G=$1
-SRC=$2
+source "$(dirname "$0")/harness.sh"
 PY=/usr/bin/python3
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
-
-# expect RC PATTERN DESC -- CMD...: runs CMD, checks exit code and that stderr+stdout match PATTERN.
-expect() {
-  local rc=$1 pat=$2 desc=$3
-  shift 4
-  local out got
-  out=$("$@" 2>&1)
-  got=$?
-  if [[ $got -ne $rc ]]; then bad "$desc: exit $got, expected $rc; output: $out"; return; fi
-  if [[ -n $pat ]] && ! grep -qE -- "$pat" <<<"$out"; then bad "$desc: output lacks /$pat/: $out"; return; fi
-  ok
-}
-no_output() {
-  if [[ -e $1 ]] || compgen -G "$(dirname "$1")/.*.tmp-*" >/dev/null; then bad "$2: output left behind"; else ok; fi
-}
 # py DESC SCRIPT ARGS...: a python check that exits 0 on success and prints why otherwise.
 py() {
   local desc=$1
@@ -195,5 +173,4 @@ expect 2 'shear-rate' "shear rate 0" -- "$G" ktcompare --shear-rate 0 "$T/in.h5"
 no_output "$T/y1.h5" "unknown option"
 expect 0 'Example' "help ktcompare" -- "$G" help ktcompare
 
-echo "$pass passed, $fail failed"
-[[ $fail -eq 0 ]]
+finish

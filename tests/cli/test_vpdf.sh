@@ -3,31 +3,8 @@
 # number recomputed with numpy (same z0 rule), options, export, and bad input.
 # usage: test_vpdf.sh GRANTRAJ SOURCE_DIR
 set -u
-G=$1
-SRC=$2
+source "$(dirname "$0")/harness.sh"
 PY=/usr/bin/python3
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
-
-# expect RC PATTERN DESC -- CMD...: runs CMD, checks exit code and that stderr+stdout match PATTERN.
-expect() {
-  local rc=$1 pat=$2 desc=$3
-  shift 4
-  local out got
-  out=$("$@" 2>&1)
-  got=$?
-  if [[ $got -ne $rc ]]; then bad "$desc: exit $got, expected $rc; output: $out"; return; fi
-  if [[ -n $pat ]] && ! grep -qE -- "$pat" <<<"$out"; then bad "$desc: output lacks /$pat/: $out"; return; fi
-  ok
-}
-# no_output FILE DESC: the failed command left neither FILE nor a temporary beside it.
-no_output() {
-  if [[ -e $1 ]] || compgen -G "$(dirname "$1")/.*.tmp-*" >/dev/null; then bad "$2: output left behind"; else ok; fi
-}
 # pycheck DESC FILE ARGS...: runs the numpy cross-check; it prints one line per failure.
 pycheck() {
   local desc=$1
@@ -212,5 +189,4 @@ expect 1 'not an HDF5' "a text file" -- "$G" vpdf "$T/novel.dump" -o "$T/o6.h5"
 "$PY" -c "import h5py; h5py.File('$T/empty.h5', 'w').create_group('observables')"
 expect 1 'not a grantraj/H5MD trajectory' "a document without particles" -- "$G" vpdf "$T/empty.h5" -o "$T/o7.h5"
 no_output "$T/o7.h5" "a document without particles"
-echo "$pass passed, $fail failed"
-[[ $fail -eq 0 ]]
+finish
