@@ -5,5 +5,6 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 dir=${1:-$root/build}
 shift || true
-cmake -S "$root" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+# Benchmarks are built by their own commands (bench/README.md), not here.
+cmake -S "$root" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DGRANTRAJ_BUILD_BENCH=OFF "$@" >/dev/null
 cmake --build "$dir" --parallel "$(nproc)"
