@@ -1,9 +1,12 @@
 # Benchmarks, run by hand (never by ctest): see bench/README.md.
 #   bench_h5md_layout           chunk shapes of the H5MD [T][N][3] datasets
-#   bench_read_positions        reading a [T][N][3] element in particle blocks, as msd-tensor does
+#   bench_read_positions        reading a [T][N][3] element in particle blocks, as msd-tensor does; its phases
+#   bench_msd_fft               msd-tensor's FFT work alone: the current scheme against proposals
 #   bench/import_throughput.sh  import-lammps vs cat, zcat and MDAnalysis (a script)
 #   bench/msd_throughput.sh     msd-tensor (FFT, --direct) vs MDAnalysis EinsteinMSD and plain reads (a script)
 add_executable(bench_h5md_layout h5md_layout.cpp)
 target_link_libraries(bench_h5md_layout PRIVATE grantraj::grantraj CLI11::CLI11 grantraj_warnings)
 add_executable(bench_read_positions read_positions.cpp)
 target_link_libraries(bench_read_positions PRIVATE grantraj::grantraj CLI11::CLI11 grantraj_warnings)
+add_executable(bench_msd_fft msd_fft.cpp)
+target_link_libraries(bench_msd_fft PRIVATE grantraj::grantraj CLI11::CLI11 grantraj_warnings)

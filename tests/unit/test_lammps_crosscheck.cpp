@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -91,7 +92,9 @@ TEST(LammpsCrossCheck, UnwrappedPositionsEqualLammpsXuAcrossFlips) {
   EXPECT_EQ(k, 201u);
   EXPECT_LT(worst, 1e-9);
   EXPECT_LT(worst_xu_form, 1e-9);
-  RecordProperty("max_abs_error_x_plus_image", std::to_string(worst));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", worst);
+  RecordProperty("max_abs_error_x_plus_image", buf);
 }
 
 TEST(LammpsCrossCheck, RadiusAndMassColumnsBecomeDiameterAndMass) {
