@@ -1,6 +1,9 @@
 #include "grantraj/msd.hpp"
 
 #include <omp.h>
+#include <sys/mman.h>
+
+#include <cstdlib>
 
 #include <algorithm>
 #include <cstring>
@@ -33,6 +36,8 @@ TensorFFT::TensorFFT(size_t frames) : t_(frames), m_(fft_size(2 * std::max<size_
   forward_ = fftw_plan_dft_r2c_1d(m, in_, spec_[0], FFTW_ESTIMATE);
   backward_ = fftw_plan_dft_c2r_1d(m, cross_, out_, FFTW_ESTIMATE);
   centered_.resize(3 * t_);
+  spec_sum_.assign(6 * (m_ / 2 + 1), 0.0);
+  q_sum_.assign(6 * t_, 0.0);
 }
 
 TensorFFT::~TensorFFT() {
@@ -45,37 +50,53 @@ TensorFFT::~TensorFFT() {
   fftw_free(cross_);
 }
 
-void TensorFFT::add(const double* series, double* acc) {
+void TensorFFT::accumulate(const double* series) {
   const size_t t = t_, half = m_ / 2 + 1;
   for (int d = 0; d < 3; ++d) {
     double mean = 0;
     for (size_t k = 0; k < t; ++k) mean += series[3 * k + d];
     mean /= static_cast<double>(t);
-    for (size_t k = 0; k < t; ++k) centered_[d * t + k] = series[3 * k + d] - mean;
-    std::memcpy(in_, &centered_[d * t], t * sizeof(double));
+    double* c = &centered_[static_cast<size_t>(d) * t];
+    for (size_t k = 0; k < t; ++k) c[k] = series[3 * k + d] - mean;
+    std::memcpy(in_, c, t * sizeof(double));
     std::fill(in_ + t, in_ + m_, 0.0);
     fftw_execute_dft_r2c(forward_, in_, spec_[d]);
   }
-  const double inv_m = 1.0 / static_cast<double>(m_);
   for (size_t c = 0; c < 6; ++c) {
     const auto [a, b] = kPairs[c];
     const fftw_complex* A = spec_[a];
     const fftw_complex* B = spec_[b];
-    for (size_t j = 0; j < half; ++j) {
-      cross_[j][0] = 2.0 * (A[j][0] * B[j][0] + A[j][1] * B[j][1]);
-      cross_[j][1] = 0.0;
-    }
-    fftw_execute_dft_c2r(backward_, cross_, out_);
+    double* S = &spec_sum_[c * half];
+    for (size_t j = 0; j < half; ++j) S[j] += 2.0 * (A[j][0] * B[j][0] + A[j][1] * B[j][1]);
     const double* x = &centered_[static_cast<size_t>(a) * t];
     const double* y = &centered_[static_cast<size_t>(b) * t];
+    double* Q = &q_sum_[c * t];
     double q = 0;
     for (size_t k = 0; k < t; ++k) q += x[k] * y[k];
     q *= 2;
     for (size_t m = 0; m < t; ++m) {
       if (m > 0) q -= x[m - 1] * y[m - 1] + x[t - m] * y[t - m];
-      acc[m * 6 + c] += (q - out_[m] * inv_m) / static_cast<double>(t - m);
+      Q[m] += q;
     }
   }
+  ++pending_;
+}
+
+void TensorFFT::finish(double* acc) {
+  if (pending_ == 0) return;
+  const size_t t = t_, half = m_ / 2 + 1;
+  const double inv_m = 1.0 / static_cast<double>(m_);
+  for (size_t c = 0; c < 6; ++c) {
+    for (size_t j = 0; j < half; ++j) {
+      cross_[j][0] = spec_sum_[c * half + j];
+      cross_[j][1] = 0.0;
+    }
+    fftw_execute_dft_c2r(backward_, cross_, out_);
+    for (size_t m = 0; m < t; ++m) acc[m * 6 + c] += (q_sum_[c * t + m] - out_[m] * inv_m) / static_cast<double>(t - m);
+  }
+  std::fill(spec_sum_.begin(), spec_sum_.end(), 0.0);
+  std::fill(q_sum_.begin(), q_sum_.end(), 0.0);
+  pending_ = 0;
 }
 
 void add_direct(const double* s, size_t t, double* acc) {
@@ -111,22 +132,37 @@ std::vector<Result> compute_groups(size_t frames, size_t particles,
   if (frames == 0 || particles == 0) return res;
   const size_t per_particle = frames * 3 * sizeof(double);
   const size_t chunk = std::clamp<size_t>(opt.memory_bytes / std::max<size_t>(per_particle, 1), 1, particles);
-  std::vector<double> buf(chunk * frames * 3);
+  // Not zero-filled, 2 MiB-aligned and advised for huge pages: first-touch page faults
+  // of a zeroed vector cost as much as the read itself (bench/README.md section 3).
+  const size_t bytes = ((chunk * frames * 3 * sizeof(double)) | ((size_t{2} << 20) - 1)) + 1;
+  std::unique_ptr<double, decltype(&std::free)> mem(static_cast<double*>(std::aligned_alloc(size_t{2} << 20, bytes)),
+                                                    &std::free);
+  if (!mem) throw std::bad_alloc();
+  ::madvise(mem.get(), bytes, MADV_HUGEPAGE);
+  double* const buf = mem.get();
   const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
   for (size_t p0 = 0; p0 < particles; p0 += chunk) {
     const size_t p1 = std::min(particles, p0 + chunk), np = p1 - p0;
-    read_block(p0, p1, buf.data());
+    read_block(p0, p1, buf);
 #pragma omp parallel num_threads(threads)
     {
       std::vector<double> series(frames * 3);
       std::vector<std::vector<double>> acc(ngroups, std::vector<double>(frames * 6, 0.0));
       std::vector<std::vector<std::vector<double>>> bacc(
           ngroups, std::vector<std::vector<double>>(nb, std::vector<double>(block_frames * 6, 0.0)));
-      std::unique_ptr<TensorFFT> fft, bfft;
-      if (!opt.direct) {
-        fft = std::make_unique<TensorFFT>(frames);
-        if (nb) bfft = std::make_unique<TensorFFT>(block_frames);
-      }
+      // Per group: one transform for the whole run and one per time block, whose sums
+      // are transformed back once at the end of this particle block.
+      std::vector<std::unique_ptr<TensorFFT>> fft(ngroups);
+      std::vector<std::vector<std::unique_ptr<TensorFFT>>> bfft(ngroups);
+      auto whole = [&](size_t g) -> TensorFFT& {
+        if (!fft[g]) fft[g] = std::make_unique<TensorFFT>(frames);
+        return *fft[g];
+      };
+      auto block = [&](size_t g, size_t b) -> TensorFFT& {
+        if (bfft[g].empty()) bfft[g].resize(nb);
+        if (!bfft[g][b]) bfft[g][b] = std::make_unique<TensorFFT>(block_frames);
+        return *bfft[g][b];
+      };
 #pragma omp for schedule(static)
       for (size_t i = 0; i < np; ++i) {
         const int g = group[p0 + i];
@@ -135,12 +171,17 @@ std::vector<Result> compute_groups(size_t frames, size_t particles,
         for (size_t k = 0; k < frames; ++k)
           for (int d = 0; d < 3; ++d) series[3 * k + d] = buf[(k * np + i) * 3 + d];
         if (opt.direct) add_direct(series.data(), frames, acc[gi].data());
-        else fft->add(series.data(), acc[gi].data());
+        else whole(gi).accumulate(series.data());
         for (size_t b = 0; b < nb; ++b) {
           const double* seg = &series[3 * b * block_frames];
           if (opt.direct) add_direct(seg, block_frames, bacc[gi][b].data());
-          else bfft->add(seg, bacc[gi][b].data());
+          else block(gi, b).accumulate(seg);
         }
+      }
+      for (size_t g = 0; g < ngroups; ++g) {
+        if (fft[g]) fft[g]->finish(acc[g].data());
+        for (size_t b = 0; b < bfft[g].size(); ++b)
+          if (bfft[g][b]) bfft[g][b]->finish(bacc[g][b].data());
       }
 #pragma omp critical
       for (size_t g = 0; g < ngroups; ++g) {

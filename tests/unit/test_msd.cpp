@@ -320,3 +320,29 @@ TEST(Diffusion, GroupsPartitionTheAverage) {
                                    }(), 1)[0].full[50 * 6]) / 30,
               1e-12);
 }
+
+TEST(MsdFFT, ManyParticlesEqualTheDirectSum) {
+  // The FFT path sums cross spectra over particles before one inverse transform;
+  // the result must still equal the per-particle direct definition.
+  const SyntheticRun r = brownian_run(25, 150, known_D(), 0.02, 1.0, 61);
+  const size_t n = 25, t = 150;
+  std::vector<double> all;
+  Unshear un(r.props, 0, 2, -5.0, Quadrature::trapezoid);
+  std::vector<double> u;
+  for (size_t k = 0; k < t; ++k) {
+    un.add_frame(r.frames[k], r.strain[k], u);
+    all.insert(all.end(), u.begin(), u.end());
+  }
+  auto read = [&](size_t p0, size_t p1, double* out) {
+    for (size_t k = 0; k < t; ++k)
+      for (size_t i = p0; i < p1; ++i)
+        for (int d = 0; d < 3; ++d) out[(k * (p1 - p0) + (i - p0)) * 3 + d] = all[(k * n + i) * 3 + d];
+  };
+  msd::Options fft_opt, direct_opt;
+  fft_opt.blocks = direct_opt.blocks = 3;
+  fft_opt.memory_bytes = 6 * t * 3 * sizeof(double);  // several particle blocks
+  direct_opt.direct = true;
+  const msd::Result a = msd::compute(t, n, read, fft_opt), b = msd::compute(t, n, read, direct_opt);
+  EXPECT_LT(max_rel_diff(a.full, b.full), 1e-10);
+  for (size_t k = 0; k < a.blocks.size(); ++k) EXPECT_LT(max_rel_diff(a.blocks[k], b.blocks[k]), 1e-10);
+}

@@ -23,14 +23,24 @@ inline constexpr std::array<std::array<int, 2>, 6> kPairs = {{{0, 0}, {1, 1}, {2
 size_t fft_size(size_t n);
 
 //! FFT evaluation for series of length T; one instance per thread (owns plans and buffers).
+//! The inverse transform is linear, so the cross spectra and the Q sums of many
+//! particles are summed first and transformed once (3 forward FFTs per particle,
+//! 6 inverse ones per finish()).
 class TensorFFT {
  public:
   explicit TensorFFT(size_t frames);
   ~TensorFFT();
   TensorFFT(const TensorFFT&) = delete;
   TensorFFT& operator=(const TensorFFT&) = delete;
-  //! series [T][3] of one particle; adds M_ab(m) into acc[m * 6 + c] for m < T.
-  void add(const double* series, double* acc);
+  //! Adds one particle's series [T][3] to the pending sums.
+  void accumulate(const double* series);
+  //! Adds sum over the accumulated particles of M_ab(m) into acc[m * 6 + c], then clears.
+  void finish(double* acc);
+  //! accumulate + finish for one particle.
+  void add(const double* series, double* acc) {
+    accumulate(series);
+    finish(acc);
+  }
   size_t frames() const { return t_; }
 
  private:
@@ -41,6 +51,9 @@ class TensorFFT {
   double* out_;
   fftw_plan forward_, backward_;
   std::vector<double> centered_;
+  std::vector<double> spec_sum_;  //!< [6][M/2+1] summed 2 Re(conj(A) B)
+  std::vector<double> q_sum_;     //!< [6][T] summed Q_ab(m)
+  size_t pending_ = 0;
 };
 
 //! The same sums by the O(T^2) definition (the --direct method, for checking).
