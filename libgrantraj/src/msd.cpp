@@ -144,6 +144,8 @@ std::vector<Result> compute_groups(size_t frames, size_t particles,
   for (size_t p0 = 0; p0 < particles; p0 += chunk) {
     const size_t p1 = std::min(particles, p0 + chunk), np = p1 - p0;
     read_block(p0, p1, buf);
+    std::vector<std::vector<std::vector<double>>> partial_full(static_cast<size_t>(threads));
+    std::vector<std::vector<std::vector<std::vector<double>>>> partial_blocks(static_cast<size_t>(threads));
 #pragma omp parallel num_threads(threads)
     {
       std::vector<double> series(frames * 3);
@@ -183,12 +185,19 @@ std::vector<Result> compute_groups(size_t frames, size_t particles,
         for (size_t b = 0; b < bfft[g].size(); ++b)
           if (bfft[g][b]) bfft[g][b]->finish(bacc[g][b].data());
       }
-#pragma omp critical
-      for (size_t g = 0; g < ngroups; ++g) {
-        for (size_t j = 0; j < acc[g].size(); ++j) res[g].full[j] += acc[g][j];
+      const size_t me = static_cast<size_t>(omp_get_thread_num());
+      partial_full[me] = std::move(acc);
+      partial_blocks[me] = std::move(bacc);
+    }
+    // Summed in thread order, not in the order threads finish: the same bytes every run.
+    for (size_t th = 0; th < partial_full.size(); ++th) {
+      for (size_t g = 0; g < ngroups && !partial_full[th].empty(); ++g) {
+        for (size_t j = 0; j < partial_full[th][g].size(); ++j) res[g].full[j] += partial_full[th][g][j];
         for (size_t b = 0; b < nb; ++b)
-          for (size_t j = 0; j < bacc[g][b].size(); ++j) res[g].blocks[b][j] += bacc[g][b][j];
+          for (size_t j = 0; j < partial_blocks[th][g][b].size(); ++j) res[g].blocks[b][j] += partial_blocks[th][g][b][j];
       }
+      partial_full[th].clear();
+      partial_blocks[th].clear();
     }
     if (progress) progress(static_cast<double>(p1) / static_cast<double>(particles));
   }

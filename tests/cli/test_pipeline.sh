@@ -25,7 +25,15 @@ if [[ ${rc[*]} != "0 0 0 0 0" ]]; then
   echo "0 passed, 1 failed (pipeline exit codes ${rc[*]})"
   exit 1
 fi
-/usr/bin/python3 - "$T/out.h5" <<'PY'
+# Determinism: the analysis again, from a file, in another directory, gives the same bytes.
+mkdir -p again && "$G" import-lammps -q dump.txt -o imported.h5 && (cd again &&
+  "$G" unshear -q ../imported.h5 | "$G" vpdf -q | "$G" msd-tensor -q --blocks 5 |
+  "$G" ktcompare -q --restitution 0.7 -o out.h5)
+(mkdir -p again2 && cd again2 && "$G" unshear -q ../imported.h5 | "$G" vpdf -q | "$G" msd-tensor -q --blocks 5 |
+  "$G" ktcompare -q --restitution 0.7 -o out.h5)
+same=0
+cmp -s again/out.h5 again2/out.h5 && same=1
+/usr/bin/python3 - "$T/out.h5" "$same" <<'PY'
 import sys
 import h5py
 import numpy as np
@@ -63,6 +71,7 @@ print(f"xi = {xi:.3f} +- {kt['xi_error'][()]:.3f}, T = {f['observables/velocity/
 check(0.3 < xi < 10, "xi = D_yy/D_KT of order one (paper: 1..3)")
 prov = [f[f"parameters/provenance/{i}"].attrs["tool"] for i in range(len(f["parameters/provenance"]))]
 check(prov == ["import-lammps", "unshear", "vpdf", "msd-tensor", "ktcompare"], f"provenance chain {prov}")
+check(sys.argv[2] == "1", "the same analysis twice gives the same bytes (OpenMP sums in a fixed order)")
 print(f"{passed} passed, {len(failed)} failed")
 sys.exit(1 if failed else 0)
 PY
