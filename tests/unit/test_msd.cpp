@@ -87,26 +87,38 @@ SyntheticRun brownian_run(size_t n, size_t t, const Eigen::Matrix3d& D, double r
   return r;
 }
 
+// The run's non-affine displacements, held in memory, with the block reader msd wants.
+struct Unsheared {
+  size_t n = 0, t = 0;
+  std::vector<double> u;  // [t][n][3]
+  void read(size_t p0, size_t p1, double* out) const {
+    for (size_t k = 0; k < t; ++k)
+      for (size_t i = p0; i < p1; ++i)
+        for (int d = 0; d < 3; ++d) out[(k * (p1 - p0) + (i - p0)) * 3 + d] = u[(k * n + i) * 3 + d];
+  }
+  auto reader() const {
+    return [this](size_t p0, size_t p1, double* out) { read(p0, p1, out); };
+  }
+};
+
+Unsheared unshear_all(const SyntheticRun& r, size_t stride = 1) {
+  Unsheared out;
+  out.n = r.props.size();
+  Unshear un(r.props, 0, 2, -5.0, Quadrature::trapezoid);
+  std::vector<double> u;
+  for (size_t k = 0; k < r.frames.size(); k += stride, ++out.t) {
+    un.add_frame(r.frames[k], r.strain[k], u);
+    out.u.insert(out.u.end(), u.begin(), u.end());
+  }
+  return out;
+}
+
 // unshear then the MSD tensor, all in memory.
 msd::Result analyse(const SyntheticRun& r, size_t blocks, size_t stride = 1) {
-  const size_t n = r.props.size();
-  Unshear un(r.props, 0, 2, -5.0, Quadrature::trapezoid);
-  std::vector<double> all, u;
-  size_t t = 0;
-  for (size_t k = 0; k < r.frames.size(); k += stride, ++t) {
-    un.add_frame(r.frames[k], r.strain[k], u);
-    all.insert(all.end(), u.begin(), u.end());
-  }
+  const Unsheared us = unshear_all(r, stride);
   msd::Options opt;
   opt.blocks = blocks;
-  return msd::compute(
-      t, n,
-      [&](size_t p0, size_t p1, double* out) {
-        for (size_t k = 0; k < t; ++k)
-          for (size_t i = p0; i < p1; ++i)
-            for (int d = 0; d < 3; ++d) out[(k * (p1 - p0) + (i - p0)) * 3 + d] = all[(k * n + i) * 3 + d];
-      },
-      opt);
+  return msd::compute(us.t, us.n, us.reader(), opt);
 }
 
 Eigen::Matrix3d known_D() {
@@ -285,20 +297,9 @@ TEST(Diffusion, DegenerateCases) {
 TEST(Diffusion, GroupsPartitionTheAverage) {
   // Per-group averages weighted by their sizes give back the all-particle average;
   // particles in group -1 are left out.
-  const SyntheticRun r = brownian_run(30, 200, known_D(), 0.02, 1.0, 51);
-  const size_t n = 30, t = 200;
-  std::vector<double> all;
-  Unshear un(r.props, 0, 2, -5.0, Quadrature::trapezoid);
-  std::vector<double> u;
-  for (size_t k = 0; k < t; ++k) {
-    un.add_frame(r.frames[k], r.strain[k], u);
-    all.insert(all.end(), u.begin(), u.end());
-  }
-  auto read = [&](size_t p0, size_t p1, double* out) {
-    for (size_t k = 0; k < t; ++k)
-      for (size_t i = p0; i < p1; ++i)
-        for (int d = 0; d < 3; ++d) out[(k * (p1 - p0) + (i - p0)) * 3 + d] = all[(k * n + i) * 3 + d];
-  };
+  const Unsheared us = unshear_all(brownian_run(30, 200, known_D(), 0.02, 1.0, 51));
+  const size_t n = us.n, t = us.t;
+  const auto read = us.reader();
   msd::Options opt;
   opt.blocks = 4;
   opt.memory_bytes = 7 * t * 3 * sizeof(double);  // 7 particles per block: exercises the blocking
@@ -324,20 +325,9 @@ TEST(Diffusion, GroupsPartitionTheAverage) {
 TEST(MsdFFT, ManyParticlesEqualTheDirectSum) {
   // The FFT path sums cross spectra over particles before one inverse transform;
   // the result must still equal the per-particle direct definition.
-  const SyntheticRun r = brownian_run(25, 150, known_D(), 0.02, 1.0, 61);
-  const size_t n = 25, t = 150;
-  std::vector<double> all;
-  Unshear un(r.props, 0, 2, -5.0, Quadrature::trapezoid);
-  std::vector<double> u;
-  for (size_t k = 0; k < t; ++k) {
-    un.add_frame(r.frames[k], r.strain[k], u);
-    all.insert(all.end(), u.begin(), u.end());
-  }
-  auto read = [&](size_t p0, size_t p1, double* out) {
-    for (size_t k = 0; k < t; ++k)
-      for (size_t i = p0; i < p1; ++i)
-        for (int d = 0; d < 3; ++d) out[(k * (p1 - p0) + (i - p0)) * 3 + d] = all[(k * n + i) * 3 + d];
-  };
+  const Unsheared us = unshear_all(brownian_run(25, 150, known_D(), 0.02, 1.0, 61));
+  const size_t n = us.n, t = us.t;
+  const auto read = us.reader();
   msd::Options fft_opt, direct_opt;
   fft_opt.blocks = direct_opt.blocks = 3;
   fft_opt.memory_bytes = 6 * t * 3 * sizeof(double);  // several particle blocks
