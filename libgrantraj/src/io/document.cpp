@@ -76,18 +76,17 @@ InputDocument InputDocument::open(const std::string& path) {
   if (path == "-") {
     doc.name_ = "stdin";
     if (::isatty(0)) throw UsageError("no input: give a file, or pipe an HDF5 document into stdin");
-    doc.image_ = read_all_stdin();
-    doc.bytes_ = doc.image_.size();
-    if (doc.image_.empty()) throw DataError("empty input (expected an HDF5 document)", "stdin");
-    if (!has_hdf5_signature(doc.image_.data(), doc.image_.size()))
+    std::vector<char> image = read_all_stdin();
+    doc.bytes_ = image.size();
+    if (image.empty()) throw DataError("empty input (expected an HDF5 document)", "stdin");
+    if (!has_hdf5_signature(image.data(), image.size()))
       throw DataError("not an HDF5 document", "stdin");
     // Core driver + H5Pset_file_image (which copies the bytes): H5LTopen_file_image's
     // callbacks leak their bookkeeping in HDF5 1.10 (LeakSanitizer sees it).
     h5::Handle fapl = file_access();
     H5Pset_fapl_core(fapl, 1 << 20, 0);
-    if (H5Pset_file_image(fapl, doc.image_.data(), doc.image_.size()) < 0)
+    if (H5Pset_file_image(fapl, image.data(), image.size()) < 0)  // copies the bytes
       throw DataError("cannot hold the HDF5 document in memory", "stdin");
-    std::vector<char>().swap(doc.image_);  // the property list has its own copy
     const hid_t id = H5Fopen("grantraj-stdin.h5", H5F_ACC_RDONLY, fapl);
     if (id < 0) throw DataError("cannot open the HDF5 document (corrupt?)", "stdin");
     doc.file_ = h5::Handle(id);

@@ -22,7 +22,6 @@ class InputDocument {
   h5::Handle file_;
   std::string name_;
   size_t bytes_ = 0;
-  std::vector<char> image_;  //!< stdin contents, until the core driver has copied them
 };
 
 class OutputDocument {
