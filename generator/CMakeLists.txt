@@ -1,0 +1,21 @@
+# The reference DEM generator (docs/scenes.md): a static library the `generate` and
+# `lammps-deck` tools link; it uses libgrantraj for errors, geometry and H5MD output.
+add_library(grantraj_generator STATIC
+  src/scene.cpp
+  src/contacts.cpp
+  src/forces.cpp
+  src/engine.cpp
+  src/initial_state.cpp
+  src/plan.cpp
+  src/lammps_deck.cpp
+)
+add_library(grantraj::generator ALIAS grantraj_generator)
+target_include_directories(grantraj_generator PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(grantraj_generator
+  PUBLIC grantraj::grantraj
+  PRIVATE grantraj_warnings tomlplusplus::tomlplusplus)
+target_compile_features(grantraj_generator PUBLIC cxx_std_20)
+# Lets gcc vectorise sqrt and friends in hot loops (performance.md).
+target_compile_options(grantraj_generator PRIVATE -fno-math-errno)
+set_target_properties(grantraj_generator PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -24,6 +24,8 @@ grantraj_unit_test(test_lammps_crosscheck LABELS lammps)
 grantraj_unit_test(test_msd LABELS diffusion)
 grantraj_unit_test(test_kinetic_theory)
 grantraj_unit_test(test_velocity_stats)
+grantraj_unit_test(test_scene LABELS generator)
+target_link_libraries(test_scene PRIVATE grantraj::generator)
 
 # Process-level tests of the built command (exit codes, messages, pipes).
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
@@ -46,3 +48,7 @@ set_tests_properties(python_h5py PROPERTIES LABELS "python;io")
 # `cmake --install` + find_package(grantraj) in a separate project.
 add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_consumer PROPERTIES LABELS install)
+grantraj_unit_test(test_contact_law LABELS generator)
+target_link_libraries(test_contact_law PRIVATE grantraj::generator)
+grantraj_unit_test(test_generator_lammps LABELS "generator;lammps")
+target_link_libraries(test_generator_lammps PRIVATE grantraj::generator)

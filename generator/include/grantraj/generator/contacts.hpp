@@ -1,0 +1,31 @@
+// The half neighbour list (pairs within r_i + r_j + skin, each once, with the periodic
+// image of j fixed at build time) and the tangential contact history it carries.
+// Like LAMMPS's size-based half lists + fix NEIGH_HISTORY: history follows the pair of
+// grains across rebuilds, keyed by their indices, and flips sign when i and j swap.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "grantraj/generator/system.hpp"
+
+namespace grantraj::gen {
+
+struct PairList {
+  std::vector<uint32_t> offset;  //!< [N+1]: pairs of grain i are offset[i] .. offset[i+1]
+  std::vector<uint32_t> j;       //!< partner
+  std::vector<int8_t> shift;     //!< [P][3]: j's image is x_j + sx a + sy b + sz c
+  std::vector<double> history;   //!< [P][3]: tangential displacement s (length); empty without friction
+  std::vector<uint8_t> touching; //!< [P]: in contact at the last force evaluation
+  size_t size() const { return j.size(); }
+};
+
+//! Bins the cell in fractional coordinates (bins at least `cutoff` wide across) and
+//! lists every pair closer than r_i + r_j + skin; x must be wrapped into the cell.
+//! Carries history (and touching) from `old` where the same grains were in contact.
+void build_pairs(const System& s, double skin, bool with_history, const PairList& old, PairList& out);
+
+//! Grains i, j closer than r_i + r_j by brute force over 27 images (tests only).
+size_t count_contacts_brute_force(const System& s);
+
+}  // namespace grantraj::gen

@@ -1,0 +1,62 @@
+// Time stepping as LAMMPS runs `fix nve/sphere` + `fix deform 1 all xz erate R remap v
+// flip yes` with `neigh_modify delay 0 every 1 check yes`, one `run N` per segment:
+//   setup:  wrap (remap v), rebuild, forces without a history update
+//   step:   half kick + drift; rebuild if needed (a pending flip first); forces;
+//           half kick; then the box tilts to this step's value (so forces see the tilt
+//           of the previous step, as in LAMMPS, where fix deform acts at end_of_step).
+// Unlike LAMMPS 2021/2022 (physics.md a.11), grains wrapped in z at a flip get the
+// remap-v shift.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "grantraj/generator/contacts.hpp"
+#include "grantraj/generator/forces.hpp"
+#include "grantraj/generator/system.hpp"
+
+namespace grantraj::gen {
+
+class Engine {
+ public:
+  Engine(ContactModel model, double shear_rate, double skin, System& s);
+
+  //! LAMMPS `run nsteps`: the box schedule restarts from the current tilt and the
+  //! forces are re-evaluated (without history update) from the current state.
+  void begin_segment(int64_t nsteps);
+  //! One step; with a tally, the contact sums of this step's force evaluation.
+  void step(ContactTally* tally = nullptr);
+
+  int64_t rebuilds() const { return rebuilds_; }
+  const PairList& pairs() const { return pairs_; }
+  System& system() { return s_; }
+  const ContactModel& model() const { return model_; }
+  //! Exact non-affine displacement, integrated every step (empty until enabled).
+  void track_nonaffine(bool on);
+  const std::vector<double>& nonaffine() const { return u_; }
+
+ private:
+  void wrap_all(bool image_flip);  // Domain::pbc with remap v, in fractional coordinates
+  void rebuild();
+  bool must_rebuild() const;
+  void end_of_step();
+  void integrate_nonaffine_end();
+  void unwrapped(size_t i, double* xu) const;
+
+  ContactModel model_;
+  double rate_, skin_;
+  System& s_;
+  PairList pairs_, spare_;
+  std::vector<double> xhold_;
+  double xz_hold_ = 0;
+  int64_t seg_begin_ = 0, seg_end_ = 0;
+  double tilt_start_ = 0, tilt_stop_ = 0;
+  bool flip_pending_ = false;
+  double tilt_flip_ = 0;
+  int flip_sign_ = 0;
+  int64_t rebuilds_ = 0;
+  bool nonaffine_ = false;
+  std::vector<double> u_, xu_prev_;
+  double strain_prev_ = 0;
+};
+
+}  // namespace grantraj::gen

@@ -1,0 +1,39 @@
+// Overlap-free initial states at any solid fraction up to 0.61: grains on a randomly
+// filled simple-cubic lattice, shrunk to fit, then grown in stages, each stage followed
+// by geometric overlap removal (pairs pushed apart until none overlap). Deterministic
+// for a seed: a portable generator, no std:: distributions.
+#pragma once
+#include <cstdint>
+
+#include "grantraj/generator/scene.hpp"
+#include "grantraj/generator/system.hpp"
+
+namespace grantraj::gen {
+
+struct PackingReport {
+  double phi = 0;            //!< achieved solid fraction
+  double min_gap = 0;        //!< smallest (r - r_i - r_j) / (r_i + r_j) over pairs
+  int stages = 0;
+  int64_t iterations = 0;
+};
+
+//! Portable 64-bit generator (splitmix64) and the few draws the generator needs.
+class Random {
+ public:
+  explicit Random(uint64_t seed) : state_(seed) {}
+  uint64_t next();
+  double uniform();   //!< [0, 1)
+  double normal();    //!< standard normal (Box-Muller)
+  uint64_t below(uint64_t n);  //!< [0, n)
+
+ private:
+  uint64_t state_;
+};
+
+//! Number of grains for the scene: phi L^3 / (pi <d^3> / 6), rounded.
+size_t grain_count(const Scene& scene);
+//! Positions, radii, masses, and velocities (the stream profile rate (z - zlo) plus
+//! Gaussian noise of rms rate * d_mean per component); omega = 0, images 0, xz = 0.
+System make_initial_state(const Scene& scene, PackingReport* report = nullptr);
+
+}  // namespace grantraj::gen

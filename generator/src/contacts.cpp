@@ -1,0 +1,111 @@
+#include "grantraj/generator/contacts.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "grantraj/generator/cell_math.hpp"
+
+namespace grantraj::gen {
+namespace {
+
+int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+}  // namespace
+
+void build_pairs(const System& s, double skin, bool with_history, const PairList& old, PairList& out) {
+  const size_t n = s.n;
+  const Cell& c = s.cell;
+  double r_max = 0;
+  for (double r : s.radius) r_max = std::max(r_max, r);
+  const double cutoff = 2 * r_max + skin;
+  // Widths across the cell: planes of constant s_x are spanned by b and c.
+  const double width[3] = {c.L[0] * c.L[2] / std::hypot(c.L[2], c.xz), c.L[1], c.L[2]};
+  int nb[3];
+  for (int k = 0; k < 3; ++k) nb[k] = std::max(1, std::min(1024, static_cast<int>(width[k] / cutoff)));
+  const HInv hi(c);
+  std::vector<int> bin_of(n);
+  const size_t nbins = static_cast<size_t>(nb[0]) * nb[1] * nb[2];
+  std::vector<uint32_t> start(nbins + 1, 0), members(n);
+  for (size_t i = 0; i < n; ++i) {
+    double lam[3];
+    hi.to_lamda(c, &s.x[3 * i], lam);
+    int b[3];
+    for (int k = 0; k < 3; ++k) b[k] = std::clamp(static_cast<int>(std::floor(lam[k] * nb[k])), 0, nb[k] - 1);
+    bin_of[i] = (b[2] * nb[1] + b[1]) * nb[0] + b[0];
+    ++start[bin_of[i] + 1];
+  }
+  for (size_t b = 0; b < nbins; ++b) start[b + 1] += start[b];
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < n; ++i) members[fill[bin_of[i]]++] = static_cast<uint32_t>(i);
+  }
+
+  out.offset.assign(n + 1, 0);
+  out.j.clear();
+  out.shift.clear();
+  for (size_t i = 0; i < n; ++i) {
+    const int b = bin_of[i];
+    const int bx = b % nb[0], by = (b / nb[0]) % nb[1], bz = b / (nb[0] * nb[1]);
+    const double* xi = &s.x[3 * i];
+    const double ri = s.radius[i];
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int cx = bx + dx, cy = by + dy, cz = bz + dz;
+          const int sx = floor_div(cx, nb[0]), sy = floor_div(cy, nb[1]), sz = floor_div(cz, nb[2]);
+          const int nbin = ((cz - sz * nb[2]) * nb[1] + (cy - sy * nb[1])) * nb[0] + (cx - sx * nb[0]);
+          const double shx = sx * c.L[0] + sz * c.xz, shy = sy * c.L[1], shz = sz * c.L[2];
+          for (uint32_t m = start[nbin]; m < start[nbin + 1]; ++m) {
+            const uint32_t j = members[m];
+            if (j <= i) continue;
+            const double ddx = xi[0] - (s.x[3 * j] + shx);
+            const double ddy = xi[1] - (s.x[3 * j + 1] + shy);
+            const double ddz = xi[2] - (s.x[3 * j + 2] + shz);
+            const double cut = ri + s.radius[j] + skin;
+            if (ddx * ddx + ddy * ddy + ddz * ddz <= cut * cut) {
+              out.j.push_back(j);
+              out.shift.push_back(static_cast<int8_t>(sx));
+              out.shift.push_back(static_cast<int8_t>(sy));
+              out.shift.push_back(static_cast<int8_t>(sz));
+            }
+          }
+        }
+    out.offset[i + 1] = static_cast<uint32_t>(out.j.size());
+  }
+
+  const size_t np = out.j.size();
+  out.touching.assign(np, 0);
+  out.history.assign(with_history ? 3 * np : 0, 0.0);
+  if (old.offset.size() != n + 1) return;
+  // Carry the contact state of pairs that touched; the partner lists are short (~5).
+  for (size_t i = 0; i < n; ++i)
+    for (uint32_t p = out.offset[i]; p < out.offset[i + 1]; ++p) {
+      const uint32_t j = out.j[p];
+      for (uint32_t q = old.offset[i]; q < old.offset[i + 1]; ++q)
+        if (old.j[q] == j && old.touching[q]) {
+          out.touching[p] = 1;
+          if (with_history)
+            for (int k = 0; k < 3; ++k) out.history[3 * p + k] = old.history[3 * q + k];
+          break;
+        }
+    }
+}
+
+size_t count_contacts_brute_force(const System& s) {
+  size_t count = 0;
+  const Cell& c = s.cell;
+  for (size_t i = 0; i < s.n; ++i)
+    for (size_t j = i + 1; j < s.n; ++j)
+      for (int sz = -1; sz <= 1; ++sz)
+        for (int sy = -1; sy <= 1; ++sy)
+          for (int sx = -1; sx <= 1; ++sx) {
+            const double dx = s.x[3 * i] - s.x[3 * j] - (sx * c.L[0] + sz * c.xz);
+            const double dy = s.x[3 * i + 1] - s.x[3 * j + 1] - sy * c.L[1];
+            const double dz = s.x[3 * i + 2] - s.x[3 * j + 2] - sz * c.L[2];
+            const double rs = s.radius[i] + s.radius[j];
+            if (dx * dx + dy * dy + dz * dz < rs * rs) ++count;
+          }
+  return count;
+}
+
+}  // namespace grantraj::gen

@@ -1,0 +1,191 @@
+#include "grantraj/generator/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "grantraj/generator/cell_math.hpp"
+
+namespace grantraj::gen {
+namespace {
+
+constexpr double kInertia = 0.4;  // solid sphere, as fix nve/sphere
+
+}  // namespace
+
+Engine::Engine(ContactModel model, double shear_rate, double skin, System& s)
+    : model_(model), rate_(shear_rate), skin_(skin), s_(s) {
+  s_.f.assign(3 * s_.n, 0.0);
+  s_.torque.assign(3 * s_.n, 0.0);
+  if (s_.omega.size() != 3 * s_.n) s_.omega.assign(3 * s_.n, 0.0);
+}
+
+void Engine::begin_segment(int64_t nsteps) {
+  seg_begin_ = s_.step;
+  seg_end_ = s_.step + nsteps;
+  tilt_start_ = s_.cell.xz;
+  const double delt = static_cast<double>(nsteps) * model_.dt;
+  tilt_stop_ = tilt_start_ + delt * rate_ * s_.cell.L[2];
+  s_.cell.tilt_rate = delt != 0.0 ? (tilt_stop_ - tilt_start_) / delt : 0.0;
+  wrap_all(false);
+  rebuild();
+  compute_forces(model_, s_, pairs_, false, nullptr);
+  if (nonaffine_ && u_.empty()) track_nonaffine(true);
+}
+
+void Engine::wrap_all(bool at_flip) {
+  const Cell& c = s_.cell;
+  const HInv hi(c);
+  for (size_t i = 0; i < s_.n; ++i) {
+    double lam[3];
+    hi.to_lamda(c, &s_.x[3 * i], lam);
+    int32_t* img = &s_.image[3 * i];
+    for (int k = 0; k < 3; ++k) {
+      // A flip can move a grain more than one cell in x, so loop there (Domain::remap).
+      do {
+        if (lam[k] < 0.0) {
+          lam[k] += 1.0;
+          --img[k];
+          if (k == 2) s_.v[3 * i] += c.tilt_rate;
+        }
+      } while (at_flip && lam[k] < 0.0);
+      do {
+        if (lam[k] >= 1.0) {
+          lam[k] -= 1.0;
+          lam[k] = std::max(lam[k], 0.0);
+          ++img[k];
+          if (k == 2) s_.v[3 * i] -= c.tilt_rate;
+        }
+      } while (at_flip && lam[k] >= 1.0);
+    }
+    from_lamda(c, lam, &s_.x[3 * i]);
+  }
+}
+
+void Engine::rebuild() {
+  build_pairs(s_, skin_, model_.friction(), pairs_, spare_);
+  std::swap(pairs_, spare_);
+  xhold_ = s_.x;
+  xz_hold_ = s_.cell.xz;
+  ++rebuilds_;
+}
+
+bool Engine::must_rebuild() const {
+  // Neighbor::check_distance for a changing triclinic box: the two largest corner moves
+  // eat into the skin. Only the four corners at the top of the cell move under xz.
+  const double corner = std::fabs(s_.cell.xz - xz_hold_);
+  double delta = 0.5 * (skin_ - 2 * corner);
+  delta = std::max(delta, 0.0);
+  const double deltasq = delta * delta;
+  const double* x = s_.x.data();
+  const double* h = xhold_.data();
+  for (size_t i = 0; i < 3 * s_.n; i += 3) {
+    const double dx = x[i] - h[i], dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
+    if (dx * dx + dy * dy + dz * dz > deltasq) return true;
+  }
+  return false;
+}
+
+void Engine::step(ContactTally* tally) {
+  ++s_.step;
+  s_.time = static_cast<double>(s_.step) * model_.dt;
+  const double dtf = 0.5 * model_.dt, dtv = model_.dt, dtfrotate = dtf / kInertia;
+  const bool rot = model_.friction();
+  for (size_t i = 0; i < s_.n; ++i) {
+    const double dtfm = dtf / s_.mass[i];
+    for (int k = 0; k < 3; ++k) {
+      s_.v[3 * i + k] += dtfm * s_.f[3 * i + k];
+      s_.x[3 * i + k] += dtv * s_.v[3 * i + k];
+    }
+    if (rot) {
+      const double dtirotate = dtfrotate / (s_.radius[i] * s_.radius[i] * s_.mass[i]);
+      for (int k = 0; k < 3; ++k) s_.omega[3 * i + k] += dtirotate * s_.torque[3 * i + k];
+    }
+  }
+  if (flip_pending_) {
+    // FixDeform::pre_exchange: new tilt, Domain::image_flip (ix -= n iz), remap all.
+    s_.cell.xz = tilt_flip_;
+    for (size_t i = 0; i < s_.n; ++i) s_.image[3 * i] += flip_sign_ * s_.image[3 * i + 2];
+    s_.flips += flip_sign_;
+    wrap_all(true);
+    flip_pending_ = false;
+    wrap_all(false);
+    rebuild();
+  } else if (must_rebuild()) {
+    wrap_all(false);
+    rebuild();
+  }
+  compute_forces(model_, s_, pairs_, true, tally);
+  for (size_t i = 0; i < s_.n; ++i) {
+    const double dtfm = dtf / s_.mass[i];
+    for (int k = 0; k < 3; ++k) s_.v[3 * i + k] += dtfm * s_.f[3 * i + k];
+    if (rot) {
+      const double dtirotate = dtfrotate / (s_.radius[i] * s_.radius[i] * s_.mass[i]);
+      for (int k = 0; k < 3; ++k) s_.omega[3 * i + k] += dtirotate * s_.torque[3 * i + k];
+    }
+  }
+  end_of_step();
+  if (nonaffine_) integrate_nonaffine_end();
+}
+
+void Engine::end_of_step() {
+  Cell& c = s_.cell;
+  const double delta = static_cast<double>(s_.step - seg_begin_) / static_cast<double>(seg_end_ - seg_begin_);
+  double tilt = tilt_start_ + delta * (tilt_stop_ - tilt_start_);
+  // FixDeform::end_of_step: the target closest to the current tilt (flips moved it by Lx).
+  const double denom = c.L[0], current = c.xz / c.L[0];
+  while (tilt / denom - current > 0.0) tilt -= denom;
+  while (tilt / denom - current < 0.0) tilt += denom;
+  if (std::fabs(tilt / denom - 1.0 - current) < std::fabs(tilt / denom - current)) tilt -= denom;
+  if (tilt < -0.5 * c.L[0] || tilt > 0.5 * c.L[0]) {
+    flip_pending_ = true;
+    tilt_flip_ = tilt;
+    flip_sign_ = 0;
+    if (tilt_flip_ < -0.5 * c.L[0]) {
+      tilt_flip_ += c.L[0];
+      flip_sign_ = -1;
+    }
+    if (tilt_flip_ > 0.5 * c.L[0]) {
+      tilt_flip_ -= c.L[0];
+      flip_sign_ = 1;
+    }
+  }
+  c.xz = tilt;
+  s_.offset = c.xz + static_cast<double>(s_.flips) * c.L[0];
+}
+
+void Engine::track_nonaffine(bool on) {
+  nonaffine_ = on;
+  if (!on) return;
+  u_.assign(3 * s_.n, 0.0);
+  xu_prev_.resize(3 * s_.n);
+  for (size_t i = 0; i < s_.n; ++i) unwrapped(i, &xu_prev_[3 * i]);
+  strain_prev_ = s_.offset / s_.cell.L[2];
+}
+
+void Engine::unwrapped(size_t i, double* xu) const {
+  const Cell& c = s_.cell;
+  const int32_t* img = &s_.image[3 * i];
+  xu[0] = s_.x[3 * i] + img[0] * c.L[0] + img[2] * c.xz;
+  xu[1] = s_.x[3 * i + 1] + img[1] * c.L[1];
+  xu[2] = s_.x[3 * i + 2] + img[2] * c.L[2];
+}
+
+void Engine::integrate_nonaffine_end() {
+  // u += dx_u - d(strain) (z_u - z0) over the step; z_u is linear within a step, so the
+  // midpoint rule is exact (the reference for unshear's frame-interval quadrature).
+  const double strain = s_.offset / s_.cell.L[2];
+  const double dstrain = strain - strain_prev_;
+  const double z0 = s_.cell.lo[2];
+  for (size_t i = 0; i < s_.n; ++i) {
+    double xu[3];
+    unwrapped(i, xu);
+    u_[3 * i] += (xu[0] - xu_prev_[3 * i]) - dstrain * (0.5 * (xu_prev_[3 * i + 2] + xu[2]) - z0);
+    u_[3 * i + 1] += xu[1] - xu_prev_[3 * i + 1];
+    u_[3 * i + 2] += xu[2] - xu_prev_[3 * i + 2];
+    for (int k = 0; k < 3; ++k) xu_prev_[3 * i + k] = xu[k];
+  }
+  strain_prev_ = strain;
+}
+
+}  // namespace grantraj::gen

@@ -1,0 +1,177 @@
+// The generator's contact law and integrator against analytic results (physics.md j).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "grantraj/generator/engine.hpp"
+#include "grantraj/generator/initial_state.hpp"
+
+using namespace grantraj::gen;
+
+namespace {
+
+// Two unit grains (density 6/pi: mass 1) in a big box, no shear.
+System pair(double gap, double v_rel) {
+  System s;
+  s.n = 2;
+  for (double& l : s.cell.L) l = 20;
+  s.x = {9.5 - 0.5 * gap, 10, 10, 10.5 + 0.5 * gap, 10, 10};
+  s.v = {0.5 * v_rel, 0, 0, -0.5 * v_rel, 0, 0};
+  s.omega.assign(6, 0.0);
+  s.image.assign(6, 0);
+  s.radius = {0.5, 0.5};
+  s.mass = {1, 1};
+  s.f.assign(6, 0.0);
+  s.torque.assign(6, 0.0);
+  return s;
+}
+
+double gamma_for(double en) {  // m_eff = 1/2, k_n = 1: omega0^2 = 2
+  if (en >= 1) return 0;
+  const double l = -std::log(en);
+  return 2 * std::sqrt(2.0) * l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
+}
+
+double measured_restitution(double en, double dt) {
+  ContactModel m;
+  m.kn = 1;
+  m.mu = 0;
+  m.gamma_n = gamma_for(en);
+  m.dt = dt;
+  System s = pair(0.01, 0.1);
+  Engine e(m, 0.0, 0.2, s);
+  e.begin_segment(100000);
+  for (int k = 0; k < 100000 && !(s.x[3] - s.x[0] > 1.02 && s.v[3] - s.v[0] > 0); ++k) e.step();
+  return (s.v[3] - s.v[0]) / 0.1;
+}
+
+}  // namespace
+
+TEST(ContactLaw, HeadOnRestitutionMatchesTheFormula) {
+  // The error in e is O(dt): the damping sees the half-kicked velocity and the contact
+  // starts and ends between steps. At dt = t_c/100 it is below 4e-3 (the largest, at
+  // e_n = 0.5, is 3.6e-3), and halving dt must halve it; e_n = 1 is exact to 1e-6.
+  for (double en : {0.5, 0.7, 0.9, 1.0}) {
+    const double tc = std::numbers::pi / std::sqrt(2.0 - 0.25 * gamma_for(en) * gamma_for(en));
+    const double e1 = measured_restitution(en, tc / 100), e2 = measured_restitution(en, tc / 200);
+    std::printf("en %.2f: measured %.8f (dt = tc/100), %.8f (tc/200)\n", en, e1, e2);
+    if (en == 1.0) {
+      EXPECT_NEAR(e1, en, 1e-6);
+      EXPECT_NEAR(e2, en, 1e-6);
+      continue;
+    }
+    EXPECT_NEAR(e1, en, 4e-3) << en;
+    const double ratio = (e2 - en) / (e1 - en);
+    EXPECT_GT(ratio, 0.4) << en;
+    EXPECT_LT(ratio, 0.6) << en;
+  }
+}
+
+TEST(ContactLaw, CoulombCapOnASlidingContact) {
+  // A pair held at fixed overlap, sliding at constant tangential speed: the tangential
+  // force grows as k_t v t until it reaches mu F_n, then stays there.
+  ContactModel m;
+  m.kn = 1;
+  m.kt = 2.0 / 7;
+  m.mu = 0.5;
+  m.gamma_n = 0;
+  m.dt = 0.01;
+  System s = pair(-0.02, 0);
+  s.v = {0, 0.05, 0, 0, -0.05, 0};
+  PairList old, pl;
+  build_pairs(s, 0.2, true, old, pl);
+  const double fn = 0.02;  // k_n * overlap
+  double ft_max = 0;
+  for (int k = 1; k <= 400; ++k) {
+    compute_forces(m, s, pl, true, nullptr);
+    const double ft = std::fabs(s.f[1]);
+    ft_max = std::max(ft_max, ft);
+    const double elastic = m.kt * 0.1 * m.dt * k;  // k_t |v_t| t
+    if (elastic < m.mu * fn * (1 - 1e-9))
+      EXPECT_NEAR(ft, elastic, 1e-12) << k;
+    else
+      EXPECT_NEAR(ft, m.mu * fn, 1e-15) << k;
+    EXPECT_NEAR(std::fabs(s.f[0]), fn, 1e-15);
+  }
+  EXPECT_NEAR(ft_max, m.mu * fn, 1e-15);
+}
+
+TEST(ContactLaw, TorquesBalanceTheTangentialForce) {
+  // tau_i / r_i = tau_j / r_j = -(n x F_t): equal, and the pair's torque about the contact
+  // plus del x F vanishes to O(overlap) (LAMMPS's convention).
+  ContactModel m;
+  m.mu = 0.5;
+  m.gamma_n = 0.3;
+  System s = pair(-0.03, 0.0);
+  s.radius = {0.5, 0.6};
+  s.mass = {1, 1.728};
+  s.x[3] = 9.5 + 0.6 - 0.03 + 0.1;
+  s.x[4] = 10.3;
+  s.v = {0.01, 0.02, -0.03, -0.02, 0.01, 0.04};
+  s.omega = {0.1, -0.2, 0.3, 0.05, 0.02, -0.1};
+  PairList old, pl;
+  build_pairs(s, 0.2, true, old, pl);
+  compute_forces(m, s, pl, true, nullptr);
+  ASSERT_GT(std::hypot(s.torque[0], s.torque[1], s.torque[2]), 1e-6);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(s.torque[k] / 0.5, s.torque[3 + k] / 0.6, 1e-15);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(s.f[k], -s.f[3 + k], 0.0);
+  // The torque is perpendicular to the normal: it comes only from the tangential force.
+  const double d[3] = {s.x[0] - s.x[3], s.x[1] - s.x[4], s.x[2] - s.x[5]};
+  EXPECT_NEAR(d[0] * s.torque[0] + d[1] * s.torque[1] + d[2] * s.torque[2], 0.0, 1e-15);
+}
+
+TEST(ContactLaw, EnergyIsConservedWithoutDampingOrFriction) {
+  // e_n = 1, mu = 0: a dense gas in a periodic box; velocity Verlet keeps the total
+  // energy to O(dt^2) with no drift: the spread over 20000 steps stays below 1e-3.
+  Scene sc;
+  sc.L = 6;
+  sc.phi = 0.5;
+  sc.shear_rate = 0;
+  sc.seed = 7;
+  System s = make_initial_state(sc);
+  Random rng(3);
+  for (double& v : s.v) v = 0.05 * rng.normal();
+  ContactModel m;
+  m.mu = 0;
+  m.gamma_n = 0;
+  m.dt = 0.02;
+  Engine e(m, 0.0, 0.2, s);
+  e.begin_segment(20000);
+  auto energy = [&](const ContactTally& t) {
+    double k = 0;
+    for (size_t i = 0; i < s.n; ++i)
+      for (int c = 0; c < 3; ++c) k += 0.5 * s.mass[i] * s.v[3 * i + c] * s.v[3 * i + c];
+    return k + t.elastic_energy;
+  };
+  ContactTally t;
+  e.step(&t);
+  const double e0 = energy(t);
+  double lo = e0, hi = e0;
+  size_t contacts = 0;
+  for (int k = 0; k < 20000; ++k) {
+    e.step(&t);
+    const double en = energy(t);
+    lo = std::min(lo, en);
+    hi = std::max(hi, en);
+    contacts += t.contacts;
+  }
+  std::printf("energy %.6g, spread %.3g relative, %zu contacts seen\n", e0, (hi - lo) / e0, contacts);
+  EXPECT_GT(contacts, 1000u);
+  EXPECT_LT((hi - lo) / e0, 1e-3);
+}
+
+TEST(InitialState, NoOverlapsUpTo061) {
+  for (double phi : {0.3, 0.57, 0.61}) {
+    Scene sc;
+    sc.L = 7;
+    sc.phi = phi;
+    PackingReport rep;
+    System s = make_initial_state(sc, &rep);
+    EXPECT_GT(rep.min_gap, 0.0) << phi;
+    EXPECT_NEAR(rep.phi, phi, 0.002) << phi;
+    EXPECT_EQ(count_contacts_brute_force(s), 0u) << phi;
+    std::printf("phi %.2f: N %zu, achieved %.5f, min gap %.2e, %d stages, %lld sweeps\n", phi, s.n, rep.phi,
+                rep.min_gap, rep.stages, static_cast<long long>(rep.iterations));
+  }
+}

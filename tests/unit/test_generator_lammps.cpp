@@ -1,0 +1,205 @@
+// Trajectory cross-check of the generator with LAMMPS (Debian's lmp): the same initial
+// state (written by lammps-deck) of ~300 grains, sheared through a box flip, run by
+// both codes along the same plan; every dumped frame is compared grain by grain.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "grantraj/generator/engine.hpp"
+#include "grantraj/generator/initial_state.hpp"
+#include "grantraj/generator/lammps_deck.hpp"
+#include "grantraj/generator/plan.hpp"
+#include "grantraj/io/byte_source.hpp"
+#include "grantraj/io/lammps_dump.hpp"
+
+using namespace grantraj;
+using namespace grantraj::gen;
+namespace fs = std::filesystem;
+
+namespace {
+
+Scene cross_check_scene() {
+  Scene sc;
+  sc.name = "crosscheck";
+  sc.L = 6.5;
+  sc.phi = 0.57;
+  sc.en = 0.7;
+  sc.mu = 0.5;
+  sc.dt = 0.02;
+  sc.shear_rate = 0.025;  // strain 0.5 (the first flip) after 1000 steps
+  sc.prep_strain = 0;
+  sc.prod_strain = 1.6;   // 3200 steps, flips after steps 1000 and 3000
+  sc.snapshot_every = std::getenv("XC_EVERY") ? std::atoi(std::getenv("XC_EVERY")) : 50;
+  if (std::getenv("XC_STRAIN")) sc.prod_strain = std::atof(std::getenv("XC_STRAIN"));
+  sc.seed = 11;
+  return sc;
+}
+
+struct Frames {
+  std::map<int64_t, std::vector<double>> xu, vu;  // by step: [N][3], ids in order
+};
+
+// Unwrapped positions and the velocity of the unbounded image (v + iz rate Lz x), which
+// do not depend on when each code wrapped a grain.
+void unbounded(const Box& b, const double* x, const double* img, const double* v, double rate, double* xu, double* vu) {
+  for (int k = 0; k < 3; ++k) xu[k] = x[k] + img[0] * b.edges(0, k) + img[1] * b.edges(1, k) + img[2] * b.edges(2, k);
+  vu[0] = v[0] + img[2] * rate * b.lz();
+  vu[1] = v[1];
+  vu[2] = v[2];
+}
+
+Frames read_dump(const fs::path& p, double rate) {
+  Frames out;
+  io::DumpReader r(io::LineReader(io::open_byte_source(p.string(), false), p.string()));
+  io::DumpHeader h;
+  std::vector<double> c;
+  while (r.next_header(h)) {
+    std::vector<int> sel;
+    for (const char* name : {"x", "y", "z", "ix", "iy", "iz", "vx", "vy", "vz"}) {
+      const auto it = std::find(h.columns.begin(), h.columns.end(), name);
+      sel.push_back(static_cast<int>(it - h.columns.begin()));
+    }
+    r.read_atoms(h, sel, {false, false, false, true, true, true, false, false, false}, c);
+    auto& xu = out.xu[h.step];
+    auto& vu = out.vu[h.step];
+    xu.resize(3 * h.atoms);
+    vu.resize(3 * h.atoms);
+    for (size_t i = 0; i < h.atoms; ++i)
+      unbounded(h.box, &c[9 * i], &c[9 * i + 3], &c[9 * i + 6], rate, &xu[3 * i], &vu[3 * i]);
+  }
+  return out;
+}
+
+std::map<int64_t, std::vector<double>> read_observables(const fs::path& p) {
+  std::map<int64_t, std::vector<double>> out;
+  std::ifstream in(p);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream is(line);
+    int64_t step;
+    is >> step;
+    std::vector<double> v(7);
+    for (double& x : v) is >> x;
+    out[step] = v;
+  }
+  return out;
+}
+
+struct Both {
+  fs::path dir;
+  Scene scene = cross_check_scene();
+  int rc = -1;
+  Frames lammps, ours;
+  std::map<int64_t, std::vector<double>> lmp_obs, our_obs;
+  size_t n = 0;
+  int64_t flips = 0;
+  Plan plan;
+  Both() {
+    dir = fs::temp_directory_path() / ("grantraj-gen-lammps-" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    System s = make_initial_state(scene);
+    n = s.n;
+    plan = make_plan(scene);
+    write_lammps_deck(scene, s, plan, dir.string());
+    const std::string lmp = GRANTRAJ_LMP;
+    if (!lmp.empty()) {
+      const std::string cmd = "cd '" + dir.string() + "' && '" + lmp + "' -in in.lammps -log log.lammps -screen none";
+      rc = std::system(cmd.c_str());
+    }
+    ContactModel m{scene.kn, scene.kn * scene.kt_over_kn, scene.damping(), scene.mu, scene.dt};
+    Engine e(m, scene.shear_rate, scene.skin, s);
+    for (const Segment& seg : plan.segments) {
+      e.begin_segment(seg.steps);
+      for (int64_t k = 0; k < seg.steps; ++k) {
+        const bool snap = (s.step + 1) % scene.snapshot_every == 0;
+        ContactTally t;
+        e.step(snap ? &t : nullptr);
+        if (!snap) continue;
+        Box b = Box::from_lammps(s.cell.lo[0], s.cell.lo[0] + s.cell.L[0], s.cell.lo[1], s.cell.lo[1] + s.cell.L[1],
+                                 s.cell.lo[2], s.cell.lo[2] + s.cell.L[2], 0, s.cell.xz, 0);
+        auto& xu = ours.xu[s.step];
+        auto& vu = ours.vu[s.step];
+        xu.resize(3 * n);
+        vu.resize(3 * n);
+        for (size_t i = 0; i < n; ++i) {
+          const double img[3] = {double(s.image[3 * i]), double(s.image[3 * i + 1]), double(s.image[3 * i + 2])};
+          unbounded(b, &s.x[3 * i], img, &s.v[3 * i], scene.shear_rate, &xu[3 * i], &vu[3 * i]);
+        }
+        std::vector<double> o(7);
+        for (int c = 0; c < 6; ++c) o[c] = t.virial[c] / s.cell.volume();
+        o[6] = 2.0 * static_cast<double>(t.contacts) / static_cast<double>(n);
+        our_obs[s.step] = o;
+      }
+    }
+    flips = s.flips;
+    if (rc == 0) {
+      lammps = read_dump(dir / "dump.lammps", scene.shear_rate);
+      lmp_obs = read_observables(dir / "observables.lammps");
+    }
+  }
+  ~Both() {
+    if (!std::getenv("GRANTRAJ_KEEP")) fs::remove_all(dir);
+  }
+};
+
+const Both& both() {
+  static Both b;
+  return b;
+}
+
+}  // namespace
+
+TEST(GeneratorLammps, SameTrajectoryThroughAFlip) {
+  ASSERT_FALSE(std::string(GRANTRAJ_LMP).empty()) << "lmp not found: install Debian's lammps package";
+  const Both& b = both();
+  ASSERT_EQ(b.rc, 0) << "lmp failed: see " << b.dir;
+  EXPECT_EQ(b.flips, 2);
+  size_t compared = 0;
+  for (const auto& [step, xu] : b.ours.xu) {
+    const auto it = b.lammps.xu.find(step);
+    ASSERT_NE(it, b.lammps.xu.end()) << "LAMMPS has no frame at step " << step;
+    double dx = 0, dv = 0, vscale = 0;
+    for (size_t k = 0; k < xu.size(); ++k) {
+      dx = std::max(dx, std::fabs(xu[k] - it->second[k]));
+      dv = std::max(dv, std::fabs(b.ours.vu.at(step)[k] - b.lammps.vu.at(step)[k]));
+      vscale = std::max(vscale, std::fabs(b.lammps.vu.at(step)[k]));
+    }
+    if (step % 500 == 0)
+      std::printf("step %5lld: max |dx_u| %.3e d, max |dv_u| %.3e (of %.3e)\n", static_cast<long long>(step), dx, dv,
+                  vscale);
+    EXPECT_LT(dx, 1e-9) << "step " << step;
+    EXPECT_LT(dv, 1e-9 * vscale) << "step " << step;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 64u);
+}
+
+TEST(GeneratorLammps, SameStressAndCoordination) {
+  // Sums over ~300 contacts of terms that agree to ~1e-12: 1e-8 relative leaves margin;
+  // the coordination number counts contacts, so it must be equal.
+  const Both& b = both();
+  ASSERT_EQ(b.rc, 0);
+  ASSERT_EQ(b.our_obs.size(), 64u);
+  for (const auto& [step, ours] : b.our_obs) {
+    ASSERT_TRUE(b.lmp_obs.count(step)) << "LAMMPS wrote no observables at step " << step;
+    const auto& theirs = b.lmp_obs.at(step);
+    const double scale = std::fabs(theirs[0]) + std::fabs(theirs[1]) + std::fabs(theirs[2]);
+    ASSERT_GT(scale, 0) << step;
+    for (int c = 0; c < 6; ++c) EXPECT_NEAR(ours[c], theirs[c], 1e-8 * scale) << "step " << step << " component " << c;
+    // LAMMPS's contact/atom is stale on the first step of a run (performance.md, quirks).
+    const bool first_of_run = std::any_of(b.plan.segments.begin(), b.plan.segments.end(),
+                                          [&](const Segment& g) { return g.begin + 1 == step; });
+    if (!first_of_run) EXPECT_NEAR(ours[6], theirs[6], 1e-12) << "step " << step;
+  }
+  const auto& last = b.our_obs.rbegin()->second;
+  std::printf("last frame: P_virial xx %.10g (LAMMPS %.10g), coordination %.6g (LAMMPS %.6g)\n", last[0],
+              b.lmp_obs.rbegin()->second[0], last[6], b.lmp_obs.rbegin()->second[6]);
+}
