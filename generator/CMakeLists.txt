@@ -8,6 +8,7 @@ add_library(grantraj_generator STATIC
   src/initial_state.cpp
   src/plan.cpp
   src/lammps_deck.cpp
+  src/engine_state.cpp
 )
 add_library(grantraj::generator ALIAS grantraj_generator)
 target_include_directories(grantraj_generator PUBLIC

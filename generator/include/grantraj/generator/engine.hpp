@@ -8,6 +8,7 @@
 // remap-v shift.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "grantraj/generator/contacts.hpp"
@@ -33,6 +34,12 @@ class Engine {
   //! Exact non-affine displacement, integrated every step (empty until enabled).
   void track_nonaffine(bool on);
   const std::vector<double>& nonaffine() const { return u_; }
+
+  //! Everything needed to continue bit for bit (System, pair list with history, the
+  //! box schedule, pending flip, rebuild reference, non-affine integral) as bytes.
+  std::vector<char> save_state() const;
+  //! Restores what save_state wrote; throws DataError naming `where` if it does not fit.
+  void load_state(const std::vector<char>& bytes, const std::string& where);
 
  private:
   void wrap_all(bool image_flip);  // Domain::pbc with remap v, in fractional coordinates
