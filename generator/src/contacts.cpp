@@ -43,6 +43,9 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
   out.offset.assign(n + 1, 0);
   out.j.clear();
   out.shift.clear();
+  out.code.clear();
+  out.radsum.clear();
+  out.meff.clear();
   for (size_t i = 0; i < n; ++i) {
     const int b = bin_of[i];
     const int bx = b % nb[0], by = (b / nb[0]) % nb[1], bz = b / (nb[0] * nb[1]);
@@ -67,6 +70,10 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
               out.shift.push_back(static_cast<int8_t>(sx));
               out.shift.push_back(static_cast<int8_t>(sy));
               out.shift.push_back(static_cast<int8_t>(sz));
+              out.code.push_back(static_cast<uint8_t>((sx + 1) + 3 * (sy + 1) + 9 * (sz + 1)));
+              out.radsum.push_back(ri + s.radius[j]);
+              const double mi = s.mass[i], mj = s.mass[j];
+              out.meff.push_back(mi * mj / (mi + mj));
             }
           }
         }

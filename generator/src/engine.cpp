@@ -13,8 +13,9 @@ constexpr double kInertia = 0.4;  // solid sphere, as fix nve/sphere
 
 }  // namespace
 
-Engine::Engine(ContactModel model, double shear_rate, double skin, System& s)
-    : model_(model), rate_(shear_rate), skin_(skin), s_(s) {
+Engine::Engine(ContactModel model, double shear_rate, double skin, System& s, RebuildRule rule)
+    : model_(model), rate_(shear_rate), skin_(skin), rule_(rule), s_(s) {
+  for (double r : s_.radius) r_max_ = std::max(r_max_, r);
   s_.f.assign(3 * s_.n, 0.0);
   s_.torque.assign(3 * s_.n, 0.0);
   if (s_.omega.size() != 3 * s_.n) s_.omega.assign(3 * s_.n, 0.0);
@@ -29,7 +30,7 @@ void Engine::begin_segment(int64_t nsteps) {
   s_.cell.tilt_rate = delt != 0.0 ? (tilt_stop_ - tilt_start_) / delt : 0.0;
   wrap_all(false);
   rebuild();
-  compute_forces(model_, s_, pairs_, false, nullptr);
+  compute_forces(model_, s_, pairs_, scratch_, false, nullptr);
   if (nonaffine_ && u_.empty()) track_nonaffine(true);
 }
 
@@ -71,14 +72,24 @@ void Engine::rebuild() {
 }
 
 bool Engine::must_rebuild() const {
+  const double* x = s_.x.data();
+  const double* h = xhold_.data();
+  if (rule_ == RebuildRule::sheared) {
+    const double e = (s_.cell.xz - xz_hold_) / s_.cell.L[2];
+    double u2 = 0;
+    for (size_t i = 0; i < 3 * s_.n; i += 3) {
+      const double dx = x[i] - h[i] - e * (h[i + 2] - s_.cell.lo[2]), dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
+      u2 = std::max(u2, dx * dx + dy * dy + dz * dz);
+    }
+    const double u = std::sqrt(u2);
+    return 2 * u + std::fabs(e) * (2 * r_max_ + skin_ + 2 * u) >= skin_;
+  }
   // Neighbor::check_distance for a changing triclinic box: the two largest corner moves
   // eat into the skin. Only the four corners at the top of the cell move under xz.
   const double corner = std::fabs(s_.cell.xz - xz_hold_);
   double delta = 0.5 * (skin_ - 2 * corner);
   delta = std::max(delta, 0.0);
   const double deltasq = delta * delta;
-  const double* x = s_.x.data();
-  const double* h = xhold_.data();
   for (size_t i = 0; i < 3 * s_.n; i += 3) {
     const double dx = x[i] - h[i], dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
     if (dx * dx + dy * dy + dz * dz > deltasq) return true;
@@ -115,7 +126,7 @@ void Engine::step(ContactTally* tally) {
     wrap_all(false);
     rebuild();
   }
-  compute_forces(model_, s_, pairs_, true, tally);
+  compute_forces(model_, s_, pairs_, scratch_, true, tally);
   for (size_t i = 0; i < s_.n; ++i) {
     const double dtfm = dtf / s_.mass[i];
     for (int k = 0; k < 3; ++k) s_.v[3 * i + k] += dtfm * s_.f[3 * i + k];

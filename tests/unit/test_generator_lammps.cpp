@@ -47,15 +47,20 @@ struct Frames {
 };
 
 // Unwrapped positions and the velocity of the unbounded image (v + iz rate Lz x), which
-// do not depend on when each code wrapped a grain.
-void unbounded(const Box& b, const double* x, const double* img, const double* v, double rate, double* xu, double* vu) {
+// do not depend on when each code wrapped a grain. The forces of step n saw the tilt of
+// step n-1 (fix deform acts at end_of_step), so the image a grain's x belongs to is
+// offset by that tilt: a frame's own tilt would add iz rate dt Lz, i.e. differ between
+// codes that wrapped the grain on different steps.
+void unbounded(const Box& b, const double* x, const double* img, const double* v, double rate, double dt,
+               double* xu, double* vu) {
   for (int k = 0; k < 3; ++k) xu[k] = x[k] + img[0] * b.edges(0, k) + img[1] * b.edges(1, k) + img[2] * b.edges(2, k);
+  xu[0] -= img[2] * rate * dt * b.lz();
   vu[0] = v[0] + img[2] * rate * b.lz();
   vu[1] = v[1];
   vu[2] = v[2];
 }
 
-Frames read_dump(const fs::path& p, double rate) {
+Frames read_dump(const fs::path& p, double rate, double dt) {
   Frames out;
   io::DumpReader r(io::LineReader(io::open_byte_source(p.string(), false), p.string()));
   io::DumpHeader h;
@@ -72,7 +77,7 @@ Frames read_dump(const fs::path& p, double rate) {
     xu.resize(3 * h.atoms);
     vu.resize(3 * h.atoms);
     for (size_t i = 0; i < h.atoms; ++i)
-      unbounded(h.box, &c[9 * i], &c[9 * i + 3], &c[9 * i + 6], rate, &xu[3 * i], &vu[3 * i]);
+      unbounded(h.box, &c[9 * i], &c[9 * i + 3], &c[9 * i + 6], rate, dt, &xu[3 * i], &vu[3 * i]);
   }
   return out;
 }
@@ -94,6 +99,7 @@ std::map<int64_t, std::vector<double>> read_observables(const fs::path& p) {
 }
 
 struct Both {
+  explicit Both(RebuildRule rule);
   fs::path dir;
   Scene scene = cross_check_scene();
   int rc = -1;
@@ -102,8 +108,12 @@ struct Both {
   size_t n = 0;
   int64_t flips = 0;
   Plan plan;
-  Both() {
-    dir = fs::temp_directory_path() / ("grantraj-gen-lammps-" + std::to_string(::getpid()));
+};
+
+Both::Both(RebuildRule rule) {
+  {
+    dir = fs::temp_directory_path() / ("grantraj-gen-lammps-" + std::to_string(::getpid()) + "-" +
+                                       std::to_string(static_cast<int>(rule)));
     fs::create_directories(dir);
     System s = make_initial_state(scene);
     n = s.n;
@@ -115,7 +125,7 @@ struct Both {
       rc = std::system(cmd.c_str());
     }
     ContactModel m{scene.kn, scene.kn * scene.kt_over_kn, scene.damping(), scene.mu, scene.dt};
-    Engine e(m, scene.shear_rate, scene.skin, s);
+    Engine e(m, scene.shear_rate, scene.skin, s, rule);
     for (const Segment& seg : plan.segments) {
       e.begin_segment(seg.steps);
       for (int64_t k = 0; k < seg.steps; ++k) {
@@ -131,7 +141,7 @@ struct Both {
         vu.resize(3 * n);
         for (size_t i = 0; i < n; ++i) {
           const double img[3] = {double(s.image[3 * i]), double(s.image[3 * i + 1]), double(s.image[3 * i + 2])};
-          unbounded(b, &s.x[3 * i], img, &s.v[3 * i], scene.shear_rate, &xu[3 * i], &vu[3 * i]);
+          unbounded(b, &s.x[3 * i], img, &s.v[3 * i], scene.shear_rate, scene.dt, &xu[3 * i], &vu[3 * i]);
         }
         std::vector<double> o(7);
         for (int c = 0; c < 6; ++c) o[c] = t.virial[c] / s.cell.volume();
@@ -141,25 +151,33 @@ struct Both {
     }
     flips = s.flips;
     if (rc == 0) {
-      lammps = read_dump(dir / "dump.lammps", scene.shear_rate);
+      lammps = read_dump(dir / "dump.lammps", scene.shear_rate, scene.dt);
       lmp_obs = read_observables(dir / "observables.lammps");
     }
-  }
-  ~Both() {
     if (!std::getenv("GRANTRAJ_KEEP")) fs::remove_all(dir);
   }
-};
-
-const Both& both() {
-  static Both b;
-  return b;
 }
+
+// The LAMMPS run is the same for both rebuild rules; it is made twice (1 s each) to keep
+// the two cases independent.
+const Both& both(RebuildRule rule) {
+  static Both lammps_rule(RebuildRule::lammps), sheared_rule(RebuildRule::sheared);
+  return rule == RebuildRule::lammps ? lammps_rule : sheared_rule;
+}
+
+class GeneratorLammps : public ::testing::TestWithParam<RebuildRule> {};
 
 }  // namespace
 
-TEST(GeneratorLammps, SameTrajectoryThroughAFlip) {
+INSTANTIATE_TEST_SUITE_P(RebuildRules, GeneratorLammps, ::testing::Values(RebuildRule::lammps, RebuildRule::sheared),
+                         [](const auto& p) { return p.param == RebuildRule::lammps ? "lammps" : "sheared"; });
+
+// Round-off (1e-16 relative) grows about tenfold per 1000 steps here, to ~1e-11 d at step
+// 3200 (printed below); 1e-9 leaves a hundredfold margin, while any modelling difference
+// (the tilt lag, a missed remap-v shift, the history rotation) shows as 1e-4 or more.
+TEST_P(GeneratorLammps, SameTrajectoryThroughAFlip) {
   ASSERT_FALSE(std::string(GRANTRAJ_LMP).empty()) << "lmp not found: install Debian's lammps package";
-  const Both& b = both();
+  const Both& b = both(GetParam());
   ASSERT_EQ(b.rc, 0) << "lmp failed: see " << b.dir;
   EXPECT_EQ(b.flips, 2);
   size_t compared = 0;
@@ -182,10 +200,10 @@ TEST(GeneratorLammps, SameTrajectoryThroughAFlip) {
   EXPECT_EQ(compared, 64u);
 }
 
-TEST(GeneratorLammps, SameStressAndCoordination) {
+TEST_P(GeneratorLammps, SameStressAndCoordination) {
   // Sums over ~300 contacts of terms that agree to ~1e-12: 1e-8 relative leaves margin;
   // the coordination number counts contacts, so it must be equal.
-  const Both& b = both();
+  const Both& b = both(GetParam());
   ASSERT_EQ(b.rc, 0);
   ASSERT_EQ(b.our_obs.size(), 64u);
   for (const auto& [step, ours] : b.our_obs) {
@@ -197,7 +215,9 @@ TEST(GeneratorLammps, SameStressAndCoordination) {
     // LAMMPS's contact/atom is stale on the first step of a run (performance.md, quirks).
     const bool first_of_run = std::any_of(b.plan.segments.begin(), b.plan.segments.end(),
                                           [&](const Segment& g) { return g.begin + 1 == step; });
-    if (!first_of_run) EXPECT_NEAR(ours[6], theirs[6], 1e-12) << "step " << step;
+    if (!first_of_run) {
+      EXPECT_NEAR(ours[6], theirs[6], 1e-12) << "step " << step;
+    }
   }
   const auto& last = b.our_obs.rbegin()->second;
   std::printf("last frame: P_virial xx %.10g (LAMMPS %.10g), coordination %.6g (LAMMPS %.6g)\n", last[0],

@@ -15,6 +15,9 @@ struct PairList {
   std::vector<uint32_t> offset;  //!< [N+1]: pairs of grain i are offset[i] .. offset[i+1]
   std::vector<uint32_t> j;       //!< partner
   std::vector<int8_t> shift;     //!< [P][3]: j's image is x_j + sx a + sy b + sz c
+  std::vector<uint8_t> code;     //!< [P]: (sx+1) + 3 (sy+1) + 9 (sz+1), an index into the step's shift table
+  std::vector<double> radsum;    //!< [P]: r_i + r_j
+  std::vector<double> meff;      //!< [P]: m_i m_j / (m_i + m_j)
   std::vector<double> history;   //!< [P][3]: tangential displacement s (length); empty without friction
   std::vector<uint8_t> touching; //!< [P]: in contact at the last force evaluation
   size_t size() const { return j.size(); }

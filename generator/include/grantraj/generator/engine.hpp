@@ -17,9 +17,17 @@
 
 namespace grantraj::gen {
 
+//! When to rebuild the pair list. `lammps` is Neighbor::check_distance (any grain moved
+//! more than half the skin less the box corners' motion): the same steps as LAMMPS, for
+//! the cross-check. `sheared` rebuilds only when a pair could have closed the skin: with
+//! U the largest non-affine displacement since the build and e the strain since then,
+//! when 2U + e (2 r_max + skin + 2U) >= skin (performance.md); far fewer rebuilds, and
+//! so a thinner skin pays. Both find every contact; they differ in round-off only.
+enum class RebuildRule { lammps, sheared };
+
 class Engine {
  public:
-  Engine(ContactModel model, double shear_rate, double skin, System& s);
+  Engine(ContactModel model, double shear_rate, double skin, System& s, RebuildRule rule = RebuildRule::sheared);
 
   //! LAMMPS `run nsteps`: the box schedule restarts from the current tilt and the
   //! forces are re-evaluated (without history update) from the current state.
@@ -51,8 +59,11 @@ class Engine {
 
   ContactModel model_;
   double rate_, skin_;
+  RebuildRule rule_;
+  double r_max_ = 0;
   System& s_;
   PairList pairs_, spare_;
+  ContactScratch scratch_;
   std::vector<double> xhold_;
   double xz_hold_ = 0;
   int64_t seg_begin_ = 0, seg_end_ = 0;

@@ -4,6 +4,8 @@
 #pragma once
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <vector>
 
 #include "grantraj/generator/contacts.hpp"
 #include "grantraj/generator/system.hpp"
@@ -29,8 +31,22 @@ struct ContactTally {
   double max_overlap = 0;          //!< largest (r_i + r_j - r) / (r_i + r_j)
 };
 
+//! Working arrays of the three passes (distance test, contact law, scatter), kept
+//! between steps so that a step allocates nothing.
+struct ContactScratch {
+  std::vector<uint32_t> pair, i, j;   // touching pairs, compacted
+  std::vector<double> a;              // per touching pair: geometry, velocities, results
+  std::vector<std::vector<double>> far;  // per thread: forces and torques on grains outside its range
+  std::vector<size_t> range;          // thread t owns grains range[t] .. range[t+1]
+};
+
 //! f and torque := contact forces at the current x, v, omega and cell. update_history =
-//! false is LAMMPS's setup evaluation (shearupdate = 0). tally may be null.
+//! false is LAMMPS's setup evaluation (shearupdate = 0). tally may be null. Threads
+//! (OpenMP) own contiguous ranges of grains; for one thread count the sums are
+//! always taken in the same order, so results are reproducible.
+void compute_forces(const ContactModel& m, System& s, PairList& pairs, ContactScratch& scratch,
+                    bool update_history, ContactTally* tally);
+//! The same with a scratch of its own (tests).
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, bool update_history, ContactTally* tally);
 
 }  // namespace grantraj::gen

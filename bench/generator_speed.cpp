@@ -1,0 +1,77 @@
+// The generator's stepping speed on a prepared scene, and the LAMMPS deck of the same
+// state (bench/generator_speed.sh runs both side by side; see README.md section 5).
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "grantraj/generator/engine.hpp"
+#include "grantraj/generator/initial_state.hpp"
+#include "grantraj/generator/lammps_deck.hpp"
+#include "grantraj/generator/scene.hpp"
+
+using namespace grantraj::gen;
+
+int main(int argc, char** argv) {
+  CLI::App app{"grantraj generator speed: atom-steps/s on a prepared scene"};
+  std::string scene_file = "datasets/scenes/phi0.57_en0.7.toml", deck, cache = "/tmp/grantraj-bench/prepared.ckpt";
+  int64_t prep = 50000, steps = 20000;
+  std::vector<int> threads = {1};
+  app.add_option("--scene", scene_file)->capture_default_str();
+  app.add_option("--prep", prep, "steps sheared before timing")->capture_default_str();
+  app.add_option("--steps", steps, "steps timed")->capture_default_str();
+  app.add_option("--threads", threads, "thread counts to time, in turn")->capture_default_str();
+  app.add_option("--cache", cache, "prepared state kept here between runs (a checkpoint)")->capture_default_str();
+  app.add_option("--write-deck", deck, "write the prepared state as a LAMMPS deck running --steps into this directory");
+  CLI11_PARSE(app, argc, argv);
+
+  const Scene sc = load_scene(scene_file);
+  System s = make_initial_state(sc);
+  const ContactModel m{sc.kn, sc.kn * sc.kt_over_kn, sc.damping(), sc.mu, sc.dt};
+  {
+    // Preparation from the packing (strain 1 at the default prep): slow, so cached.
+    Engine e(m, sc.shear_rate, sc.skin, s);
+    const std::string key = cache + "." + scene_hash(sc) + "." + std::to_string(prep);
+    if (std::ifstream in{key, std::ios::binary}) {
+      std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      e.load_state(bytes, key);
+    } else {
+      e.begin_segment(prep);
+      for (int64_t k = 0; k < prep; ++k) e.step();
+      std::filesystem::create_directories(std::filesystem::path(key).parent_path());
+      const auto bytes = e.save_state();
+      std::ofstream(key, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    }
+  }
+  s.step = 0;
+  s.time = 0;
+  if (!deck.empty()) {
+    std::filesystem::create_directories(deck);
+    Plan p;
+    p.prod_steps = steps;
+    p.segments = {{0, steps, false}};
+    write_lammps_deck(sc, s, p, deck);
+  }
+  for (int t : threads) {
+    omp_set_num_threads(t);
+    System copy = s;
+    Engine e(m, sc.shear_rate, sc.skin, copy);
+    e.begin_segment(steps);
+    const auto t0 = std::chrono::steady_clock::now();
+    ContactTally tally;
+    for (int64_t k = 0; k < steps; ++k) e.step(k + 1 == steps ? &tally : nullptr);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    std::printf("grantraj threads %d: N %zu steps %lld wall %.3f s  %.4g atom-steps/s  rebuilds %lld  coordination %.4f  peak RSS %.1f MB\n", t,
+                copy.n, static_cast<long long>(steps), wall, static_cast<double>(copy.n) * static_cast<double>(steps) / wall,
+                static_cast<long long>(e.rebuilds()), 2.0 * static_cast<double>(tally.contacts) / static_cast<double>(copy.n),
+                static_cast<double>(ru.ru_maxrss) / 1024);
+  }
+  return 0;
+}
