@@ -9,6 +9,7 @@ add_library(grantraj_generator STATIC
   src/plan.cpp
   src/lammps_deck.cpp
   src/engine_state.cpp
+  src/run.cpp
 )
 add_library(grantraj::generator ALIAS grantraj_generator)
 target_include_directories(grantraj_generator PUBLIC
@@ -20,3 +21,10 @@ target_compile_features(grantraj_generator PUBLIC cxx_std_20)
 # Lets gcc vectorise sqrt and friends in hot loops (performance.md).
 target_compile_options(grantraj_generator PRIVATE -fno-math-errno)
 set_target_properties(grantraj_generator PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The contact kernels gain ~1.3x from the host's vector units (performance.md); off by
+# default so that binaries run on any x86-64.
+option(GRANTRAJ_NATIVE "Compile the generator for this CPU (-march=native)" OFF)
+if(GRANTRAJ_NATIVE)
+  target_compile_options(grantraj_generator PRIVATE -march=native)
+endif()

@@ -81,6 +81,12 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
   }
 
   const size_t np = out.j.size();
+  out.uniform = n > 0 && std::all_of(s.radius.begin(), s.radius.end(), [&](double r) { return r == s.radius[0]; }) &&
+                std::all_of(s.mass.begin(), s.mass.end(), [&](double m) { return m == s.mass[0]; });
+  if (out.uniform) {
+    out.radsum0 = 2 * s.radius[0];
+    out.meff0 = s.mass[0] * s.mass[0] / (s.mass[0] + s.mass[0]);
+  }
   out.touching.assign(np, 0);
   out.history.assign(with_history ? 3 * np : 0, 0.0);
   if (old.offset.size() != n + 1) return;

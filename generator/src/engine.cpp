@@ -77,6 +77,7 @@ bool Engine::must_rebuild() const {
   if (rule_ == RebuildRule::sheared) {
     const double e = (s_.cell.xz - xz_hold_) / s_.cell.L[2];
     double u2 = 0;
+#pragma omp parallel for num_threads(thread_count(s_.n)) schedule(static) reduction(max : u2)
     for (size_t i = 0; i < 3 * s_.n; i += 3) {
       const double dx = x[i] - h[i] - e * (h[i + 2] - s_.cell.lo[2]), dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
       u2 = std::max(u2, dx * dx + dy * dy + dz * dz);
@@ -102,6 +103,8 @@ void Engine::step(ContactTally* tally) {
   s_.time = static_cast<double>(s_.step) * model_.dt;
   const double dtf = 0.5 * model_.dt, dtv = model_.dt, dtfrotate = dtf / kInertia;
   const bool rot = model_.friction();
+  const int nt = thread_count(s_.n);
+#pragma omp parallel for num_threads(nt) schedule(static)
   for (size_t i = 0; i < s_.n; ++i) {
     const double dtfm = dtf / s_.mass[i];
     for (int k = 0; k < 3; ++k) {
@@ -127,6 +130,7 @@ void Engine::step(ContactTally* tally) {
     rebuild();
   }
   compute_forces(model_, s_, pairs_, scratch_, true, tally);
+#pragma omp parallel for num_threads(nt) schedule(static)
   for (size_t i = 0; i < s_.n; ++i) {
     const double dtfm = dtf / s_.mass[i];
     for (int k = 0; k < 3; ++k) s_.v[3 * i + k] += dtfm * s_.f[3 * i + k];

@@ -26,7 +26,7 @@ struct ShiftTable {
 
 // Pass 1: the distance test over the pairs of grains [i0, i1), compacting the touching
 // ones (branch-free) with their geometry and velocities. Returns how many touch.
-template <bool Friction>
+template <bool Friction, bool Uniform>
 size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t i0, size_t i1, size_t base,
                       ContactScratch& w, size_t cap) {
   const double* x = s.x.data();
@@ -41,7 +41,7 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
       const double dy = yi - (x[3 * j + 1] + t.y[c]);
       const double dz = zi - (x[3 * j + 2] + t.z[c]);
       const double rsq = dx * dx + dy * dy + dz * dz;
-      const double rs = pl.radsum[p];
+      const double rs = Uniform ? pl.radsum0 : pl.radsum[p];
       const bool touch = rsq < rs * rs;
       if constexpr (Friction) {
         // LAMMPS zeroes the history of every pair not touching; only those that just
@@ -68,8 +68,10 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
     a[VR1 * cap + k] = v[3 * i] - (v[3 * j] + t.vx[pl.code[p]]);
     a[VR2 * cap + k] = v[3 * i + 1] - v[3 * j + 1];
     a[VR3 * cap + k] = v[3 * i + 2] - v[3 * j + 2];
-    a[RS * cap + k] = pl.radsum[p];
-    a[MEFF * cap + k] = pl.meff[p];
+    if constexpr (!Uniform) {
+      a[RS * cap + k] = pl.radsum[p];
+      a[MEFF * cap + k] = pl.meff[p];
+    }
     if constexpr (Friction) {
       const double ri = rad[i], rj = rad[j];
       a[WS1 * cap + k] = ri * om[3 * i] + rj * om[3 * j];
@@ -85,8 +87,11 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
 
 // Pass 2: the contact law of PairGranHookeHistory::compute, term by term in its order,
 // over contiguous columns so that the compiler vectorises it.
-template <bool Friction, bool Damping>
-void contact_law(const ContactModel& m, bool update, double* __restrict a, size_t k0, size_t k1, size_t cap) {
+// Uniform: one radius and mass for all grains, so r_i + r_j and m_eff are constants.
+template <bool Friction, bool Damping, bool Uniform>
+void contact_law(const ContactModel& m, const PairList& pl, bool update, double* __restrict a, size_t k0, size_t k1,
+                 size_t cap) {
+  const double rs0 = pl.radsum0, meff0 = pl.meff0;
   const double kn = m.kn, kt = m.kt, gamman = m.gamma_n, xmu = m.mu, dt = m.dt;
   double* __restrict dxa = a + DX * cap;
   double* __restrict dya = a + DY * cap;
@@ -118,8 +123,9 @@ void contact_law(const ContactModel& m, bool update, double* __restrict a, size_
     const double rsqinv = 1.0 / rsq;
     const double vr1 = vr1a[k], vr2 = vr2a[k], vr3 = vr3a[k];
     const double vnnr = vr1 * delx + vr2 * dely + vr3 * delz;
-    double ccel = kn * (rsa[k] - r) * rinv;
-    if constexpr (Damping) ccel -= meffa[k] * gamman * vnnr * rsqinv;
+    const double rs = Uniform ? rs0 : rsa[k];
+    double ccel = kn * (rs - r) * rinv;
+    if constexpr (Damping) ccel -= (Uniform ? meff0 : meffa[k]) * gamman * vnnr * rsqinv;
     double fs1 = 0, fs2 = 0, fs3 = 0;
     if constexpr (Friction) {
       const double vt1 = vr1 - delx * vnnr * rsqinv, vt2 = vr2 - dely * vnnr * rsqinv,
@@ -174,7 +180,7 @@ void contact_law(const ContactModel& m, bool update, double* __restrict a, size_
 
 // Pass 3: forces and torques onto the grains, in pair order; a partner outside this
 // thread's range goes to the thread's own buffer, summed after the barrier.
-template <bool Friction, bool Tally>
+template <bool Friction, bool Uniform, bool Tally>
 void scatter(const ContactModel& m, System& s, PairList& pl, const ContactScratch& w, size_t k0, size_t k1,
              size_t cap, size_t lo, size_t hi, double* far, ContactTally* tally) {
   const double* a = w.a.data();
@@ -217,7 +223,7 @@ void scatter(const ContactModel& m, System& s, PairList& pl, const ContactScratc
       t.virial[3] += delx * fy;
       t.virial[4] += delx * fz;
       t.virial[5] += dely * fz;
-      const double rs = a[RS * cap + k];
+      const double rs = Uniform ? pl.radsum0 : a[RS * cap + k];
       const double overlap = rs - std::sqrt(a[RSQ * cap + k]);
       t.elastic_energy += 0.5 * m.kn * overlap * overlap;
       if constexpr (Friction) {
@@ -232,11 +238,10 @@ void scatter(const ContactModel& m, System& s, PairList& pl, const ContactScratc
   if constexpr (Tally) *tally = t;
 }
 
-template <bool Friction, bool Damping>
+template <bool Friction, bool Damping, bool Uniform>
 void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally) {
   const size_t n = s.n, np = pl.size();
-  // Below a few thousand grains a step is too short to share (the barrier costs more).
-  const int nt = std::clamp(static_cast<int>(n / 2048), 1, omp_get_max_threads());
+  const int nt = thread_count(n);
   const size_t cap = std::max<size_t>(np, 1);
   if (w.pair.size() < cap) {
     w.pair.resize(cap);
@@ -262,15 +267,15 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
     const auto t = static_cast<size_t>(omp_get_thread_num());
     const size_t lo = w.range[t], hi = w.range[t + 1];
     const size_t base = pl.offset[lo];
-    const size_t count = touching_pairs<Friction>(s, pl, table, lo, hi, base, w, cap);
-    contact_law<Friction, Damping>(m, update, w.a.data(), base, base + count, cap);
+    const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, lo, hi, base, w, cap);
+    contact_law<Friction, Damping, Uniform>(m, pl, update, w.a.data(), base, base + count, cap);
     std::vector<double>& far = w.far[t];
     if (nt > 1) far.assign(6 * n, 0.0);
     double* farp = nt > 1 ? far.data() : nullptr;
     if (tally)
-      scatter<Friction, true>(m, s, pl, w, base, base + count, cap, lo, hi, farp, &tallies[t]);
+      scatter<Friction, Uniform, true>(m, s, pl, w, base, base + count, cap, lo, hi, farp, &tallies[t]);
     else
-      scatter<Friction, false>(m, s, pl, w, base, base + count, cap, lo, hi, farp, nullptr);
+      scatter<Friction, Uniform, false>(m, s, pl, w, base, base + count, cap, lo, hi, farp, nullptr);
     if (nt > 1) {
 #pragma omp barrier
 #pragma omp for schedule(static)
@@ -293,18 +298,29 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
   }
 }
 
+template <bool Friction, bool Damping>
+void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally) {
+  if (pl.uniform)
+    evaluate<Friction, Damping, true>(m, s, pl, w, update, tally);
+  else
+    evaluate<Friction, Damping, false>(m, s, pl, w, update, tally);
+}
+
 }  // namespace
+
+int thread_count(size_t n) { return std::clamp(static_cast<int>(n / 2048), 1, omp_get_max_threads()); }
 
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, ContactScratch& w, bool update_history,
                     ContactTally* tally) {
+  // Only the physics the scene needs is compiled into the loop it runs.
   if (m.friction() && m.damping())
-    evaluate<true, true>(m, s, pairs, w, update_history, tally);
+    by_size<true, true>(m, s, pairs, w, update_history, tally);
   else if (m.friction())
-    evaluate<true, false>(m, s, pairs, w, update_history, tally);
+    by_size<true, false>(m, s, pairs, w, update_history, tally);
   else if (m.damping())
-    evaluate<false, true>(m, s, pairs, w, update_history, tally);
+    by_size<false, true>(m, s, pairs, w, update_history, tally);
   else
-    evaluate<false, false>(m, s, pairs, w, update_history, tally);
+    by_size<false, false>(m, s, pairs, w, update_history, tally);
 }
 
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, bool update_history, ContactTally* tally) {

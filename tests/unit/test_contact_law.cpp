@@ -175,3 +175,35 @@ TEST(InitialState, NoOverlapsUpTo061) {
                 rep.min_gap, rep.stages, static_cast<long long>(rep.iterations));
   }
 }
+
+TEST(ContactLaw, MonodisperseFastPathEqualsTheGeneralOne) {
+  // The uniform-size instantiation drops per-pair r_i + r_j and m_eff loads; it must
+  // give the same forces, torques and history bit for bit.
+  Scene sc;
+  sc.L = 6;
+  sc.phi = 0.6;
+  sc.d_min = sc.d_max = 1.0;
+  sc.shear_rate = 0.01;
+  System s = make_initial_state(sc);
+  for (size_t i = 0; i < s.n; ++i) s.radius[i] *= 1.02;  // make contacts
+  Random rng(5);
+  for (double& w : s.omega) w = 0.1 * rng.normal();
+  ContactModel m;
+  m.gamma_n = 0.3;
+  PairList old, fast;
+  build_pairs(s, 0.1, true, old, fast);
+  ASSERT_TRUE(fast.uniform);
+  PairList general = fast;
+  general.uniform = false;
+  System a = s, b = s;
+  ContactTally ta, tb;
+  for (int k = 0; k < 3; ++k) {
+    compute_forces(m, a, fast, true, &ta);
+    compute_forces(m, b, general, true, &tb);
+  }
+  EXPECT_GT(ta.contacts, s.n / 2);
+  EXPECT_EQ(ta.contacts, tb.contacts);
+  EXPECT_EQ(a.f, b.f);
+  EXPECT_EQ(a.torque, b.torque);
+  EXPECT_EQ(fast.history, general.history);
+}

@@ -20,6 +20,8 @@ struct PairList {
   std::vector<double> meff;      //!< [P]: m_i m_j / (m_i + m_j)
   std::vector<double> history;   //!< [P][3]: tangential displacement s (length); empty without friction
   std::vector<uint8_t> touching; //!< [P]: in contact at the last force evaluation
+  bool uniform = false;          //!< all grains alike: radsum0 and meff0 hold for every pair
+  double radsum0 = 0, meff0 = 0;
   size_t size() const { return j.size(); }
 };
 

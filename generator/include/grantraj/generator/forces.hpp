@@ -31,6 +31,10 @@ struct ContactTally {
   double max_overlap = 0;          //!< largest (r_i + r_j - r) / (r_i + r_j)
 };
 
+//! Threads used for n grains: all OpenMP allows, but none below ~2000 grains per thread,
+//! where a step is too short to share (a barrier costs more than it saves).
+int thread_count(size_t n);
+
 //! Working arrays of the three passes (distance test, contact law, scatter), kept
 //! between steps so that a step allocates nothing.
 struct ContactScratch {
