@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -27,17 +28,28 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "steps timed")->capture_default_str();
   app.add_option("--threads", threads, "thread counts to time, in turn")->capture_default_str();
   app.add_option("--cache", cache, "prepared state kept here between runs (a checkpoint)")->capture_default_str();
+  std::string rule = "sheared";
+  double skin = -1;
+  app.add_option("--rule", rule, "rebuild rule: sheared or lammps")->check(CLI::IsMember({"sheared", "lammps"}))->capture_default_str();
+  app.add_option("--skin", skin, "neighbour skin of the timed runs (default: the scene's)");
   app.add_option("--write-deck", deck, "write the prepared state as a LAMMPS deck running --steps into this directory");
   CLI11_PARSE(app, argc, argv);
 
   const Scene sc = load_scene(scene_file);
-  System s = make_initial_state(sc);
+  const std::string key = cache + "." + scene_hash(sc) + "." + std::to_string(prep);
+  const bool cached = std::filesystem::exists(key);
+  System s;
+  if (cached) {
+    s.n = grain_count(sc);  // the rest comes from the checkpoint
+    s.x.resize(3 * s.n);
+  } else {
+    s = make_initial_state(sc);
+  }
   const ContactModel m{sc.kn, sc.kn * sc.kt_over_kn, sc.damping(), sc.mu, sc.dt};
   {
     // Preparation from the packing (strain 1 at the default prep): slow, so cached.
     Engine e(m, sc.shear_rate, sc.skin, s);
-    const std::string key = cache + "." + scene_hash(sc) + "." + std::to_string(prep);
-    if (std::ifstream in{key, std::ios::binary}) {
+    if (std::ifstream in{key, std::ios::binary}; cached && in) {
       std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
       e.load_state(bytes, key);
     } else {
@@ -60,17 +72,19 @@ int main(int argc, char** argv) {
   for (int t : threads) {
     omp_set_num_threads(t);
     System copy = s;
-    Engine e(m, sc.shear_rate, sc.skin, copy);
+    Engine e(m, sc.shear_rate, skin > 0 ? skin : sc.skin, copy, rule == "lammps" ? RebuildRule::lammps : RebuildRule::sheared);
     e.begin_segment(steps);
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     ContactTally tally;
     for (int64_t k = 0; k < steps; ++k) e.step(k + 1 == steps ? &tally : nullptr);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
-    std::printf("grantraj threads %d: N %zu steps %lld wall %.3f s  %.4g atom-steps/s  rebuilds %lld  coordination %.4f  peak RSS %.1f MB\n", t,
-                copy.n, static_cast<long long>(steps), wall, static_cast<double>(copy.n) * static_cast<double>(steps) / wall,
-                static_cast<long long>(e.rebuilds()), 2.0 * static_cast<double>(tally.contacts) / static_cast<double>(copy.n),
+    std::printf("grantraj %s skin %g threads %d: N %zu steps %lld wall %.3f s (cpu %.3f s)  %.4g atom-steps/s  rebuilds %lld  pairs/grain %.2f  coordination %.4f  peak RSS %.1f MB\n", rule.c_str(), skin > 0 ? skin : sc.skin, t,
+                copy.n, static_cast<long long>(steps), wall, cpu, static_cast<double>(copy.n) * static_cast<double>(steps) / wall,
+                static_cast<long long>(e.rebuilds()), static_cast<double>(e.pairs().size()) / static_cast<double>(copy.n), 2.0 * static_cast<double>(tally.contacts) / static_cast<double>(copy.n),
                 static_cast<double>(ru.ru_maxrss) / 1024);
   }
   return 0;

@@ -98,24 +98,50 @@ bool Engine::must_rebuild() const {
   return false;
 }
 
-void Engine::step(ContactTally* tally) {
-  ++s_.step;
-  s_.time = static_cast<double>(s_.step) * model_.dt;
-  const double dtf = 0.5 * model_.dt, dtv = model_.dt, dtfrotate = dtf / kInertia;
-  const bool rot = model_.friction();
-  const int nt = thread_count(s_.n);
-#pragma omp parallel for num_threads(nt) schedule(static)
-  for (size_t i = 0; i < s_.n; ++i) {
-    const double dtfm = dtf / s_.mass[i];
+void Engine::prepare_integration() {
+  // fix nve/sphere's per-grain factors dtf/m and dtf/(I/(m r^2) m r^2), evaluated as it
+  // does, once; spread over the three components so that the loops vectorise.
+  const double dtf = 0.5 * model_.dt, dtfrotate = dtf / kInertia;
+  dtfm_.resize(3 * s_.n);
+  dtirotate_.resize(3 * s_.n);
+  for (size_t i = 0; i < s_.n; ++i)
     for (int k = 0; k < 3; ++k) {
-      s_.v[3 * i + k] += dtfm * s_.f[3 * i + k];
-      s_.x[3 * i + k] += dtv * s_.v[3 * i + k];
+      dtfm_[3 * i + k] = dtf / s_.mass[i];
+      dtirotate_[3 * i + k] = dtfrotate / (s_.radius[i] * s_.radius[i] * s_.mass[i]);
+    }
+}
+
+void Engine::kick_drift(int nt, bool drift) {
+  const size_t m = 3 * s_.n;
+  double* __restrict v = s_.v.data();
+  double* __restrict x = s_.x.data();
+  double* __restrict w = s_.omega.data();
+  const double* __restrict f = s_.f.data();
+  const double* __restrict tq = s_.torque.data();
+  const double* __restrict dtfm = dtfm_.data();
+  const double* __restrict dtir = dtirotate_.data();
+  const double dtv = model_.dt;
+  const bool rot = model_.friction();
+#pragma omp parallel num_threads(nt)
+  {
+#pragma omp for simd schedule(static)
+    for (size_t k = 0; k < m; ++k) {
+      v[k] += dtfm[k] * f[k];
+      if (drift) x[k] += dtv * v[k];
     }
     if (rot) {
-      const double dtirotate = dtfrotate / (s_.radius[i] * s_.radius[i] * s_.mass[i]);
-      for (int k = 0; k < 3; ++k) s_.omega[3 * i + k] += dtirotate * s_.torque[3 * i + k];
+#pragma omp for simd schedule(static)
+      for (size_t k = 0; k < m; ++k) w[k] += dtir[k] * tq[k];
     }
   }
+}
+
+void Engine::step(ContactTally* tally) {
+  if (dtfm_.size() != 3 * s_.n) prepare_integration();
+  ++s_.step;
+  s_.time = static_cast<double>(s_.step) * model_.dt;
+  const int nt = thread_count(s_.n);
+  kick_drift(nt, true);
   if (flip_pending_) {
     // FixDeform::pre_exchange: new tilt, Domain::image_flip (ix -= n iz), remap all.
     s_.cell.xz = tilt_flip_;
@@ -130,15 +156,7 @@ void Engine::step(ContactTally* tally) {
     rebuild();
   }
   compute_forces(model_, s_, pairs_, scratch_, true, tally);
-#pragma omp parallel for num_threads(nt) schedule(static)
-  for (size_t i = 0; i < s_.n; ++i) {
-    const double dtfm = dtf / s_.mass[i];
-    for (int k = 0; k < 3; ++k) s_.v[3 * i + k] += dtfm * s_.f[3 * i + k];
-    if (rot) {
-      const double dtirotate = dtfrotate / (s_.radius[i] * s_.radius[i] * s_.mass[i]);
-      for (int k = 0; k < 3; ++k) s_.omega[3 * i + k] += dtirotate * s_.torque[3 * i + k];
-    }
-  }
+  kick_drift(nt, false);
   end_of_step();
   if (nonaffine_) integrate_nonaffine_end();
 }

@@ -1,5 +1,6 @@
 // Engine checkpoints: a flat, versioned byte image of the state (native endianness; a
 // checkpoint is for resuming on the same kind of machine, not for archiving).
+#include <algorithm>
 #include <cstring>
 
 #include "grantraj/error.hpp"
@@ -132,6 +133,9 @@ void Engine::load_state(const std::vector<char>& b, const std::string& where) {
   r.vec(xu_prev_);
   r.pod(strain_prev_);
   if (!r.done() || s_.image.size() != 3 * n || pairs_.offset.size() != n + 1 || xhold_.size() != 3 * n) r.fail();
+  r_max_ = 0;
+  dtfm_.clear();  // masses may differ: the integration factors are recomputed
+  for (double rad : s_.radius) r_max_ = std::max(r_max_, rad);
 }
 
 }  // namespace grantraj::gen

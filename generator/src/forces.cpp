@@ -29,57 +29,86 @@ struct ShiftTable {
 template <bool Friction, bool Uniform>
 size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t i0, size_t i1, size_t base,
                       ContactScratch& w, size_t cap) {
-  const double* x = s.x.data();
-  double* a = w.a.data();
+  // Raw restrict pointers: through std::vector members the compiler would reload every
+  // base pointer after each store.
+  const double* __restrict x = s.x.data();
+  const uint32_t* __restrict off = pl.offset.data();
+  const uint32_t* __restrict pj = pl.j.data();
+  const uint8_t* __restrict code = pl.code.data();
+  const double* __restrict radsum = pl.radsum.data();
+  const double* __restrict meff = pl.meff.data();
+  uint8_t* __restrict touching = pl.touching.data();
+  double* __restrict hist = pl.history.data();
+  uint32_t* __restrict wp = w.pair.data();
+  uint32_t* __restrict wi = w.i.data();
+  uint32_t* __restrict wj = w.j.data();
+  double* __restrict a = w.a.data();
+  double* __restrict adx = a + DX * cap;
+  double* __restrict ady = a + DY * cap;
+  double* __restrict adz = a + DZ * cap;
+  double* __restrict arsq = a + RSQ * cap;
+  const double rs0 = pl.radsum0;
   size_t nt = base;
   for (size_t i = i0; i < i1; ++i) {
     const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-    for (uint32_t p = pl.offset[i]; p < pl.offset[i + 1]; ++p) {
-      const uint32_t j = pl.j[p];
-      const unsigned c = pl.code[p];
+    const uint32_t p1 = off[i + 1];
+    for (uint32_t p = off[i]; p < p1; ++p) {
+      const uint32_t j = pj[p];
+      const unsigned c = code[p];
       const double dx = xi - (x[3 * j] + t.x[c]);
       const double dy = yi - (x[3 * j + 1] + t.y[c]);
       const double dz = zi - (x[3 * j + 2] + t.z[c]);
       const double rsq = dx * dx + dy * dy + dz * dz;
-      const double rs = Uniform ? pl.radsum0 : pl.radsum[p];
+      const double rs = Uniform ? rs0 : radsum[p];
       const bool touch = rsq < rs * rs;
       if constexpr (Friction) {
         // LAMMPS zeroes the history of every pair not touching; only those that just
         // separated can hold any.
-        if (pl.touching[p] && !touch) pl.history[3 * p] = pl.history[3 * p + 1] = pl.history[3 * p + 2] = 0.0;
+        if (touching[p] && !touch) hist[3 * p] = hist[3 * p + 1] = hist[3 * p + 2] = 0.0;
       }
-      pl.touching[p] = touch;
-      w.pair[nt] = p;
-      w.i[nt] = static_cast<uint32_t>(i);
-      w.j[nt] = j;
-      a[DX * cap + nt] = dx;
-      a[DY * cap + nt] = dy;
-      a[DZ * cap + nt] = dz;
-      a[RSQ * cap + nt] = rsq;
+      touching[p] = touch;
+      wp[nt] = p;
+      wi[nt] = static_cast<uint32_t>(i);
+      wj[nt] = j;
+      adx[nt] = dx;
+      ady[nt] = dy;
+      adz[nt] = dz;
+      arsq[nt] = rsq;
       nt += touch;
     }
   }
   // Gather what the contact law needs into contiguous columns.
-  const double* v = s.v.data();
-  const double* om = s.omega.data();
-  const double* rad = s.radius.data();
+  const double* __restrict v = s.v.data();
+  const double* __restrict om = s.omega.data();
+  const double* __restrict rad = s.radius.data();
+  double* __restrict avr1 = a + VR1 * cap;
+  double* __restrict avr2 = a + VR2 * cap;
+  double* __restrict avr3 = a + VR3 * cap;
+  double* __restrict ars = a + RS * cap;
+  double* __restrict ameff = a + MEFF * cap;
+  double* __restrict aw1 = a + WS1 * cap;
+  double* __restrict aw2 = a + WS2 * cap;
+  double* __restrict aw3 = a + WS3 * cap;
+  double* __restrict as1 = a + S1 * cap;
+  double* __restrict as2 = a + S2 * cap;
+  double* __restrict as3 = a + S3 * cap;
   for (size_t k = base; k < nt; ++k) {
-    const uint32_t i = w.i[k], j = w.j[k], p = w.pair[k];
-    a[VR1 * cap + k] = v[3 * i] - (v[3 * j] + t.vx[pl.code[p]]);
-    a[VR2 * cap + k] = v[3 * i + 1] - v[3 * j + 1];
-    a[VR3 * cap + k] = v[3 * i + 2] - v[3 * j + 2];
+    const uint32_t i = wi[k], j = wj[k], p = wp[k];
+    avr1[k] = v[3 * i] - (v[3 * j] + t.vx[code[p]]);
+    avr2[k] = v[3 * i + 1] - v[3 * j + 1];
+    avr3[k] = v[3 * i + 2] - v[3 * j + 2];
     if constexpr (!Uniform) {
-      a[RS * cap + k] = pl.radsum[p];
-      a[MEFF * cap + k] = pl.meff[p];
+      ars[k] = radsum[p];
+      ameff[k] = meff[p];
     }
     if constexpr (Friction) {
       const double ri = rad[i], rj = rad[j];
-      a[WS1 * cap + k] = ri * om[3 * i] + rj * om[3 * j];
-      a[WS2 * cap + k] = ri * om[3 * i + 1] + rj * om[3 * j + 1];
-      a[WS3 * cap + k] = ri * om[3 * i + 2] + rj * om[3 * j + 2];
-      a[S1 * cap + k] = pl.history[3 * p];
-      a[S2 * cap + k] = pl.history[3 * p + 1];
-      a[S3 * cap + k] = pl.history[3 * p + 2];
+      aw1[k] = ri * om[3 * i] + rj * om[3 * j];
+      aw2[k] = ri * om[3 * i + 1] + rj * om[3 * j + 1];
+      aw3[k] = ri * om[3 * i + 2] + rj * om[3 * j + 2];
+      as1[k] = hist[3 * p];
+      as2[k] = hist[3 * p + 1];
+      as3[k] = hist[3 * p + 2];
     }
   }
   return nt - base;
@@ -178,42 +207,51 @@ void contact_law(const ContactModel& m, const PairList& pl, bool update, double*
   }
 }
 
-// Pass 3: forces and torques onto the grains, in pair order; a partner outside this
-// thread's range goes to the thread's own buffer, summed after the barrier.
+// Pass 3: forces and torques onto the grains, in pair order. A partner outside this
+// thread's range is left for later (its pair index goes to `far`), so that no two
+// threads write one grain; apply_far adds those after the barrier, in thread order.
 template <bool Friction, bool Uniform, bool Tally>
 void scatter(const ContactModel& m, System& s, PairList& pl, const ContactScratch& w, size_t k0, size_t k1,
-             size_t cap, size_t lo, size_t hi, double* far, ContactTally* tally) {
-  const double* a = w.a.data();
-  const double* rad = s.radius.data();
-  double* f = s.f.data();
-  double* tq = s.torque.data();
-  const size_t n = s.n;
+             size_t cap, size_t lo, size_t hi, std::vector<uint32_t>& far, ContactTally* tally) {
+  const double* __restrict a = w.a.data();
+  const double* __restrict rad = s.radius.data();
+  const uint32_t* __restrict wi = w.i.data();
+  const uint32_t* __restrict wj = w.j.data();
+  const uint32_t* __restrict wp = w.pair.data();
+  double* __restrict hist = pl.history.data();
+  double* __restrict f = s.f.data();
+  double* __restrict tq = s.torque.data();
   ContactTally t;
+  far.clear();
   for (size_t k = k0; k < k1; ++k) {
-    const uint32_t i = w.i[k], j = w.j[k];
+    const uint32_t i = wi[k], j = wj[k];
     const double fx = a[FX * cap + k], fy = a[FY * cap + k], fz = a[FZ * cap + k];
     const bool local = j >= lo && j < hi;
-    double* fj = local ? f : far;
     f[3 * i] += fx;
     f[3 * i + 1] += fy;
     f[3 * i + 2] += fz;
-    fj[3 * j] -= fx;
-    fj[3 * j + 1] -= fy;
-    fj[3 * j + 2] -= fz;
+    if (local) {
+      f[3 * j] -= fx;
+      f[3 * j + 1] -= fy;
+      f[3 * j + 2] -= fz;
+    } else {
+      far.push_back(static_cast<uint32_t>(k));
+    }
     if constexpr (Friction) {
-      const uint32_t p = w.pair[k];
-      pl.history[3 * p] = a[S1 * cap + k];
-      pl.history[3 * p + 1] = a[S2 * cap + k];
-      pl.history[3 * p + 2] = a[S3 * cap + k];
+      const uint32_t p = wp[k];
+      hist[3 * p] = a[S1 * cap + k];
+      hist[3 * p + 1] = a[S2 * cap + k];
+      hist[3 * p + 2] = a[S3 * cap + k];
       const double tor1 = a[T1 * cap + k], tor2 = a[T2 * cap + k], tor3 = a[T3 * cap + k];
       const double ri = rad[i], rj = rad[j];
-      double* tj = local ? tq : far + 3 * n;
       tq[3 * i] -= ri * tor1;
       tq[3 * i + 1] -= ri * tor2;
       tq[3 * i + 2] -= ri * tor3;
-      tj[3 * j] -= rj * tor1;
-      tj[3 * j + 1] -= rj * tor2;
-      tj[3 * j + 2] -= rj * tor3;
+      if (local) {
+        tq[3 * j] -= rj * tor1;
+        tq[3 * j + 1] -= rj * tor2;
+        tq[3 * j + 2] -= rj * tor3;
+      }
     }
     if constexpr (Tally) {
       const double delx = a[DX * cap + k], dely = a[DY * cap + k], delz = a[DZ * cap + k];
@@ -236,6 +274,17 @@ void scatter(const ContactModel& m, System& s, PairList& pl, const ContactScratc
     }
   }
   if constexpr (Tally) *tally = t;
+}
+
+template <bool Friction>
+void apply_far(System& s, const ContactScratch& w, const std::vector<uint32_t>& far, size_t cap) {
+  const double* a = w.a.data();
+  for (const uint32_t k : far) {
+    const uint32_t j = w.j[k];
+    for (int c = 0; c < 3; ++c) s.f[3 * j + c] -= a[(FX + c) * cap + k];
+    if constexpr (Friction)
+      for (int c = 0; c < 3; ++c) s.torque[3 * j + c] -= s.radius[j] * a[(T1 + c) * cap + k];
+  }
 }
 
 template <bool Friction, bool Damping, bool Uniform>
@@ -269,21 +318,15 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
     const size_t base = pl.offset[lo];
     const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, lo, hi, base, w, cap);
     contact_law<Friction, Damping, Uniform>(m, pl, update, w.a.data(), base, base + count, cap);
-    std::vector<double>& far = w.far[t];
-    if (nt > 1) far.assign(6 * n, 0.0);
-    double* farp = nt > 1 ? far.data() : nullptr;
+    std::vector<uint32_t>& far = w.far[t];
     if (tally)
-      scatter<Friction, Uniform, true>(m, s, pl, w, base, base + count, cap, lo, hi, farp, &tallies[t]);
+      scatter<Friction, Uniform, true>(m, s, pl, w, base, base + count, cap, lo, hi, far, &tallies[t]);
     else
-      scatter<Friction, Uniform, false>(m, s, pl, w, base, base + count, cap, lo, hi, farp, nullptr);
+      scatter<Friction, Uniform, false>(m, s, pl, w, base, base + count, cap, lo, hi, far, nullptr);
     if (nt > 1) {
 #pragma omp barrier
-#pragma omp for schedule(static)
-      for (size_t k = 0; k < 3 * n; ++k)
-        for (int u = 0; u < nt; ++u) {
-          s.f[k] += w.far[static_cast<size_t>(u)][k];
-          s.torque[k] += w.far[static_cast<size_t>(u)][3 * n + k];
-        }
+#pragma omp single
+      for (const auto& list : w.far) apply_far<Friction>(s, w, list, cap);
     }
   }
   if (tally) {

@@ -54,6 +54,8 @@ class Engine {
   void rebuild();
   bool must_rebuild() const;
   void end_of_step();
+  void prepare_integration();
+  void kick_drift(int threads, bool drift);
   void integrate_nonaffine_end();
   void unwrapped(size_t i, double* xu) const;
 
@@ -65,6 +67,7 @@ class Engine {
   PairList pairs_, spare_;
   ContactScratch scratch_;
   std::vector<double> xhold_;
+  std::vector<double> dtfm_, dtirotate_;  // per component: dt/2 / m, dt/2 / (0.4 m r^2)
   double xz_hold_ = 0;
   int64_t seg_begin_ = 0, seg_end_ = 0;
   double tilt_start_ = 0, tilt_stop_ = 0;
