@@ -40,7 +40,7 @@ int thread_count(size_t n);
 struct ContactScratch {
   std::vector<uint32_t> pair, i, j;   // touching pairs, compacted
   std::vector<double> a;              // per touching pair: geometry, velocities, results
-  std::vector<std::vector<double>> far;  // per thread: forces and torques on grains outside its range
+  std::vector<std::vector<uint32_t>> far;  // per thread: touching pairs whose j lies outside its range
   std::vector<size_t> range;          // thread t owns grains range[t] .. range[t+1]
 };
 
