@@ -2,6 +2,8 @@
 #   bench_h5md_layout           chunk shapes of the H5MD [T][N][3] datasets
 #   bench_read_positions        reading a [T][N][3] element in particle blocks, as msd-tensor does; its phases
 #   bench_msd_fft               msd-tensor's FFT work alone: the current scheme against proposals
+#   bench_spectrum_cost         spectrum per frame (deposition + FFT + shells) against a bare FFTW r2c of the grid
+#   bench_q6_scaling            q6 (12 nearest neighbours, cell list) time against N: linear
 #   bench/import_throughput.sh  import-lammps vs cat, zcat and MDAnalysis (a script)
 #   bench/msd_throughput.sh     msd-tensor (FFT, --direct) vs MDAnalysis EinsteinMSD and plain reads (a script)
 add_executable(bench_h5md_layout h5md_layout.cpp)
@@ -10,5 +12,9 @@ add_executable(bench_read_positions read_positions.cpp)
 target_link_libraries(bench_read_positions PRIVATE grantraj::grantraj CLI11::CLI11 grantraj_warnings)
 add_executable(bench_msd_fft msd_fft.cpp)
 target_link_libraries(bench_msd_fft PRIVATE grantraj::grantraj CLI11::CLI11 grantraj_warnings)
+add_executable(bench_q6_scaling q6_scaling.cpp)
+target_link_libraries(bench_q6_scaling PRIVATE grantraj::grantraj CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
 add_executable(bench_generator_speed generator_speed.cpp)
 target_link_libraries(bench_generator_speed PRIVATE grantraj::generator CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
+add_executable(bench_spectrum_cost spectrum_cost.cpp)
+target_link_libraries(bench_spectrum_cost PRIVATE grantraj::grantraj CLI11::CLI11 grantraj_warnings)

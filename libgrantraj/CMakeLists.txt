@@ -19,6 +19,8 @@ add_library(grantraj
   src/unshear.cpp
   src/msd.cpp
   src/diffusion.cpp
+  src/spectrum.cpp src/integral_length.cpp
+  src/cell_list.cpp src/steinhardt.cpp
 )
 add_library(grantraj::grantraj ALIAS grantraj)
 target_include_directories(grantraj PUBLIC

@@ -9,7 +9,10 @@ add_executable(grantraj_cli
   export.cpp
   vpdf.cpp
   ktcompare.cpp
+  spectrum.cpp integral_length.cpp
+  q6.cpp
+  generate.cpp lammps_deck.cpp
 )
 set_target_properties(grantraj_cli PROPERTIES OUTPUT_NAME grantraj)
-target_link_libraries(grantraj_cli PRIVATE grantraj::grantraj CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
+target_link_libraries(grantraj_cli PRIVATE grantraj::grantraj grantraj::generator CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
 install(TARGETS grantraj_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

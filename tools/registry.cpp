@@ -4,6 +4,7 @@ namespace grantraj::cli {
 
 std::vector<std::unique_ptr<Tool>> all_tools() {
   std::vector<std::unique_ptr<Tool>> tools;
+  tools.push_back(make_generate());
   tools.push_back(make_import_lammps());
   tools.push_back(make_unshear());
   tools.push_back(make_msd_tensor());
@@ -11,6 +12,10 @@ std::vector<std::unique_ptr<Tool>> all_tools() {
   tools.push_back(make_export());
   tools.push_back(make_vpdf());
   tools.push_back(make_ktcompare());
+  tools.push_back(make_spectrum());
+  tools.push_back(make_integral_length());
+  tools.push_back(make_q6());
+  tools.push_back(make_lammps_deck());
   return tools;
 }
 

@@ -54,5 +54,10 @@ std::unique_ptr<Tool> make_show();
 std::unique_ptr<Tool> make_export();
 std::unique_ptr<Tool> make_vpdf();
 std::unique_ptr<Tool> make_ktcompare();
+std::unique_ptr<Tool> make_spectrum();
+std::unique_ptr<Tool> make_integral_length();
+std::unique_ptr<Tool> make_q6();
+std::unique_ptr<Tool> make_generate();
+std::unique_ptr<Tool> make_lammps_deck();
 
 }  // namespace grantraj::cli

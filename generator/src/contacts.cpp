@@ -43,9 +43,6 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
   out.offset.assign(n + 1, 0);
   out.j.clear();
   out.shift.clear();
-  out.code.clear();
-  out.radsum.clear();
-  out.meff.clear();
   for (size_t i = 0; i < n; ++i) {
     const int b = bin_of[i];
     const int bx = b % nb[0], by = (b / nb[0]) % nb[1], bz = b / (nb[0] * nb[1]);
@@ -70,10 +67,6 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
               out.shift.push_back(static_cast<int8_t>(sx));
               out.shift.push_back(static_cast<int8_t>(sy));
               out.shift.push_back(static_cast<int8_t>(sz));
-              out.code.push_back(static_cast<uint8_t>((sx + 1) + 3 * (sy + 1) + 9 * (sz + 1)));
-              out.radsum.push_back(ri + s.radius[j]);
-              const double mi = s.mass[i], mj = s.mass[j];
-              out.meff.push_back(mi * mj / (mi + mj));
             }
           }
         }
@@ -81,12 +74,7 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
   }
 
   const size_t np = out.j.size();
-  out.uniform = n > 0 && std::all_of(s.radius.begin(), s.radius.end(), [&](double r) { return r == s.radius[0]; }) &&
-                std::all_of(s.mass.begin(), s.mass.end(), [&](double m) { return m == s.mass[0]; });
-  if (out.uniform) {
-    out.radsum0 = 2 * s.radius[0];
-    out.meff0 = s.mass[0] * s.mass[0] / (s.mass[0] + s.mass[0]);
-  }
+  derive_pair_data(s, out);
   out.touching.assign(np, 0);
   out.history.assign(with_history ? 3 * np : 0, 0.0);
   if (old.offset.size() != n + 1) return;
@@ -102,6 +90,25 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
           break;
         }
     }
+}
+
+void derive_pair_data(const System& s, PairList& pl) {
+  const size_t np = pl.j.size();
+  pl.code.resize(np);
+  pl.radsum.resize(np);
+  pl.meff.resize(np);
+  for (size_t i = 0; i + 1 < pl.offset.size(); ++i)
+    for (uint32_t p = pl.offset[i]; p < pl.offset[i + 1]; ++p) {
+      const uint32_t j = pl.j[p];
+      pl.code[p] = static_cast<uint8_t>((pl.shift[3 * p] + 1) + 3 * (pl.shift[3 * p + 1] + 1) + 9 * (pl.shift[3 * p + 2] + 1));
+      pl.radsum[p] = s.radius[i] + s.radius[j];
+      const double mi = s.mass[i], mj = s.mass[j];
+      pl.meff[p] = mi * mj / (mi + mj);
+    }
+  pl.uniform = s.n > 0 && std::all_of(s.radius.begin(), s.radius.end(), [&](double r) { return r == s.radius[0]; }) &&
+               std::all_of(s.mass.begin(), s.mass.end(), [&](double m) { return m == s.mass[0]; });
+  pl.radsum0 = pl.uniform ? 2 * s.radius[0] : 0;
+  pl.meff0 = pl.uniform ? s.mass[0] * s.mass[0] / (s.mass[0] + s.mass[0]) : 0;
 }
 
 size_t count_contacts_brute_force(const System& s) {

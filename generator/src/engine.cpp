@@ -122,16 +122,19 @@ void Engine::kick_drift(int nt, bool drift) {
   const double* __restrict dtir = dtirotate_.data();
   const double dtv = model_.dt;
   const bool rot = model_.friction();
-#pragma omp parallel num_threads(nt)
-  {
-#pragma omp for simd schedule(static)
+  // One loop, one barrier: v, x and omega of a component are independent of the others.
+  if (rot) {
+#pragma omp parallel for simd num_threads(nt) schedule(static)
     for (size_t k = 0; k < m; ++k) {
       v[k] += dtfm[k] * f[k];
       if (drift) x[k] += dtv * v[k];
+      w[k] += dtir[k] * tq[k];
     }
-    if (rot) {
-#pragma omp for simd schedule(static)
-      for (size_t k = 0; k < m; ++k) w[k] += dtir[k] * tq[k];
+  } else {
+#pragma omp parallel for simd num_threads(nt) schedule(static)
+    for (size_t k = 0; k < m; ++k) {
+      v[k] += dtfm[k] * f[k];
+      if (drift) x[k] += dtv * v[k];
     }
   }
 }

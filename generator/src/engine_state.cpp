@@ -16,17 +16,21 @@ class Writer {
   explicit Writer(std::vector<char>& b) : b_(b) {}
   template <class T>
   void pod(const T& v) {
-    const char* p = reinterpret_cast<const char*>(&v);
-    b_.insert(b_.end(), p, p + sizeof(T));
+    bytes(&v, sizeof(T));
   }
   template <class T>
   void vec(const std::vector<T>& v) {
     pod<uint64_t>(v.size());
-    const char* p = reinterpret_cast<const char*>(v.data());
-    b_.insert(b_.end(), p, p + v.size() * sizeof(T));
+    bytes(v.data(), v.size() * sizeof(T));
   }
 
  private:
+  // resize + memcpy: gcc 12 warns (falsely) on vector::insert of a byte range here.
+  void bytes(const void* p, size_t n) {
+    const size_t at = b_.size();
+    b_.resize(at + n);
+    if (n) std::memcpy(b_.data() + at, p, n);
+  }
   std::vector<char>& b_;
 };
 
@@ -133,6 +137,11 @@ void Engine::load_state(const std::vector<char>& b, const std::string& where) {
   r.vec(xu_prev_);
   r.pod(strain_prev_);
   if (!r.done() || s_.image.size() != 3 * n || pairs_.offset.size() != n + 1 || xhold_.size() != 3 * n) r.fail();
+  if (pairs_.offset.back() != pairs_.j.size()) r.fail();
+  for (const uint32_t j : pairs_.j)
+    if (j >= n) r.fail();
+  if (pairs_.shift.size() != 3 * pairs_.j.size() || pairs_.touching.size() != pairs_.j.size()) r.fail();
+  derive_pair_data(s_, pairs_);
   r_max_ = 0;
   dtfm_.clear();  // masses may differ: the integration factors are recomputed
   for (double rad : s_.radius) r_max_ = std::max(r_max_, rad);

@@ -112,12 +112,14 @@ Row measure(const Observables& obs, const System& s, const ContactTally& t, doub
     const double* v = &s.v[3 * i];
     const double dv[3] = {v[0] - rate * (s.x[3 * i + 2] - zlo), v[1], v[2]};
     for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) pk[static_cast<size_t>(3 * a + b)] += m * dv[a] * dv[b];
+      for (int b = a; b < 3; ++b) pk[static_cast<size_t>(3 * a + b)] += m * dv[a] * dv[b];
     ke += m * (dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]);
     ke_lab += m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     const double* w = &s.omega[3 * i];
     erot += 0.4 * m * s.radius[i] * s.radius[i] * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
   }
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < a; ++b) pk[static_cast<size_t>(3 * a + b)] = pk[static_cast<size_t>(3 * b + a)];
   for (double& x : pk) x /= V;
   const std::array<double, 9> pv = sym(t.virial, 1 / V);
   const double n = static_cast<double>(s.n);
@@ -566,8 +568,8 @@ void remove_file(const std::string& p) {
   if (!p.empty()) ::unlink(p.c_str());
 }
 
-//! Copies frames [0, frames) of an in-progress file into `w` (and the exact non-affine
-//! displacement into `nonaffine`), with their shear samples.
+//! Hands frames [0, frames) of an in-progress file to `append(frame, shear sample, u)`,
+//! u = the exact non-affine displacement (null unless `nonaffine`).
 template <class Append>
 void copy_frames(const io::TrajectoryReader& r, size_t frames, bool nonaffine, Append append) {
   std::vector<double> u;
@@ -695,6 +697,15 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
   }
   rep.packing = facts.packing;
   const ContactModel model{sc.kn, sc.kn * sc.kt_over_kn, sc.damping(), sc.mu, sc.dt};
+  if (resume) {
+    // The engine derives things from the grains when it is constructed (the largest
+    // radius, for its rebuild rule): construct the real one on the checkpoint's grains.
+    System probe_system;
+    probe_system.n = loaded.grains;
+    Engine probe(model, sc.shear_rate, sc.skin, probe_system);
+    probe.load_state(loaded.engine, ckpt);
+    s = std::move(probe_system);
+  }
   Engine e(model, sc.shear_rate, sc.skin, s);
   if (resume) e.load_state(loaded.engine, ckpt);
   facts.grains = s.n;

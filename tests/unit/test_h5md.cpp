@@ -140,6 +140,50 @@ TEST(H5mdLayout, SameContentGivesSameBytes) {
   fs::remove_all(dir);
 }
 
+// Incremental mode: after each flush the file on disk is a complete trajectory of the
+// frames so far (a copy taken while the writer is still open stands for a kill -9).
+TEST(H5mdIncremental, FileIsCompleteAfterEveryFlush) {
+  const fs::path dir = temp_dir();
+  const size_t n = 5, t = 4;
+  const fs::path part = dir / "run.h5.part";
+  {
+    h5::Handle file(H5Fcreate(part.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+    ASSERT_TRUE(file.valid());
+    Fields fields;
+    fields.velocity = true;
+    io::TrajectoryWriter w(file, props(n), fields);
+    ShearHistory sh;
+    sh.nominal_rate = 0.025;
+    w.write_incrementally(sh);
+    EXPECT_THROW(w.append(frame(n, 0)), std::logic_error);
+    for (size_t k = 0; k < t; ++k) {
+      const double kk = static_cast<double>(k);
+      w.append(frame(n, k), io::ShearSample{0.5 * kk, 0.05 * kk, 0.025, static_cast<int64_t>(k / 2)});
+      w.flush();
+      const fs::path copy = dir / ("killed-" + std::to_string(k) + ".h5");
+      fs::copy_file(part, copy);
+      auto in = io::InputDocument::open(copy.string());
+      io::TrajectoryReader r(in.file(), in.name());
+      ASSERT_EQ(r.frames(), k + 1);
+      EXPECT_EQ(r.step().back(), static_cast<int64_t>(100 * k));
+      EXPECT_DOUBLE_EQ(r.boxes().back().xz(), 0.5 * kk);
+      EXPECT_DOUBLE_EQ(r.shear().strain.back(), 0.05 * kk);
+      EXPECT_EQ(r.shear().flips.back(), static_cast<int64_t>(k / 2));
+      EXPECT_EQ(r.frame(k).velocity, frame(n, k).velocity);
+      H5O_info_t a{}, b{};
+      ASSERT_GE(
+          H5Oget_info_by_name2(in.file(), "/particles/all/position/step", &a, H5O_INFO_BASIC, H5P_DEFAULT),
+          0);
+      ASSERT_GE(H5Oget_info_by_name2(in.file(), "/particles/all/lees_edwards/flips/step", &b, H5O_INFO_BASIC,
+                                     H5P_DEFAULT),
+                0);
+      EXPECT_EQ(a.addr, b.addr);
+    }
+    w.finish({});
+  }
+  fs::remove_all(dir);
+}
+
 TEST(OutputDocument, DiscardedUnlessCommitted) {
   const fs::path dir = temp_dir();
   {

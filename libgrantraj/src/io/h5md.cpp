@@ -95,7 +95,113 @@ void ElementWriter::link_time(hid_t file) const {
   h5::hard_link(file, primary + "/time", element_path(name_) + "/time");
 }
 
+SeriesWriter::SeriesWriter(hid_t loc, const std::string& name, hid_t type, std::vector<hsize_t> row,
+                           const std::string& unit)
+    : type_(type), row_(std::move(row)) {
+  std::vector<hsize_t> dims{0}, maxdims{H5S_UNLIMITED}, chunk{512};
+  for (hsize_t r : row_) {
+    dims.push_back(r);
+    maxdims.push_back(r);
+    chunk.push_back(r);
+  }
+  h5::Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()));
+  h5::Handle dcpl = h5::dataset_creation(chunk);
+  const hid_t d = H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  if (d < 0) throw DataError("cannot create dataset", h5::path_of(loc) + "/" + name);
+  d_ = h5::Handle(d);
+  if (!unit.empty()) h5::write_attr(d_, "unit", unit);
+}
+
+void SeriesWriter::append(const void* row) {
+  std::vector<hsize_t> dims{rows_ + 1}, start{rows_}, count{1};
+  for (hsize_t r : row_) {
+    dims.push_back(r);
+    start.push_back(0);
+    count.push_back(r);
+  }
+  if (H5Dset_extent(d_, dims.data()) < 0) throw DataError("cannot extend", h5::path_of(d_));
+  h5::Handle fspace(H5Dget_space(d_));
+  H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+  h5::Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr));
+  if (H5Dwrite(d_, type_, mspace, fspace, H5P_DEFAULT, row) < 0)
+    throw DataError("cannot write row " + std::to_string(rows_), h5::path_of(d_));
+  ++rows_;
+}
+
+void TrajectoryWriter::write_incrementally(const ShearHistory& shear) {
+  if (incremental_ || !steps_.empty())
+    throw std::logic_error("write_incrementally: call it once, before appending");
+  incremental_ = true;
+  const std::string primary = element_path("position");
+  h5::Handle pos = h5::open_group(file_, primary);
+  series_.emplace_back(pos, "step", H5T_NATIVE_INT64, std::vector<hsize_t>{}, "");
+  series_.emplace_back(pos, "time", H5T_NATIVE_DOUBLE, std::vector<hsize_t>{}, units_.time);
+  auto link_time = [&](const std::string& group) {
+    h5::hard_link(file_, primary + "/step", group + "/step");
+    h5::hard_link(file_, primary + "/time", group + "/time");
+  };
+  for (size_t i = 1; i < elements_.size(); ++i) elements_[i].link_time(file_);
+  h5::Handle box = h5::create_group(file_, element_path("box"));
+  h5::write_attr(box, "dimension", int64_t{3});
+  h5::write_attr(box, "boundary", std::vector<std::string>{"periodic", "periodic", "periodic"});
+  auto time_element = [&](const std::string& name, hid_t type, std::vector<hsize_t> row,
+                          const std::string& unit) {
+    const std::string path = element_path(name);
+    h5::Handle g = h5::create_group(file_, path);
+    series_.emplace_back(g, "value", type, std::move(row), unit);
+    link_time(path);
+    return g;
+  };
+  time_element("box/edges", H5T_NATIVE_DOUBLE, {3, 3}, units_.length);
+  h5::Handle origin = time_element("box/origin", H5T_NATIVE_DOUBLE, {3}, units_.length);
+  h5::write_attr(origin, "grantraj_extension", std::string("box origin (xlo, ylo, zlo); H5MD has none"));
+  h5::Handle le = h5::create_group(file_, element_path("lees_edwards"));
+  h5::write_attr(le, "grantraj_extension",
+                 std::string("simple shear: flow along `direction`, gradient along `normal`"));
+  h5::write_scalar<int32_t>(le, "direction", shear.flow_axis);
+  h5::write_scalar<int32_t>(le, "normal", shear.gradient_axis);
+  h5::write_scalar<double>(le, "nominal_shear_rate", shear.nominal_rate, units_.rate());
+  time_element("lees_edwards/offset", H5T_NATIVE_DOUBLE, {}, units_.length);
+  time_element("lees_edwards/strain", H5T_NATIVE_DOUBLE, {}, "1");
+  time_element("lees_edwards/shear_rate", H5T_NATIVE_DOUBLE, {}, units_.rate());
+  time_element("lees_edwards/flips", H5T_NATIVE_INT64, {}, "1");
+}
+
+void TrajectoryWriter::append(const Frame& f, const ShearSample& sh) {
+  if (!incremental_)
+    throw std::logic_error("TrajectoryWriter::append(frame, sample): not in incremental mode");
+  write_elements(f);
+  double edges[9], origin[3];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) edges[3 * r + c] = f.box.edges(r, c);
+  for (int c = 0; c < 3; ++c) origin[c] = f.box.origin[c];
+  series_[0].append(&f.step);
+  series_[1].append(&f.time);
+  series_[2].append(edges);
+  series_[3].append(origin);
+  series_[4].append(&sh.offset);
+  series_[5].append(&sh.strain);
+  series_[6].append(&sh.rate);
+  series_[7].append(&sh.flips);
+  ++frames_;
+}
+
+void TrajectoryWriter::flush() {
+  if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw DataError("cannot flush", h5::path_of(file_));
+}
+
 void TrajectoryWriter::append(const Frame& f) {
+  if (incremental_)
+    throw std::logic_error("TrajectoryWriter::append: incremental mode needs the shear sample");
+  write_elements(f);
+  steps_.push_back(f.step);
+  times_.push_back(f.time);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) edges_.push_back(f.box.edges(r, c));
+  for (int c = 0; c < 3; ++c) origins_.push_back(f.box.origin[c]);
+}
+
+void TrajectoryWriter::write_elements(const Frame& f) {
   auto need = [&](const auto& v, const std::string& what) {
     if (v.size() != 3 * n_) throw std::logic_error("TrajectoryWriter::append: wrong size of " + what);
     return static_cast<const void*>(v.data());
@@ -108,19 +214,19 @@ void TrajectoryWriter::append(const Frame& f) {
     else if (nm == "force") e.append(need(f.force, nm));
     else e.append(need(f.angular_velocity, nm));
   }
-  steps_.push_back(f.step);
-  times_.push_back(f.time);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) edges_.push_back(f.box.edges(r, c));
-  for (int c = 0; c < 3; ++c) origins_.push_back(f.box.origin[c]);
 }
 
 void TrajectoryWriter::set_times(std::vector<double> times) {
+  if (incremental_) throw std::logic_error("set_times: not in incremental mode");
   if (times.size() != steps_.size()) throw std::logic_error("set_times: wrong number of frames");
   times_ = std::move(times);
 }
 
 void TrajectoryWriter::finish(const ShearHistory& shear) {
+  if (incremental_) {
+    flush();
+    return;
+  }
   const hsize_t t = steps_.size();
   const std::string primary = element_path("position");
   h5::Handle pos = h5::open_group(file_, primary);

@@ -30,6 +30,10 @@ struct PairList {
 //! Carries history (and touching) from `old` where the same grains were in contact.
 void build_pairs(const System& s, double skin, bool with_history, const PairList& old, PairList& out);
 
+//! Fills code, radsum, meff and the uniform-size fields from j, shift and the grains
+//! (build_pairs does it; a restored checkpoint needs it).
+void derive_pair_data(const System& s, PairList& pl);
+
 //! Grains i, j closer than r_i + r_j by brute force over 27 images (tests only).
 size_t count_contacts_brute_force(const System& s);
 

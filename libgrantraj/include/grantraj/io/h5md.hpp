@@ -39,6 +39,31 @@ class ElementWriter {
   h5::Handle value_;
 };
 
+//! Appends rows to an extendible dataset loc/name of shape [T] + row, chunked 512 rows at a
+//! time (per-frame scalars and small arrays written as they come).
+class SeriesWriter {
+ public:
+  SeriesWriter(hid_t loc, const std::string& name, hid_t type, std::vector<hsize_t> row,
+               const std::string& unit);
+  void append(const void* row);  //!< one row of the dataset's type
+  hsize_t rows() const { return rows_; }
+  hid_t id() const { return d_.get(); }
+
+ private:
+  h5::Handle d_;
+  hid_t type_;
+  std::vector<hsize_t> row_;
+  hsize_t rows_ = 0;
+};
+
+//! One frame's entry of the shear history (for incremental writing).
+struct ShearSample {
+  double offset = 0;  //!< cumulative tilt, unwrapped across flips (length)
+  double strain = 0;  //!< offset / L_gradient
+  double rate = 0;    //!< shear rate at this frame (1/time)
+  int64_t flips = 0;  //!< box flips so far
+};
+
 class TrajectoryWriter {
  public:
   TrajectoryWriter(hid_t file, const ParticleProperties& props, Fields fields,
@@ -49,9 +74,20 @@ class TrajectoryWriter {
   void set_times(std::vector<double> times);
   //! Writes step, time, box and the shear history (one entry per appended frame).
   void finish(const ShearHistory& shear);
-  size_t frames() const { return steps_.size(); }
+  size_t frames() const { return incremental_ ? frames_ : steps_.size(); }
+
+  //! Crash-safe mode (the generator's in-progress file): creates step, time, box and the
+  //! shear history (axes and nominal rate from `shear`) as extendible datasets now, and
+  //! every append(frame, sample) then writes the frame's entries too, so that after
+  //! flush() the file is a complete trajectory of the frames so far, even if the process
+  //! is killed before finish(). Call before the first append; finish() then only flushes.
+  void write_incrementally(const ShearHistory& shear);
+  void append(const Frame& frame, const ShearSample& sample);  //!< incremental mode only
+  //! H5Fflush: everything appended so far (and anything else written to the file) is on disk.
+  void flush();
 
  private:
+  void write_elements(const Frame& frame);
   hid_t file_;
   size_t n_;
   Fields fields_;
@@ -62,6 +98,9 @@ class TrajectoryWriter {
   std::vector<double> times_;
   std::vector<double> edges_;
   std::vector<double> origins_;
+  bool incremental_ = false;
+  size_t frames_ = 0;                 // incremental mode
+  std::vector<SeriesWriter> series_;  // step, time, edges, origin, offset, strain, rate, flips
 };
 
 class TrajectoryReader {

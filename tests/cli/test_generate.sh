@@ -1,0 +1,220 @@
+#!/usr/bin/env bash
+# Process-level tests of `grantraj generate` and `grantraj lammps-deck`: a small scene
+# (tests/data/scene_generate.toml, 225 grains, 12000 steps, two flips) generated and read
+# back (show, export, h5py), determinism, kill -9 / SIGTERM / SIGINT + --resume giving the
+# same bytes as an uninterrupted run, bad scenes and command lines, and the LAMMPS deck run
+# with `mpirun -np 2 lmp` and imported.
+# usage: test_generate.sh GRANTRAJ SOURCE_DIR
+set -u
+source "$(dirname "$0")/harness.sh"
+PY=/usr/bin/python3
+S=$SRC/tests/data/scene_generate.toml
+FRAMES=294 # production steps 250 .. 12000, a frame at every multiple of 40
+
+# --- the command line ---
+expect 0 'docs/scenes.md' "help generate" -- "$G" help generate
+expect 0 'grantraj generate demo.toml \| grantraj unshear \| grantraj msd-tensor -o msd.h5' "help shows the pipeline" -- "$G" generate --help
+expect 0 'mpirun -np 4 lmp -in in.lammps' "help lammps-deck" -- "$G" help lammps-deck
+expect 2 'grantraj generate: .*--bogus' "unknown option" -- "$G" generate --bogus "$S"
+expect 2 'grantraj generate: .*SCENE' "no scene" -- "$G" generate -o "$T/x.h5"
+expect 2 'grantraj generate: --resume needs -o FILE' "--resume to stdout" -- "$G" generate "$S" --resume
+expect 2 'grantraj lammps-deck: .*--output' "lammps-deck without -o" -- "$G" lammps-deck "$S"
+no_output "$T/x.h5" "bad command line"
+
+# --- a run, read back ---
+mkdir -p "$T/a" "$T/b"
+if (cd "$T/a" && "$G" generate "$S" -o run.h5 2>err); then ok; else bad "generate: $(cat "$T/a/err")"; fi
+if grep -qE '^grantraj generate: 225 grains, 12000 steps \(250 preparation\), 294 frames, .* atom-steps/s, [0-9]+ neighbour-list rebuilds -> run.h5$' "$T/a/err"; then ok; else bad "summary line: $(cat "$T/a/err")"; fi
+if [[ ! -e $T/a/run.h5.part && ! -e $T/a/run.h5.ckpt ]]; then ok; else bad "in-progress files left after a finished run"; fi
+out=$("$G" show "$T/a/run.h5")
+if grep -q "trajectory: 225 particles, $FRAMES frames" <<<"$out" && grep -q 'strain 0.056 .. 2.4, 2 flips' <<<"$out" &&
+  grep -q '/observables/generator/pressure_virial  *\[294\]\[3\]\[3\] \[m/(d\*tau^2)\]' <<<"$out" &&
+  grep -q 'generate' <<<"$out"; then ok; else bad "show: $out"; fi
+if [[ $("$G" export "$T/a/run.h5" generator/coordination | wc -l) -eq $((FRAMES + 2)) ]]; then ok; else bad "export generator/coordination"; fi
+if "$PY" - "$T/a/run.h5" "$S" <<'EOF'; then ok; else bad "h5py cross-check of the generated file"; fi
+import sys
+import h5py
+import numpy as np
+f = h5py.File(sys.argv[1], "r")
+pa, ob, sc = f["/particles/all"], f["/observables/generator"], f["/parameters/scene"]
+bad = []
+def need(cond, what):
+    if not cond:
+        bad.append(what)
+T, N = 294, 225
+for name in ("position", "image", "velocity", "angular_velocity", "nonaffine_displacement_exact"):
+    need(pa[name + "/value"].shape == (T, N, 3), name + " shape")
+need("force" not in pa, "force is not recorded by this scene")
+need(pa["position/value"].attrs["unit"] == "d" and pa["velocity/value"].attrs["unit"] == "d/tau", "units")
+step = pa["position/step"][()]
+need(np.array_equal(step, 280 + 40 * np.arange(T)), "steps 280, 320, ...")
+need(np.allclose(pa["position/time"][()], 0.02 * step, rtol=1e-14), "time = step dt")
+need(np.array_equal(pa["id"][()], np.arange(1, N + 1)), "ids 1..N")
+need(np.all((pa["diameter"][()] >= 0.9) & (pa["diameter"][()] <= 1.1)), "diameters in [0.9, 1.1]")
+need(np.allclose(pa["mass"][()], pa["diameter"][()] ** 3), "mass = d^3 (density 6/pi)")
+le = pa["lees_edwards"]
+edges = pa["box/edges/value"][()]
+need(np.allclose(le["offset/value"][()] - le["flips/value"][()] * 6.0, edges[:, 2, 0], atol=1e-12), "offset = xz + flips Lx")
+need(np.allclose(le["strain/value"][()], le["offset/value"][()] / 6.0, rtol=1e-15), "strain = offset / Lz")
+need(np.allclose(le["strain/value"][()], 0.01 * 0.02 * step, rtol=1e-9), "strain = rate dt step")
+need(le["flips/value"][-1] == 2, "two flips")
+u = pa["nonaffine_displacement_exact/value"]
+need(np.all(u[0] == 0) and np.abs(u[-1]).max() > 0.01, "exact non-affine displacement: 0 at the first frame, then grows")
+need(np.array_equal(ob["step"][()], step), "observables' steps")
+for name in ("time", "strain", "kinetic_energy", "kinetic_energy_lab", "rotational_energy", "elastic_energy",
+             "coordination", "sliding_fraction", "max_overlap"):
+    need(ob[name].shape == (T,) and "unit" in ob[name].attrs, name)
+for name in ("pressure_virial", "pressure_kinetic"):
+    p = ob[name][()]
+    need(p.shape == (T, 3, 3) and np.array_equal(p, p.transpose(0, 2, 1)), name + " symmetric [T][3][3]")
+    need(np.all(np.trace(p, axis1=1, axis2=2) > 0), name + " positive trace")
+# The kinetic pressure from the recorded velocities: sum m dv dv / V.
+x, v, m = pa["position/value"][-1], pa["velocity/value"][-1], pa["mass"][()]
+dv = v.copy()
+dv[:, 0] -= 0.01 * (x[:, 2] - 0.0)
+pk = (m[:, None, None] * dv[:, :, None] * dv[:, None, :]).sum(axis=0) / 216.0
+need(np.allclose(pk, ob["pressure_kinetic"][-1], rtol=1e-12, atol=0), "pressure_kinetic recomputed")
+need(np.isclose(ob["kinetic_energy"][-1], 0.5 * (m * (dv ** 2).sum(axis=1)).sum(), rtol=1e-12), "kinetic_energy recomputed")
+need(np.all((ob["coordination"][()] > 1) & (ob["coordination"][()] < 8)), "coordination")
+need(np.all(ob["max_overlap"][()] < 0.05), "small overlaps")
+need(abs(sc["phi"][()] - 0.55) < 0.01 and sc["phi"][()] == sc["packing/phi"][()], "achieved phi")
+need(sc["packing/min_gap"][()] >= 0, "overlap-free packing")
+need(sc["restitution"][()] == 0.7 and sc["shear_rate"][()] == 0.01 and sc["dt"][()] == 0.02, "ktcompare's names")
+need(abs(sc["diameter"][()] - pa["diameter"][()].mean()) < 1e-12, "mean diameter")
+need(len(sc["hash"][()].decode()) == 16 and "[run]" in sc["toml"][()].decode(), "canonical scene and hash")
+need(sc["contact/en"][()] == 0.7 and sc["contact/gamma_n"].attrs["unit"] == "1/tau", "scene fields with units")
+need(sc["run/checkpoint_every"][()] == 2000 and sc["record/nonaffine"][()] == 1, "run and record fields")
+prov = f["/parameters/provenance/0"].attrs
+need(prov["tool"] == "generate", "provenance")
+for b in bad:
+    print("FAIL:", b)
+sys.exit(1 if bad else 0)
+EOF
+
+# --- determinism: the same command in another directory gives the same bytes ---
+# (The provenance holds the command line, so the runs compared share it: b and c are
+# `generate -q SCENE -o run.h5`, a is the same without -q.)
+mkdir -p "$T/c"
+(cd "$T/b" && "$G" generate -q "$S" -o run.h5)
+(cd "$T/c" && "$G" generate -q "$S" -o run.h5)
+if cmp -s "$T/b/run.h5" "$T/c/run.h5"; then ok; else bad "two runs differ"; fi
+# To stdout, through a pipe; the temporary in-progress file is removed.
+before=$(ls "${TMPDIR:-/tmp}" | grep -c '^grantraj-generate-')
+if "$G" generate -q "$S" | "$G" show - | grep -q "trajectory: 225 particles, $FRAMES frames"; then ok; else bad "generate | show"; fi
+if [[ $(ls "${TMPDIR:-/tmp}" | grep -c '^grantraj-generate-') -eq $before ]]; then ok; else bad "temporary .part left by a stdout run"; fi
+
+# start_run DIR: generate in the background in DIR; waits until the first checkpoint exists.
+start_run() {
+  local dir=$1
+  mkdir -p "$dir"
+  (cd "$dir" && exec "$G" generate -q "$S" -o run.h5 2>err) &
+  pid=$!
+  for _ in $(seq 1 1000); do
+    [[ -e $dir/run.h5.ckpt ]] && return 0
+    kill -0 $pid 2>/dev/null || break
+    sleep 0.01
+  done
+  bad "$dir: no checkpoint appeared"
+  return 1
+}
+
+# --- kill -9 after the first checkpoint, then --resume: the same bytes ---
+if start_run "$T/k9"; then
+  kill -9 $pid
+  wait $pid 2>/dev/null
+  if [[ -e $T/k9/run.h5.part && ! -e $T/k9/run.h5 ]]; then ok; else bad "kill -9: no .part, or an output"; fi
+  n=$("$G" show "$T/k9/run.h5.part" | sed -n 's/^trajectory: 225 particles, \([0-9]*\) frames$/\1/p')
+  if [[ -n $n && $n -ge 43 && $n -lt $FRAMES ]]; then ok; else bad "the .part after kill -9 is readable with the frames before the kill: '$n'"; fi
+  if "$PY" -c "import h5py, sys; f = h5py.File(sys.argv[1], 'r'); assert f['/particles/all/velocity/value'].shape[0] == f['/observables/generator/step'].shape[0] == $n" "$T/k9/run.h5.part"; then ok; else bad "h5py reads the .part"; fi
+  expect 1 'checkpoint of an interrupted run.*--resume' "a fresh run refuses to overwrite a checkpoint" -- \
+    bash -c "cd '$T/k9' && '$G' generate '$S' -o run.h5"
+  if (cd "$T/k9" && "$G" generate "$S" -o run.h5 --resume 2>err); then ok; else bad "resume after kill -9: $(cat "$T/k9/err")"; fi
+  if grep -qE 'resumed at step [1-9][0-9]*000\)' "$T/k9/err"; then ok; else bad "resume summary: $(cat "$T/k9/err")"; fi
+  if cmp -s "$T/a/run.h5" "$T/k9/run.h5"; then ok; else bad "kill -9 + resume differs from an uninterrupted run"; fi
+  if [[ ! -e $T/k9/run.h5.part && ! -e $T/k9/run.h5.ckpt ]]; then ok; else bad "in-progress files left after resume"; fi
+fi
+
+# --- SIGTERM: a checkpoint, exit status 143, then --resume: the same bytes ---
+if start_run "$T/term"; then
+  kill -TERM $pid
+  wait $pid
+  rc=$?
+  if [[ $rc -eq 143 ]]; then ok; else bad "SIGTERM: exit $rc, expected 143"; fi
+  if grep -q 'stopped by SIGTERM at step [0-9]* of 12000.*checkpoint written to run.h5.ckpt; continue with: .*--resume' "$T/term/err"; then ok; else bad "SIGTERM message: $(cat "$T/term/err")"; fi
+  if (cd "$T/term" && "$G" generate -q "$S" -o run.h5 --resume); then ok; else bad "resume after SIGTERM"; fi
+  if cmp -s "$T/b/run.h5" "$T/term/run.h5"; then ok; else bad "SIGTERM + resume differs from an uninterrupted run"; fi
+fi
+
+# --- SIGINT (job control on, so that the background job does not ignore it): 130 ---
+set -m
+if start_run "$T/int"; then
+  kill -INT $pid
+  wait $pid
+  rc=$?
+  if [[ $rc -eq 130 ]]; then ok; else bad "SIGINT: exit $rc, expected 130"; fi
+  if (cd "$T/int" && "$G" generate -q "$S" -o run.h5 --resume); then ok; else bad "resume after SIGINT"; fi
+  if cmp -s "$T/b/run.h5" "$T/int/run.h5"; then ok; else bad "SIGINT + resume differs from an uninterrupted run"; fi
+fi
+set +m
+# --resume without a checkpoint starts from step 0 (and says so).
+mkdir -p "$T/fresh"
+expect 0 'no checkpoint run.h5.ckpt: starting from step 0' "--resume without a checkpoint" -- \
+  bash -c "cd '$T/fresh' && '$G' generate '$S' -o run.h5 --resume"
+if cmp -s "$T/a/run.h5" "$T/fresh/run.h5"; then ok; else bad "--resume from nothing = a fresh run"; fi
+
+# --- bad scenes: exit 1 naming the key, before any work, no output ---
+bad_scene() {
+  local desc=$1 pat=$2 from=$3 to=$4
+  sed "s|$from|$to|" "$S" >"$T/bad.toml"
+  expect 1 "$pat" "$desc" -- "$G" generate "$T/bad.toml" -o "$T/bad.h5"
+  no_output "$T/bad.h5" "$desc"
+  if [[ ! -e $T/bad.h5.part ]]; then ok; else bad "$desc: .part left"; fi
+}
+bad_scene "unknown key" 'unknown key "contact.kn2".*bad.toml:[0-9]+' '^kn = 1.0' 'kn2 = 1.0'
+bad_scene "phi 0.7" 'particles.phi = 0.7.*bad.toml:[0-9]+' '^phi = 0.55' 'phi = 0.7'
+bad_scene "negative dt" 'run.dt.*bad.toml:[0-9]+' '^dt = 0.02' 'dt = -0.02'
+bad_scene "dt above t_c/10" 'run.dt = 0.5 is above t_c/10.*bad.toml:[0-9]+' '^dt = 0.02' 'dt = 0.5'
+bad_scene "mu < 0" 'contact.mu.*bad.toml:[0-9]+' '^mu = 0.5' 'mu = -0.1'
+bad_scene "lees-edwards" 'run.method = "lees-edwards" is not implemented' '^method = "deform"' 'method = "lees-edwards"'
+expect 1 'grantraj generate: .*no-such.toml' "missing scene file" -- "$G" generate "$T/no-such.toml" -o "$T/bad.h5"
+expect 1 'output directory does not exist' "missing output directory" -- "$G" generate "$S" -o "$T/no/such/dir/run.h5"
+
+# --- lammps-deck, and the deck run with MPI ---
+expect 0 'mpirun -np 4 lmp -in in.lammps' "lammps-deck" -- "$G" lammps-deck "$S" -o "$T/deck"
+if [[ -s $T/deck/in.lammps && -s $T/deck/data.grantraj ]] && grep -q '^225 atoms' "$T/deck/data.grantraj" &&
+  grep -q 'fix shear all deform 1 xz erate 0.01 remap v flip yes' "$T/deck/in.lammps"; then ok; else bad "deck files"; fi
+if [[ $(grep -c '^run ' "$T/deck/in.lammps") -eq 4 ]]; then ok; else bad "deck: preparation + 3 production runs (2 flips)"; fi
+expect 1 'exists and is not empty.*--force' "lammps-deck into a non-empty directory" -- "$G" lammps-deck "$S" -o "$T/deck"
+expect 0 '' "lammps-deck --force" -- "$G" lammps-deck -q "$S" -o "$T/deck" --force
+expect 1 'lees-edwards.*no LAMMPS equivalent' "lammps-deck of a lees-edwards scene" -- "$G" lammps-deck "$T/bad.toml" -o "$T/deck2"
+
+LMP=$(command -v lmp || true)
+MPIRUN=$(command -v mpirun || true)
+if [[ -z $LMP || -z $MPIRUN ]]; then
+  echo "SKIP: the LAMMPS MPI run (lmp or mpirun missing: install Debian's lammps and openmpi-bin)"
+else
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+  if (cd "$T/deck" && "$MPIRUN" -np 2 "$LMP" -in in.lammps -log log.lammps -screen none >mpi.out 2>&1); then ok
+  else bad "mpirun -np 2 lmp: $(tail -5 "$T/deck/mpi.out")"; fi
+  if "$G" import-lammps -q "$T/deck/dump.lammps" --shear-rate 0.01 -o "$T/lmp.h5" 2>"$T/imp.err"; then ok; else bad "import-lammps: $(cat "$T/imp.err")"; fi
+  out=$("$G" show "$T/lmp.h5")
+  if grep -q "trajectory: 225 particles, $FRAMES frames" <<<"$out" && grep -q '2 flips' <<<"$out"; then ok; else bad "show of the LAMMPS run: $out"; fi
+  # The first frame (step 280, 30 steps after the preparation) of both codes: the same
+  # initial state; the two MPI ranks sum forces in another order, so they agree to
+  # round-off grown over 280 steps (about 1e-13 d here), far inside 1e-6 d.
+  if "$PY" - "$T/a/run.h5" "$T/lmp.h5" <<'EOF'; then ok; else bad "first frame: generator vs LAMMPS (mpirun -np 2)"; fi
+import sys
+import h5py
+import numpy as np
+def unwrapped(path, k):
+    pa = h5py.File(path, "r")["/particles/all"]
+    x, img, e = pa["position/value"][k], pa["image/value"][k], pa["box/edges/value"][k]
+    return pa["position/step"][k], x + img @ e, pa["velocity/value"][k]
+s0, x0, v0 = unwrapped(sys.argv[1], 0)
+s1, x1, v1 = unwrapped(sys.argv[2], 0)
+dx = np.abs(x0 - x1).max()
+print(f"first frame (step {s0} / {s1}): max |dx_u| = {dx:.3g} d, max |dv| = {np.abs(v0 - v1).max():.3g}")
+sys.exit(0 if s0 == s1 and dx < 1e-6 else 1)
+EOF
+fi
+finish

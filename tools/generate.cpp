@@ -1,0 +1,176 @@
+// grantraj generate: runs a scene (TOML) with the reference DEM generator -> H5MD trajectory.
+#include <omp.h>
+#include <signal.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+
+#include "grantraj/error.hpp"
+#include "grantraj/generator/run.hpp"
+#include "grantraj/generator/scene.hpp"
+#include "tool.hpp"
+
+namespace grantraj::cli {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop) {  // a second one: give up at once
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_stop = sig;
+}
+
+//! SIGINT/SIGTERM set g_stop while a run is in progress; restored on destruction.
+class StopSignals {
+ public:
+  StopSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+    // A signal ignored on entry (nohup, a background job without job control) stays so.
+    if (old_int_.sa_handler == SIG_IGN) sigaction(SIGINT, &old_int_, nullptr);
+    if (old_term_.sa_handler == SIG_IGN) sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
+
+// The command line recorded in provenance, without --resume: a resumed run's document is
+// the same, byte for byte, as the uninterrupted run's.
+std::string without_resume(std::string cmd) {
+  const std::string flag = " --resume";
+  for (size_t at = cmd.find(flag); at != std::string::npos; at = cmd.find(flag, at)) {
+    const size_t end = at + flag.size();
+    if (end == cmd.size() || cmd[end] == ' ')
+      cmd.erase(at, flag.size());
+    else
+      at = end;
+  }
+  return cmd;
+}
+
+class Generate final : public Tool {
+ public:
+  std::string name() const override { return "generate"; }
+  std::string summary() const override {
+    return "run a scene with the reference DEM generator -> H5MD trajectory";
+  }
+  std::string description() const override {
+    return R"(
+Simulates the scene's sheared box of frictional, inelastic spheres, exactly as LAMMPS
+pair gran/hooke/history + fix nve/sphere + fix deform xz erate ... remap v flip yes
+would (physics.md j): an overlap-free initial packing, preparation strain, then
+production strain with a frame every run.snapshot_every steps. The scene file
+(TOML, every field with its unit and range: docs/scenes.md) fixes the state point,
+the run and what to record; datasets/scenes/ holds the paper's state points.
+
+Output (docs/file-format.md): /particles/all (position, image, velocity, ...; the
+exact per-step non-affine displacement as nonaffine_displacement_exact if recorded),
+per-frame /observables/generator (pressure tensors, energies, coordination, ...),
+/parameters/scene (canonical TOML, hash, every field). Units: d (diameter), m (mass
+of a grain of diameter 1), tau = sqrt(m/k_n). Same scene + seed + thread count give
+the same bytes.
+
+With -o FILE the trajectory grows in FILE.part (readable after a crash, every frame
+flushed) and checkpoints go to FILE.ckpt every run.checkpoint_every steps and on
+SIGINT/SIGTERM (the run then stops after writing one; exit status 130/143).
+--resume continues from FILE.ckpt; the finished FILE is identical to that of an
+uninterrupted run. A run that blows up (NaN, an overlap above half a diameter, a
+grain faster than 1000 shear_rate L relative to the flow) stops with exit 1 and
+keeps its good frames in FILE.part.
+
+Examples:
+  grantraj generate datasets/scenes/demo.toml -o demo.h5
+  grantraj generate datasets/scenes/demo.toml -o demo.h5 --resume   # after Ctrl-C
+  grantraj generate demo.toml | grantraj unshear | grantraj msd-tensor -o msd.h5)";
+  }
+  void configure(CLI::App& app) override {
+    app.add_option("SCENE", scene_, "scene file (TOML, docs/scenes.md; - = stdin)")->required();
+    app.add_flag("--resume", resume_, "continue an interrupted run from OUTPUT.ckpt (needs -o FILE)");
+  }
+  void run() override {
+    if (resume_ && common_.output == "-")
+      throw UsageError("--resume needs -o FILE: checkpoints live beside the output");
+    const gen::Scene scene = gen::load_scene(scene_);
+    const std::string source = scene_ == "-" ? "stdin" : scene_;
+    gen::RunOptions opt;
+    opt.output = common_.output;
+    opt.resume = resume_;
+    opt.source = source;
+    opt.threads = omp_get_max_threads();
+    opt.stop = &g_stop;
+    opt.commit = [&](io::OutputDocument& out) {
+      if (common_.provenance) {
+        ProvenanceRecord rec = provenance(source + " (scene hash " + gen::scene_hash(scene) + ")");
+        rec.command_line = without_resume(rec.command_line);
+        append_provenance(out.file(), rec);
+      }
+      out.commit();
+    };
+    g_stop = 0;
+    gen::RunReport rep;
+    {
+      StopSignals signals;
+      rep = gen::run_scene(scene, opt);
+    }
+    const double strain = static_cast<double>(rep.last_step) * scene.shear_rate * scene.dt;
+    if (rep.stopped_by_signal) {
+      const int sig = rep.stopped_by_signal;
+      const char* sname = sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal";
+      if (rep.checkpoint_path.empty())
+        std::fprintf(
+            stderr,
+            "grantraj generate: stopped by %s at step %lld (strain %.6g): no checkpoint (stdout output)\n",
+            sname, static_cast<long long>(rep.last_step), strain);
+      else
+        std::fprintf(
+            stderr,
+            "grantraj generate: stopped by %s at step %lld of %lld (strain %.6g), %zu frames: checkpoint "
+            "written to %s; continue with: grantraj generate %s -o %s --resume\n",
+            sname, static_cast<long long>(rep.last_step), static_cast<long long>(rep.total_steps), strain,
+            rep.frames, rep.checkpoint_path.c_str(), scene_.c_str(), common_.output.c_str());
+      std::fflush(stderr);
+      // Die of the signal (exit status 128 + signal in the shell), so that callers see
+      // an interruption, not a failure or a success.
+      std::signal(sig, SIG_DFL);
+      std::raise(sig);
+      return;
+    }
+    if (!common_.quiet) {
+      std::fprintf(
+          stderr,
+          "grantraj generate: %zu grains, %lld steps (%lld preparation), %zu frames%s, %.3g s (stepping %.3g "
+          "s), %.3g atom-steps/s, %lld neighbour-list rebuilds -> %s\n",
+          rep.grains, static_cast<long long>(rep.total_steps), static_cast<long long>(rep.prep_steps),
+          rep.frames,
+          rep.resumed ? (" (resumed at step " + std::to_string(rep.first_step) + ")").c_str() : "",
+          rep.wall_seconds, rep.stepping_seconds, rep.atom_steps_per_second,
+          static_cast<long long>(rep.rebuilds), common_.output == "-" ? "stdout" : common_.output.c_str());
+    }
+  }
+
+ private:
+  std::string scene_;
+  bool resume_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Tool> make_generate() { return std::make_unique<Generate>(); }
+
+}  // namespace grantraj::cli

@@ -1,0 +1,176 @@
+// grantraj integral-length: two-point velocity correlations along x, y, z and the
+// integral length scales of the velocity-fluctuation field (physics.md f).
+#include "grantraj/integral_length.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <optional>
+
+#include "field_input.hpp"
+#include "grantraj/error.hpp"
+#include "grantraj/io/document.hpp"
+#include "grantraj/io/h5md.hpp"
+#include "grantraj/progress.hpp"
+#include "grantraj/spectrum.hpp"
+#include "tool.hpp"
+
+namespace grantraj::cli {
+namespace {
+
+namespace fi = field_input;
+
+class IntegralLengthTool final : public Tool {
+ public:
+  std::string name() const override { return "integral-length"; }
+  std::string summary() const override {
+    return "two-point velocity correlations R_ii(r) along x, y, z and the integral length scales";
+  }
+  std::string description() const override {
+    return R"(
+The field is `spectrum`'s: u(x) = (1/rho) sum_i m_i dv_i W(x - x_i), rho = M/V,
+deposited (--assignment, --grid as there) in the sheared cell's fractional
+coordinates and transformed with FFTW; P_a(m) is its mode power. Then
+  R_aa(r e_i) = sum_{m != 0} P_a(m) cos(r k(m).e_i)         [velocity^2]
+by Wiener-Khinchin (the inverse transform of |u_hat|^2), at r = j dr along the
+physical axis e_i = x, y, z (dr = the finest grid spacing; in a tilted cell z is no
+grid line, so the sum is taken at those r, not read off grid nodes), to half the box;
+  L_ia  = int_0^{r0} R_aa(r e_i) / R_aa(0) dr                [length]
+to the first zero crossing r0 (linear between samples; to L_i/2 if there is none,
+then crossing = NaN), trapezoid rule. a = i is longitudinal (L_xx, L_yy, L_zz), the
+others transverse. And the isotropic estimate
+  L_iso = (3 pi/4) int E/k dk / int E dk = (3 pi/4) sum_m P/|k| / sum_m P,
+which is L_11 of isotropic solenoidal turbulence only; the flow here is anisotropic,
+so read it as indicative and the directional L_ia as the result.
+Which field (default: the field coarse-grained at the grain scale): cells of about
+--cell = d (the mean diameter; a continuum field exists only above d, and k < pi/d is
+what `spectrum` trusts), the kernel W as the coarse-graining function, the grains' own
+(self) term kept and nothing deconvolved, so R is the correlation of an actual smooth
+field and R(0) its variance. The coarse-graining sets a floor: uncorrelated grains give
+L of 0.5 h (NGP), 0.75 h (CIC), 0.91 h (TSC) along grid axes, h = the cell; it is
+written as white_noise_length, and L depends on --cell and --assignment (measured on
+the shipped demo: L_xx = 0.61 d with cells of d/2, 1.42 d with cells of d, CIC).
+--subtract-shot-noise removes the self term S_a C(m), leaving the correlation between
+distinct grains only (no floor, but R(0) then averages the few pairs within the kernel
+and is noisy for cells below d); --deconvolve divides by the kernel's window.
+Units: r and L in the trajectory's length (d); R in velocity^2 ((d/tau)^2).
+Errors: the frames (--frames, --every) are cut into --blocks contiguous blocks;
+error = standard deviation of the block values / sqrt(blocks).
+
+Output: the input document plus /observables/integral_length/{r [R], correlation
+[R][3][3] (R_aa(r e_i) at [j][i][a]), correlation_error, coefficient (R/R(0)),
+length [3][3] (L_ia), length_error, crossing [3][3], longitudinal [3],
+longitudinal_error [3], isotropic, isotropic_error, white_noise_length [3][3],
+white_noise_isotropic, r_max [3], grid, ...}, each with a `unit` attribute.
+
+Example:
+  grantraj import-lammps dump.gz | grantraj unshear | grantraj integral-length -o l.h5
+  grantraj export l.h5 integral_length/longitudinal)";
+  }
+  void configure(CLI::App& app) override {
+    app.add_option("INPUT", input_, "trajectory document (- = stdin)")->capture_default_str();
+    app.add_option("--grid", grid_, "N or N1,N2,N3 grid nodes (default: cells of about --cell)");
+    app.add_option("--cell", cell_, "target cell size (length; default d, the mean diameter)")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--assignment", assignment_, "deposition kernel: ngp, cic or tsc")
+        ->check(CLI::IsMember({"ngp", "cic", "tsc"}))
+        ->capture_default_str();
+    app.add_flag("--deconvolve", opt_.field.deconvolve, "divide the correlated part by the kernel's window");
+    app.add_flag("--subtract-shot-noise", opt_.field.subtract_shot_noise,
+                 "remove the grains' own (self) term");
+    app.add_option("--frames", frames_, "frames A:B to use (0-based, B excluded; default all)");
+    app.add_option("--every", every_, "use every K-th frame of those")->check(CLI::PositiveNumber);
+    app.add_option("--blocks", opt_.blocks, "contiguous blocks of frames for the error bars (>= 2)")
+        ->check(CLI::Range(size_t{2}, size_t{1} << 24))
+        ->capture_default_str();
+  }
+  void run() override {
+    // The command line first (exit 2 before any input is read).
+    const std::optional<std::array<size_t, 3>> given =
+        grid_.empty() ? std::nullopt : std::optional(fi::parse_grid(grid_));
+    auto in = io::InputDocument::open(input_);
+    io::TrajectoryReader tr(in.file(), in.name());
+    const auto use = fi::select_frames(frames_, every_, tr.frames());
+    fi::Grains grains(in, tr);
+    if (use.empty())
+      throw DataError("no frames left to analyse (" + std::to_string(tr.frames()) + " frames; --frames '" +
+                          frames_ + "', --every " + std::to_string(every_) + ")",
+                      in.name());
+    const double d = grains.mean_diameter();
+    const auto grid = !given ? fi::default_grid(tr.boxes()[use[0]], cell_ > 0 ? cell_ : d) : *given;
+    fi::check_memory(grid, grains.size(), in.name());
+    opt_.field.assignment = parse_assignment(assignment_);
+    if (use.size() < 2)
+      warn("one frame: the error bars are undefined (NaN)");
+    else if (use.size() < opt_.blocks)
+      warn("only " + std::to_string(use.size()) + " frames for " + std::to_string(opt_.blocks) +
+           " blocks: one frame per block");
+
+    VelocityField field(grid, opt_.field.assignment, common_.threads);
+    CorrelationEstimator est(opt_, use.size());
+    Progress progress("integral-length");
+    for (size_t i = 0; i < use.size(); ++i) {
+      grains.load(use[i]);
+      field.compute(tr.boxes()[use[i]], grains.position(), grains.dv(), grains.mass(), grains.size());
+      est.add(field);
+      progress.update(static_cast<double>(i + 1) / static_cast<double>(use.size()),
+                      "frame " + std::to_string(use[i]));
+    }
+    progress.finish();
+    const IntegralLengthResult r = est.result();
+
+    auto out = derive_output(in, {"observables/integral_length"});
+    const std::string& L = grains.length_unit();
+    const std::string v2 = "(" + grains.velocity_unit() + ")^2";
+    const hsize_t R = r.r.size();
+    h5::Handle g = h5::create_group(out.file(), "/observables/integral_length");
+    h5::write_attr(g, "field",
+                   "u = (1/rho) sum_i m_i dv_i W(x - x_i), rho = M/V (momentum over the mean density)");
+    h5::write_attr(g, "source", grains.source());
+    h5::write_attr(g, "assignment", std::string(to_string(opt_.field.assignment)));
+    h5::write_attr(g, "deconvolved", static_cast<int64_t>(opt_.field.deconvolve));
+    h5::write_attr(g, "shot_noise_subtracted", static_cast<int64_t>(opt_.field.subtract_shot_noise));
+    h5::write_attr(g, "indices",
+                   "correlation[j][i][a] = R_aa(r_j e_i); length[i][a]: i = direction, a = component");
+    h5::write_attr(g, "frames", frames_);
+    h5::write_attr(g, "every", static_cast<int64_t>(every_));
+    h5::write_dataset(g, "r", r.r, {R}, L);
+    h5::write_dataset(g, "correlation", r.correlation, {R, 3, 3}, v2);
+    h5::write_dataset(g, "correlation_error", r.correlation_error, {R, 3, 3}, v2);
+    h5::write_dataset(g, "coefficient", r.coefficient, {R, 3, 3}, "1");
+    const auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };
+    h5::write_dataset(g, "length", vec(r.length), {3, 3}, L);
+    h5::write_dataset(g, "length_error", vec(r.length_error), {3, 3}, L);
+    h5::write_dataset(g, "crossing", vec(r.crossing), {3, 3}, L);
+    h5::write_dataset(g, "longitudinal", std::vector<double>{r.length[0], r.length[4], r.length[8]}, {3}, L);
+    h5::write_dataset(g, "longitudinal_error",
+                      std::vector<double>{r.length_error[0], r.length_error[4], r.length_error[8]}, {3}, L);
+    h5::write_scalar<double>(g, "isotropic", r.isotropic, L);
+    h5::write_scalar<double>(g, "isotropic_error", r.isotropic_error, L);
+    h5::write_dataset(g, "white_noise_length", vec(r.white_noise_length), {3, 3}, L);
+    h5::write_scalar<double>(g, "white_noise_isotropic", r.white_noise_isotropic, L);
+    h5::write_dataset(g, "r_max", vec(r.r_max), {3}, L);
+    h5::write_dataset(g, "grid",
+                      std::vector<int64_t>{static_cast<int64_t>(grid[0]), static_cast<int64_t>(grid[1]),
+                                           static_cast<int64_t>(grid[2])},
+                      {3}, "1");
+    h5::write_scalar<double>(g, "mean_diameter", d, L);
+    h5::write_scalar<int64_t>(g, "n_frames", static_cast<int64_t>(use.size()), "1");
+    h5::write_scalar<int64_t>(g, "blocks", static_cast<int64_t>(r.blocks), "1");
+    finish_output(out, in.identity());
+  }
+
+ private:
+  std::string input_ = "-";
+  std::string grid_;
+  double cell_ = 0;
+  std::string assignment_ = "cic";
+  std::string frames_ = ":";
+  size_t every_ = 1;
+  CorrelationOptions opt_;
+};
+
+}  // namespace
+
+std::unique_ptr<Tool> make_integral_length() { return std::make_unique<IntegralLengthTool>(); }
+
+}  // namespace grantraj::cli

@@ -1,0 +1,216 @@
+// grantraj q6: Steinhardt bond order per frame (the crystallisation check).
+#include <charconv>
+#include <cmath>
+#include <string_view>
+#include <utility>
+
+#include "grantraj/error.hpp"
+#include "grantraj/io/document.hpp"
+#include "grantraj/io/h5md.hpp"
+#include "grantraj/progress.hpp"
+#include "grantraj/steinhardt.hpp"
+#include "tool.hpp"
+
+namespace grantraj::cli {
+namespace {
+
+// "A:B" -> [A, B) clipped to [0, total); either bound may be left out (as vpdf).
+std::pair<size_t, size_t> parse_frames(const std::string& s, size_t total) {
+  const auto bad = [&] {
+    return UsageError(
+        "--frames wants A:B (0-based frame indices, B excluded, either may be left out), got '" + s + "'");
+  };
+  const auto colon = s.find(':');
+  if (colon == std::string::npos) throw bad();
+  auto bound = [&](std::string_view part, size_t fallback) {
+    if (part.empty()) return fallback;
+    size_t v = 0;
+    const auto [p, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+    if (ec != std::errc() || p != part.data() + part.size()) throw bad();
+    return v;
+  };
+  const std::string_view sv(s);
+  return {bound(sv.substr(0, colon), 0), std::min(bound(sv.substr(colon + 1), total), total)};
+}
+
+class Q6 final : public Tool {
+ public:
+  std::string name() const override { return "q6"; }
+  std::string summary() const override {
+    return "Steinhardt bond order q6 per particle and global Q6 per frame (crystallisation check)";
+  }
+  std::string description() const override {
+    return R"(
+Steinhardt bond-orientational order (Steinhardt, Nelson & Ronchetti 1983) of every
+selected frame. For particle i with bonds r_ij to its N_b nearest neighbours
+(--neighbours, default 12) or to all neighbours with |r_ij| < --cutoff, over the
+periodic images of the triclinic cell (the frame's own tilts, any |xz|):
+  q_lm(i) = (1/N_b) sum_j Y_lm(r_ij/|r_ij|)                  m = -l..l
+  q_l(i)  = sqrt( 4 pi/(2l+1) sum_m |q_lm(i)|^2 )            local, per particle
+  Q_l     = sqrt( 4 pi/(2l+1) sum_m |<q_lm>|^2 ),  <q_lm> = (1/N) sum_i q_lm(i)
+Y_lm are orthonormal spherical harmonics (--l, default 6). All results are
+dimensionless (unit "1"); --cutoff is a length in the trajectory's unit (d).
+Neighbours come from a cell list binned by the cell's perpendicular widths, so the
+cost is linear in N.
+
+Reference values, perfect crystals:
+  fcc 0.5745 (12 nn)   hcp 0.4848 (12 nn, ideal c/a)   sc 0.3536 (6 nn)
+  bcc 0.5107 with --neighbours 14 (it is 0.6285 with 8)   icosahedron 0.6633
+Disorder: the LOCAL q6 does not vanish. 12 random bonds give q6 ~ 0.28 (<q6^2> = 1/N_b),
+and a liquid or sheared dense packing 0.29-0.4, so q6_mean is NOT a crystallinity
+sign. The GLOBAL Q6 is: bond orientations of a disordered state cancel and Q6 falls
+to a small multiple of 1/sqrt(N N_b) (Q6_random_scale, per frame): an ideal gas
+gives 1.3x with 12 nn (mutual bonds count twice), the shipped dense sheared LAMMPS
+box (362 grains, phi 0.55) 1.7-4x, i.e. Q6 = 0.025-0.06. A crystal keeps Q6 near the
+values above; a crystallite of one orientation holding a fraction X of the grains
+adds about 0.57 X. Frames of 4096 particles or more run on --threads.
+
+Output: the input document plus /observables/q6/ (q<l>/ for --l other than 6):
+  Q6 [T]           global Q_l                           1
+  q6_mean [T]      mean of q_l(i) over particles        1
+  q6_std [T]       its standard deviation over particles 1
+  Q6_random_scale [T]  1/sqrt(N <N_b>)                   1
+  n_bonds_mean [T] mean N_b; n_isolated [T] particles with no neighbour (--cutoff;
+                   left out of the means and of Q6)
+  frame [T], step [T], time [T], strain [T] (if the trajectory has a shear history)
+  per_particle/value [T][N]  q_l(i), rows by particle id, with --per-particle
+Attributes of the group: l, neighbours, cutoff (0 = not used), frames, every,
+n_particles.
+
+Example:
+  grantraj import-lammps dump.gz | grantraj q6 | grantraj export - q6
+  grantraj q6 run.h5 --neighbours 14 --every 10 --per-particle -o q6.h5)";
+  }
+  void configure(CLI::App& app) override {
+    app.add_option("INPUT", input_, "trajectory document (- = stdin)")->capture_default_str();
+    auto* nn = app.add_option("--neighbours", opt_.neighbours, "N_b nearest neighbours per particle")
+                   ->check(CLI::Range(size_t{1}, size_t{1000}))
+                   ->capture_default_str();
+    auto* rc =
+        app.add_option("--cutoff", opt_.cutoff, "use every neighbour closer than this instead (length, d)")
+            ->check(CLI::PositiveNumber);
+    nn->excludes(rc);
+    rc->excludes(nn);
+    app.add_option("--l", opt_.l, "degree l of the spherical harmonics")
+        ->check(CLI::Range(1, 64))
+        ->capture_default_str();
+    app.add_option("--frames", frames_, "frames A:B to use (0-based, B excluded; default all)");
+    app.add_option("--every", every_, "use every K-th frame of the selection")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    app.add_flag("--per-particle", per_particle_, "also store q_l of every particle, [T][N]");
+  }
+  void run() override {
+    auto in = io::InputDocument::open(input_);
+    io::TrajectoryReader tr(in.file(), in.name());
+    const size_t n = tr.particles();
+    const bool by_cutoff = opt_.cutoff > 0;
+    if (n == 0) throw DataError("the trajectory has no particles: nothing to compute q6 of", in.name());
+    if (!by_cutoff && n < opt_.neighbours + 1)
+      throw DataError("q6 with " + std::to_string(opt_.neighbours) + " nearest neighbours needs at least " +
+                          std::to_string(opt_.neighbours + 1) + " particles, the trajectory has " +
+                          std::to_string(n) + " (lower --neighbours or use --cutoff)",
+                      in.name());
+    opt_.ids = tr.properties().id.size() == n ? tr.properties().id.data() : nullptr;
+    auto [first, last] = parse_frames(frames_, tr.frames());
+    std::vector<size_t> use;
+    for (size_t k = first; k < last; k += every_) use.push_back(k);
+    if (use.empty())
+      throw DataError("no frames left to analyse (" + std::to_string(tr.frames()) + " frames; --frames '" +
+                          frames_ + "', --every " + std::to_string(every_) + ")",
+                      in.name());
+
+    const std::string l = std::to_string(opt_.l);
+    const std::string group = "/observables/q" + l;
+    const hsize_t t = use.size();
+    auto out = derive_output(in, {"observables/q" + l});
+    h5::Handle g = h5::create_group(out.file(), group);
+    h5::Handle per;
+    if (per_particle_) {
+      // Written frame by frame, so memory stays one frame whatever T x N is.
+      h5::Handle pg = h5::create_group(g, "per_particle");
+      const hsize_t dims[2] = {t, n};
+      h5::Handle space(H5Screate_simple(2, dims, nullptr));
+      h5::Handle dcpl = h5::dataset_creation({1, std::min<hsize_t>(n, hsize_t{1} << 17)});
+      per = h5::Handle(H5Dcreate2(pg, "value", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT));
+      if (!per.valid()) throw DataError("cannot create the per-particle dataset", out.name() + ":" + group);
+      h5::write_attr(per, "unit", "1");
+    }
+
+    std::vector<double> x(3 * n), Q(t), qmean(t), qstd(t), scale(t), bonds(t), time(t), strain(t);
+    std::vector<int64_t> frame(t), step(t), isolated(t);
+    const auto& sh = tr.shear();
+    const bool has_strain = sh.strain.size() == tr.frames();
+    Progress progress("q6");
+    for (size_t i = 0; i < use.size(); ++i) {
+      const size_t k = use[i];
+      tr.read_frame("position", k, x.data());
+      SteinhardtResult r;
+      try {
+        r = steinhardt(tr.boxes()[k], x.data(), n, opt_);
+      } catch (const DataError& e) {
+        throw DataError(e.what(), in.name() + ": frame " + std::to_string(k) + " (step " +
+                                      std::to_string(tr.step()[k]) + ")");
+      }
+      Q[i] = r.Q;
+      qmean[i] = r.q_mean;
+      qstd[i] = r.q_std;
+      bonds[i] = r.bonds_mean;
+      scale[i] = 1 / std::sqrt(static_cast<double>(r.counted) * r.bonds_mean);
+      isolated[i] = static_cast<int64_t>(r.isolated);
+      frame[i] = static_cast<int64_t>(k);
+      step[i] = tr.step()[k];
+      time[i] = tr.time()[k];
+      strain[i] = has_strain ? sh.strain[k] : std::nan("");
+      if (per_particle_) h5::write_slab(per.get(), {i, 0}, {1, n}, r.q.data());
+      progress.update(static_cast<double>(i + 1) / static_cast<double>(t), "frame " + std::to_string(k));
+    }
+    progress.finish();
+
+    std::string time_unit = UnitSystem{}.time;
+    if (h5::exists(in.file(), "/particles/all/position/time")) {
+      h5::Handle td = h5::open_dataset(in.file(), "/particles/all/position/time");
+      if (h5::has_attr(td, "unit")) time_unit = h5::read_attr_string(td, "unit");
+    }
+    h5::write_attr(g, "l", static_cast<int64_t>(opt_.l));
+    h5::write_attr(g, "neighbours", static_cast<int64_t>(by_cutoff ? 0 : opt_.neighbours));
+    h5::write_attr(g, "cutoff", by_cutoff ? opt_.cutoff : 0.0);
+    h5::write_attr(g, "cutoff_unit", tr.unit("position").empty() ? UnitSystem{}.length : tr.unit("position"));
+    h5::write_attr(g, "frames", std::to_string(first) + ":" + std::to_string(last));
+    h5::write_attr(g, "every", static_cast<int64_t>(every_));
+    h5::write_attr(g, "n_particles", static_cast<int64_t>(n));
+    h5::write_attr(g, "definition",
+                   "q_lm(i) = (1/N_b) sum_j Y_lm(r_ij/|r_ij|); q_l = sqrt(4pi/(2l+1) sum_m |q_lm|^2); "
+                   "Q_l from the particle average of q_lm");
+    h5::write_dataset(g, "Q" + l, Q, {t}, "1");
+    h5::write_dataset(g, "q" + l + "_mean", qmean, {t}, "1");
+    h5::write_dataset(g, "q" + l + "_std", qstd, {t}, "1");
+    h5::write_dataset(g, "Q" + l + "_random_scale", scale, {t}, "1");
+    h5::write_dataset(g, "n_bonds_mean", bonds, {t}, "1");
+    h5::write_dataset(g, "n_isolated", isolated, {t}, "1");
+    h5::write_dataset(g, "frame", frame, {t}, "1");
+    h5::write_dataset(g, "step", step, {t}, "1");
+    h5::write_dataset(g, "time", time, {t}, time_unit);
+    if (has_strain) h5::write_dataset(g, "strain", strain, {t}, "1");
+    if (per_particle_) {
+      // step and time beside value, as H5MD elements have them (export --particle uses them).
+      h5::hard_link(out.file(), group + "/step", group + "/per_particle/step");
+      h5::hard_link(out.file(), group + "/time", group + "/per_particle/time");
+    }
+    per.reset();
+    finish_output(out, in.identity());
+  }
+
+ private:
+  std::string input_ = "-";
+  SteinhardtOptions opt_;
+  std::string frames_ = ":";
+  size_t every_ = 1;
+  bool per_particle_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Tool> make_q6() { return std::make_unique<Q6>(); }
+
+}  // namespace grantraj::cli

@@ -1,0 +1,195 @@
+// grantraj spectrum: shell-averaged energy spectrum E(k) of the velocity-fluctuation
+// field on a grid in the sheared cell (physics.md f; the library's spectrum.hpp).
+#include "grantraj/spectrum.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <optional>
+
+#include "field_input.hpp"
+#include "grantraj/error.hpp"
+#include "grantraj/io/document.hpp"
+#include "grantraj/io/h5md.hpp"
+#include "grantraj/progress.hpp"
+#include "tool.hpp"
+
+namespace grantraj::cli {
+namespace {
+
+namespace fi = field_input;
+
+class SpectrumTool final : public Tool {
+ public:
+  std::string name() const override { return "spectrum"; }
+  std::string summary() const override {
+    return "energy spectrum E(k) of the velocity-fluctuation field (grid in the sheared cell, FFTW)";
+  }
+  std::string description() const override {
+    return R"(
+The field: u(x) = (1/rho) sum_i m_i dv_i W(x - x_i), rho = M/V the mean mass density
+(momentum density over the mean density: a velocity, linear in the grains; for equal
+masses, one grain on each grid node, u = dv). dv = v - rate (z - z0) x is read from
+/particles/all/fluctuation_velocity (written by `unshear`) when present, else computed
+per frame as `unshear` does. Momentum m dv and mass are deposited with the kernel W
+(--assignment ngp, cic or tsc) on N1 x N2 x N3 nodes in the cell's fractional
+coordinates s = H^-1 (x - o), so the grid follows the tilt; the mass grid only gives
+empty_cell_fraction (momentum/local mass is not used: nonlinear, and most cells of
+d/2 are empty).
+Modes (FFTW r2c, one plan for all frames, --threads): u_hat(m) = (1/N) sum_g u_g e^(-2 pi i m.g/N),
+physical wavevectors k = 2 pi H^-T m (the reciprocal basis: a box flip relabels m and
+leaves every |k|). Per mode and component a, w = 2 pi m/N per fractional index:
+  raw_a   = |u_hat_a|^2
+  S_a     = sum m_i^2 dv_ia^2 / M^2            the white self term (shot noise)
+  C       = prod c(w): ngp 1, cic 1 - 2/3 s, tsc 1 - s + 2/15 s^2, s = sin^2(w/2)
+  W2      = prod sinc(w/2)^(2p), p = 1, 2, 3   the kernel's window
+  P_a     = (raw_a - S_a C) / W2              default: shot noise removed, deconvolved
+            (+ S_a with --keep-shot-noise; raw_a - S_a C or raw_a with --no-deconvolve)
+  E_a(k)  = sum_{|k(m)| in shell} (1/2) mbar P_a / dk,  shells n = round(|k|/dk), n >= 1,
+            dk = 2 pi / max(Lx, Ly, Lz), mbar = M/N_grains;  E = E_x + E_y + E_z
+E(k) dk is the kinetic energy per grain in the shell: sum E_raw dk + energy_mean =
+energy_field = (1/2) mbar <|u|^2>_grid, which is (1/2) <m dv^2> for equal masses on the
+nodes (Parseval; the k = 0 mean is left out of the shells).
+Units: k in 1/length (1/d), E in mass velocity^2 length (m (d/tau)^2 d), E_normalised
+= E / E(k = 2 pi/L) dimensionless.
+Trusted: only k < pi/d (d = mean diameter) describes the flow; beyond it the grains'
+discreteness dominates (the cut is stored as k_trusted and per shell as trusted). A
+cube of side L has about L/(2d) shells below the cut (3 for the shipped 7 d demo).
+Default grid: cells of about --cell = d/2 along each axis, N_i = round(L_i/(d/2));
+any N (not only powers of two). The grid must fit in memory (checked first).
+Errors: the frames (--frames, --every) are cut into --blocks contiguous blocks;
+error = standard deviation of the block means / sqrt(blocks).
+
+Output: the input document plus /observables/spectrum/{k, k_mean, n_modes, E, E_error,
+E_component [3][K], E_component_error [3][K], E_normalised, E_normalised_error, E_raw,
+shot_noise, trusted, k_trusted, delta_k, grid, energy_*, empty_cell_fraction, ...},
+each with a `unit` attribute.
+
+Example:
+  grantraj import-lammps dump.gz | grantraj unshear | grantraj spectrum -o s.h5
+  grantraj export s.h5 spectrum/E_normalised
+  grantraj spectrum run.h5 --grid 32,32,48 --assignment tsc --every 10 -o s.h5)";
+  }
+  void configure(CLI::App& app) override {
+    app.add_option("INPUT", input_, "trajectory document (- = stdin)")->capture_default_str();
+    app.add_option("--grid", grid_, "N or N1,N2,N3 grid nodes (default: cells of about --cell)");
+    app.add_option("--cell", cell_, "target cell size (length; default d/2, d = mean diameter)")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--assignment", assignment_, "deposition kernel: ngp, cic or tsc")
+        ->check(CLI::IsMember({"ngp", "cic", "tsc"}))
+        ->capture_default_str();
+    app.add_flag("!--no-deconvolve", opt_.field.deconvolve, "do not divide by the kernel's window");
+    app.add_flag("!--keep-shot-noise", opt_.field.subtract_shot_noise,
+                 "keep the white self term of the grains");
+    app.add_option("--frames", frames_, "frames A:B to use (0-based, B excluded; default all)");
+    app.add_option("--every", every_, "use every K-th frame of those")->check(CLI::PositiveNumber);
+    app.add_option("--blocks", opt_.blocks, "contiguous blocks of frames for the error bars (>= 2)")
+        ->check(CLI::Range(size_t{2}, size_t{1} << 24))
+        ->capture_default_str();
+  }
+  void run() override {
+    // The command line first (exit 2 before any input is read).
+    const std::optional<std::array<size_t, 3>> given =
+        grid_.empty() ? std::nullopt : std::optional(fi::parse_grid(grid_));
+    auto in = io::InputDocument::open(input_);
+    io::TrajectoryReader tr(in.file(), in.name());
+    const auto use = fi::select_frames(frames_, every_, tr.frames());
+    fi::Grains grains(in, tr);
+    if (use.empty())
+      throw DataError("no frames left to analyse (" + std::to_string(tr.frames()) + " frames; --frames '" +
+                          frames_ + "', --every " + std::to_string(every_) + ")",
+                      in.name());
+    const double d = grains.mean_diameter();
+    const Box& box0 = tr.boxes()[use[0]];
+    const auto grid = !given ? fi::default_grid(box0, cell_ > 0 ? cell_ : d / 2) : *given;
+    fi::check_memory(grid, grains.size(), in.name());
+    opt_.field.assignment = parse_assignment(assignment_);
+    opt_.k_trusted = std::numbers::pi / d;
+    if (use.size() < 2)
+      warn("one frame: the error bars are undefined (NaN)");
+    else if (use.size() < opt_.blocks)
+      warn("only " + std::to_string(use.size()) + " frames for " + std::to_string(opt_.blocks) +
+           " blocks: one frame per block");
+
+    VelocityField field(grid, opt_.field.assignment, common_.threads);
+    SpectrumEstimator est(opt_, use.size());
+    Progress progress("spectrum");
+    for (size_t i = 0; i < use.size(); ++i) {
+      grains.load(use[i]);
+      field.compute(tr.boxes()[use[i]], grains.position(), grains.dv(), grains.mass(), grains.size());
+      est.add(field);
+      progress.update(static_cast<double>(i + 1) / static_cast<double>(use.size()),
+                      "frame " + std::to_string(use[i]));
+    }
+    progress.finish();
+    const SpectrumResult r = est.result();
+    if (!r.E.empty() && !(r.E[0] > 0))
+      warn("E(k = 2 pi/L) = " + std::to_string(r.E[0]) +
+           " is not positive (shot noise removed): E_normalised means nothing; use more frames or "
+           "--keep-shot-noise");
+    write(in, r, grid, grains, d, use);
+  }
+
+ private:
+  void write(const io::InputDocument& in, const SpectrumResult& r, const std::array<size_t, 3>& grid,
+             const fi::Grains& grains, double d, const std::vector<size_t>& use) const {
+    auto out = derive_output(in, {"observables/spectrum"});
+    const std::string& L = grains.length_unit();
+    const std::string v2 = "(" + grains.velocity_unit() + ")^2";
+    const std::string mass_unit = UnitSystem{}.mass;
+    const std::string e_unit = mass_unit + "*" + v2 + "*" + L;  // energy per unit k
+    const std::string energy = mass_unit + "*" + v2;
+    const std::string inv_l = "1/" + L;
+    const hsize_t K = r.k.size();
+    h5::Handle g = h5::create_group(out.file(), "/observables/spectrum");
+    h5::write_attr(g, "field",
+                   "u = (1/rho) sum_i m_i dv_i W(x - x_i), rho = M/V (momentum over the mean density)");
+    h5::write_attr(g, "source", grains.source());
+    h5::write_attr(g, "assignment", std::string(to_string(opt_.field.assignment)));
+    h5::write_attr(g, "deconvolved", static_cast<int64_t>(opt_.field.deconvolve));
+    h5::write_attr(g, "shot_noise_subtracted", static_cast<int64_t>(opt_.field.subtract_shot_noise));
+    h5::write_attr(g, "frames", frames_);
+    h5::write_attr(g, "every", static_cast<int64_t>(every_));
+    h5::write_dataset(g, "k", r.k, {K}, inv_l);
+    h5::write_dataset(g, "k_mean", r.k_mean, {K}, inv_l);
+    h5::write_dataset(g, "n_modes", r.n_modes, {K}, "1");
+    h5::write_dataset(g, "E", r.E, {K}, e_unit);
+    h5::write_dataset(g, "E_error", r.E_error, {K}, e_unit);
+    h5::write_dataset(g, "E_component", r.E_component, {3, K}, e_unit);
+    h5::write_dataset(g, "E_component_error", r.E_component_error, {3, K}, e_unit);
+    h5::write_dataset(g, "E_normalised", r.E_normalised, {K}, "1");
+    h5::write_dataset(g, "E_normalised_error", r.E_normalised_error, {K}, "1");
+    h5::write_dataset(g, "E_raw", r.E_raw, {K}, e_unit);
+    h5::write_dataset(g, "shot_noise", r.shot_noise, {K}, e_unit);
+    h5::write_dataset(g, "trusted", r.trusted, {K}, "1");
+    h5::write_scalar<double>(g, "k_trusted", r.k_trusted, inv_l);
+    h5::write_scalar<double>(g, "delta_k", r.dk, inv_l);
+    h5::write_dataset(g, "grid",
+                      std::vector<int64_t>{static_cast<int64_t>(grid[0]), static_cast<int64_t>(grid[1]),
+                                           static_cast<int64_t>(grid[2])},
+                      {3}, "1");
+    h5::write_scalar<double>(g, "energy_spectrum", r.energy_spectrum, energy);
+    h5::write_scalar<double>(g, "energy_raw", r.energy_raw, energy);
+    h5::write_scalar<double>(g, "energy_field", r.energy_field, energy);
+    h5::write_scalar<double>(g, "energy_mean", r.energy_mean, energy);
+    h5::write_scalar<double>(g, "energy_particles", r.energy_particles, energy);
+    h5::write_scalar<double>(g, "empty_cell_fraction", r.empty_cell_fraction, "1");
+    h5::write_scalar<double>(g, "mean_diameter", d, L);
+    h5::write_scalar<int64_t>(g, "n_frames", static_cast<int64_t>(use.size()), "1");
+    h5::write_scalar<int64_t>(g, "blocks", static_cast<int64_t>(r.blocks), "1");
+    finish_output(out, in.identity());
+  }
+
+  std::string input_ = "-";
+  std::string grid_;
+  double cell_ = 0;
+  std::string assignment_ = "cic";
+  std::string frames_ = ":";
+  size_t every_ = 1;
+  SpectrumOptions opt_;
+};
+
+}  // namespace
+
+std::unique_ptr<Tool> make_spectrum() { return std::make_unique<SpectrumTool>(); }
+
+}  // namespace grantraj::cli
