@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "grantraj/error.hpp"
 #include "grantraj/generator/engine.hpp"
 #include "grantraj/generator/initial_state.hpp"
 #include "grantraj/generator/lammps_deck.hpp"
@@ -32,6 +33,8 @@ int main(int argc, char** argv) {
   double skin = -1;
   app.add_option("--rule", rule, "rebuild rule: sheared or lammps")->check(CLI::IsMember({"sheared", "lammps"}))->capture_default_str();
   app.add_option("--skin", skin, "neighbour skin of the timed runs (default: the scene's)");
+  double inner = -1;
+  app.add_option("--inner-skin", inner, "inner-list skin of the sheared rule (default: the engine's)");
   app.add_option("--write-deck", deck, "write the prepared state as a LAMMPS deck running --steps into this directory");
   CLI11_PARSE(app, argc, argv);
 
@@ -49,10 +52,19 @@ int main(int argc, char** argv) {
   {
     // Preparation from the packing (strain 1 at the default prep): slow, so cached.
     Engine e(m, sc.shear_rate, sc.skin, s);
+    bool loaded = false;
     if (std::ifstream in{key, std::ios::binary}; cached && in) {
       std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      e.load_state(bytes, key);
-    } else {
+      try {
+        e.load_state(bytes, key);
+        loaded = true;
+      } catch (const grantraj::DataError&) {
+        std::fprintf(stderr, "stale cache %s (another checkpoint version): run again to prepare anew\n", key.c_str());
+        std::filesystem::remove(key);
+        return 1;
+      }
+    }
+    if (!loaded) {
       e.begin_segment(prep);
       for (int64_t k = 0; k < prep; ++k) e.step();
       std::filesystem::create_directories(std::filesystem::path(key).parent_path());
@@ -73,6 +85,7 @@ int main(int argc, char** argv) {
     omp_set_num_threads(t);
     System copy = s;
     Engine e(m, sc.shear_rate, skin > 0 ? skin : sc.skin, copy, rule == "lammps" ? RebuildRule::lammps : RebuildRule::sheared);
+    if (inner > 0) e.set_inner_skin(inner);
     e.begin_segment(steps);
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
@@ -82,9 +95,9 @@ int main(int argc, char** argv) {
     const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
-    std::printf("grantraj %s skin %g threads %d: N %zu steps %lld wall %.3f s (cpu %.3f s)  %.4g atom-steps/s  rebuilds %lld  pairs/grain %.2f  coordination %.4f  peak RSS %.1f MB\n", rule.c_str(), skin > 0 ? skin : sc.skin, t,
+    std::printf("grantraj %s skin %g threads %d: N %zu steps %lld wall %.3f s (cpu %.3f s)  %.4g atom-steps/s  rebuilds %lld refilters %lld  pairs/grain %.2f  coordination %.4f  peak RSS %.1f MB\n", rule.c_str(), skin > 0 ? skin : sc.skin, t,
                 copy.n, static_cast<long long>(steps), wall, cpu, static_cast<double>(copy.n) * static_cast<double>(steps) / wall,
-                static_cast<long long>(e.rebuilds()), static_cast<double>(e.pairs().size()) / static_cast<double>(copy.n), 2.0 * static_cast<double>(tally.contacts) / static_cast<double>(copy.n),
+                static_cast<long long>(e.rebuilds()), static_cast<long long>(e.refilters()), static_cast<double>(e.pairs().size()) / static_cast<double>(copy.n), 2.0 * static_cast<double>(tally.contacts) / static_cast<double>(copy.n),
                 static_cast<double>(ru.ru_maxrss) / 1024);
   }
   return 0;

@@ -10,6 +10,23 @@ namespace {
 
 int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
+// The contact state of pairs that touched in `old`; partner lists are short (~5).
+void carry_contacts(const PairList& old, bool with_history, PairList& out) {
+  const size_t n = out.offset.size() - 1;
+  if (old.offset.size() != n + 1) return;
+  for (size_t i = 0; i < n; ++i)
+    for (uint32_t p = out.offset[i]; p < out.offset[i + 1]; ++p) {
+      const uint32_t j = out.j[p];
+      for (uint32_t q = old.offset[i]; q < old.offset[i + 1]; ++q)
+        if (old.j[q] == j && old.touching[q]) {
+          out.touching[p] = 1;
+          if (with_history)
+            for (int k = 0; k < 3; ++k) out.history[3 * p + k] = old.history[3 * q + k];
+          break;
+        }
+    }
+}
+
 }  // namespace
 
 void build_pairs(const System& s, double skin, bool with_history, const PairList& old, PairList& out) {
@@ -77,29 +94,56 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
   derive_pair_data(s, out);
   out.touching.assign(np, 0);
   out.history.assign(with_history ? 3 * np : 0, 0.0);
-  if (old.offset.size() != n + 1) return;
-  // Carry the contact state of pairs that touched; the partner lists are short (~5).
-  for (size_t i = 0; i < n; ++i)
-    for (uint32_t p = out.offset[i]; p < out.offset[i + 1]; ++p) {
-      const uint32_t j = out.j[p];
-      for (uint32_t q = old.offset[i]; q < old.offset[i + 1]; ++q)
-        if (old.j[q] == j && old.touching[q]) {
-          out.touching[p] = 1;
-          if (with_history)
-            for (int k = 0; k < 3; ++k) out.history[3 * p + k] = old.history[3 * q + k];
-          break;
-        }
+  carry_contacts(old, with_history, out);
+}
+
+void filter_pairs(const System& s, const PairList& outer, double delta, const PairList& old, PairList& out) {
+  const size_t n = s.n;
+  const Cell& c = s.cell;
+  const double* x = s.x.data();
+  out.offset.assign(n + 1, 0);
+  out.j.clear();
+  out.i.clear();
+  out.shift.clear();
+  out.code.clear();
+  out.radsum.clear();
+  out.meff.clear();
+  for (size_t i = 0; i < n; ++i) {
+    for (uint32_t p = outer.offset[i]; p < outer.offset[i + 1]; ++p) {
+      const uint32_t j = outer.j[p];
+      const int sx = outer.shift[3 * p], sy = outer.shift[3 * p + 1], sz = outer.shift[3 * p + 2];
+      const double dx = x[3 * i] - (x[3 * j] + (sx * c.L[0] + sz * c.xz));
+      const double dy = x[3 * i + 1] - (x[3 * j + 1] + sy * c.L[1]);
+      const double dz = x[3 * i + 2] - (x[3 * j + 2] + sz * c.L[2]);
+      const double cut = outer.radsum[p] + delta;
+      if (dx * dx + dy * dy + dz * dz > cut * cut) continue;
+      out.j.push_back(j);
+      out.i.push_back(static_cast<uint32_t>(i));
+      for (int k = 0; k < 3; ++k) out.shift.push_back(outer.shift[3 * p + k]);
+      out.code.push_back(outer.code[p]);
+      out.radsum.push_back(outer.radsum[p]);
+      out.meff.push_back(outer.meff[p]);
     }
+    out.offset[i + 1] = static_cast<uint32_t>(out.j.size());
+  }
+  out.uniform = outer.uniform;
+  out.radsum0 = outer.radsum0;
+  out.meff0 = outer.meff0;
+  out.touching.assign(out.j.size(), 0);
+  out.history.assign(old.history.empty() ? 0 : 3 * out.j.size(), 0.0);
+  carry_contacts(old, !old.history.empty(), out);
 }
 
 void derive_pair_data(const System& s, PairList& pl) {
   const size_t np = pl.j.size();
+  pl.i.resize(np);
   pl.code.resize(np);
   pl.radsum.resize(np);
   pl.meff.resize(np);
   for (size_t i = 0; i + 1 < pl.offset.size(); ++i)
     for (uint32_t p = pl.offset[i]; p < pl.offset[i + 1]; ++p) {
       const uint32_t j = pl.j[p];
+      pl.i[p] = static_cast<uint32_t>(i);
       pl.code[p] = static_cast<uint8_t>((pl.shift[3 * p] + 1) + 3 * (pl.shift[3 * p + 1] + 1) + 9 * (pl.shift[3 * p + 2] + 1));
       pl.radsum[p] = s.radius[i] + s.radius[j];
       const double mi = s.mass[i], mj = s.mass[j];

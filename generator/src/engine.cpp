@@ -16,6 +16,7 @@ constexpr double kInertia = 0.4;  // solid sphere, as fix nve/sphere
 Engine::Engine(ContactModel model, double shear_rate, double skin, System& s, RebuildRule rule)
     : model_(model), rate_(shear_rate), skin_(skin), rule_(rule), s_(s) {
   for (double r : s_.radius) r_max_ = std::max(r_max_, r);
+  inner_skin_ = std::min(skin_, 0.01 * r_max_);  // measured: 0.005-0.02 d all within 3 %
   s_.f.assign(3 * s_.n, 0.0);
   s_.torque.assign(3 * s_.n, 0.0);
   if (s_.omega.size() != 3 * s_.n) s_.omega.assign(3 * s_.n, 0.0);
@@ -64,27 +65,45 @@ void Engine::wrap_all(bool at_flip) {
 }
 
 void Engine::rebuild() {
-  build_pairs(s_, skin_, model_.friction(), pairs_, spare_);
-  std::swap(pairs_, spare_);
+  if (rule_ == RebuildRule::lammps) {
+    build_pairs(s_, skin_, model_.friction(), pairs_, spare_);
+    std::swap(pairs_, spare_);
+  } else {
+    build_pairs(s_, skin_, false, PairList{}, outer_);
+    refilter();
+  }
   xhold_ = s_.x;
   xz_hold_ = s_.cell.xz;
   ++rebuilds_;
 }
 
+void Engine::refilter() {
+  filter_pairs(s_, outer_, inner_skin_, pairs_, spare_);
+  if (model_.friction() && spare_.history.size() != 3 * spare_.size()) spare_.history.assign(3 * spare_.size(), 0.0);
+  std::swap(pairs_, spare_);
+  xhold_inner_ = s_.x;
+  xz_hold_inner_ = s_.cell.xz;
+  ++refilters_;
+}
+
+bool Engine::bound_exceeded(const std::vector<double>& hold, double xz_hold, double skin) const {
+  const double* x = s_.x.data();
+  const double* h = hold.data();
+  const double e = (s_.cell.xz - xz_hold) / s_.cell.L[2];
+  const double zlo = s_.cell.lo[2];
+  double u2 = 0;
+#pragma omp parallel for num_threads(thread_count(s_.n)) schedule(static) reduction(max : u2)
+  for (size_t i = 0; i < 3 * s_.n; i += 3) {
+    const double dx = x[i] - h[i] - e * (h[i + 2] - zlo), dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
+    u2 = std::max(u2, dx * dx + dy * dy + dz * dz);
+  }
+  const double u = std::sqrt(u2);
+  return 2 * u + std::fabs(e) * (2 * r_max_ + skin + 2 * u) >= skin;
+}
+
 bool Engine::must_rebuild() const {
   const double* x = s_.x.data();
   const double* h = xhold_.data();
-  if (rule_ == RebuildRule::sheared) {
-    const double e = (s_.cell.xz - xz_hold_) / s_.cell.L[2];
-    double u2 = 0;
-#pragma omp parallel for num_threads(thread_count(s_.n)) schedule(static) reduction(max : u2)
-    for (size_t i = 0; i < 3 * s_.n; i += 3) {
-      const double dx = x[i] - h[i] - e * (h[i + 2] - s_.cell.lo[2]), dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
-      u2 = std::max(u2, dx * dx + dy * dy + dz * dz);
-    }
-    const double u = std::sqrt(u2);
-    return 2 * u + std::fabs(e) * (2 * r_max_ + skin_ + 2 * u) >= skin_;
-  }
   // Neighbor::check_distance for a changing triclinic box: the two largest corner moves
   // eat into the skin. Only the four corners at the top of the cell move under xz.
   const double corner = std::fabs(s_.cell.xz - xz_hold_);
@@ -154,9 +173,15 @@ void Engine::step(ContactTally* tally) {
     flip_pending_ = false;
     wrap_all(false);
     rebuild();
-  } else if (must_rebuild()) {
-    wrap_all(false);
-    rebuild();
+  } else if (rule_ == RebuildRule::lammps ? must_rebuild() : bound_exceeded(xhold_inner_, xz_hold_inner_, inner_skin_)) {
+    // The inner list may be refiltered only while the outer one still holds every pair
+    // that could touch.
+    if (rule_ == RebuildRule::sheared && !bound_exceeded(xhold_, xz_hold_, skin_)) {
+      refilter();
+    } else {
+      wrap_all(false);
+      rebuild();
+    }
   }
   compute_forces(model_, s_, pairs_, scratch_, true, tally);
   kick_drift(nt, false);

@@ -9,7 +9,7 @@
 namespace grantraj::gen {
 namespace {
 
-constexpr char kMagic[8] = {'G', 'T', 'J', 'C', 'K', 'P', 'T', '1'};
+constexpr char kMagic[8] = {'G', 'T', 'J', 'C', 'K', 'P', 'T', '2'};
 
 class Writer {
  public:
@@ -84,6 +84,13 @@ std::vector<char> Engine::save_state() const {
   w.vec(pairs_.touching);
   w.vec(xhold_);
   w.pod(xz_hold_);
+  w.vec(outer_.offset);
+  w.vec(outer_.j);
+  w.vec(outer_.shift);
+  w.vec(xhold_inner_);
+  w.pod(xz_hold_inner_);
+  w.pod(inner_skin_);
+  w.pod(refilters_);
   w.pod(seg_begin_);
   w.pod(seg_end_);
   w.pod(tilt_start_);
@@ -124,6 +131,13 @@ void Engine::load_state(const std::vector<char>& b, const std::string& where) {
   r.vec(pairs_.touching);
   r.vec(xhold_);
   r.pod(xz_hold_);
+  r.vec(outer_.offset);
+  r.vec(outer_.j);
+  r.vec(outer_.shift);
+  r.vec(xhold_inner_);
+  r.pod(xz_hold_inner_);
+  r.pod(inner_skin_);
+  r.pod(refilters_);
   r.pod(seg_begin_);
   r.pod(seg_end_);
   r.pod(tilt_start_);
@@ -142,6 +156,14 @@ void Engine::load_state(const std::vector<char>& b, const std::string& where) {
     if (j >= n) r.fail();
   if (pairs_.shift.size() != 3 * pairs_.j.size() || pairs_.touching.size() != pairs_.j.size()) r.fail();
   derive_pair_data(s_, pairs_);
+  if (!outer_.offset.empty()) {
+    if (outer_.offset.size() != n + 1 || outer_.offset.back() != outer_.j.size() ||
+        outer_.shift.size() != 3 * outer_.j.size())
+      r.fail();
+    for (const uint32_t j : outer_.j)
+      if (j >= n) r.fail();
+    derive_pair_data(s_, outer_);
+  }
   r_max_ = 0;
   dtfm_.clear();  // masses may differ: the integration factors are recomputed
   for (double rad : s_.radius) r_max_ = std::max(r_max_, rad);

@@ -48,34 +48,32 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
   double* __restrict adz = a + DZ * cap;
   double* __restrict arsq = a + RSQ * cap;
   const double rs0 = pl.radsum0;
+  const uint32_t* __restrict pi = pl.i.data();
   size_t nt = base;
-  for (size_t i = i0; i < i1; ++i) {
-    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-    const uint32_t p1 = off[i + 1];
-    for (uint32_t p = off[i]; p < p1; ++p) {
-      const uint32_t j = pj[p];
-      const unsigned c = code[p];
-      const double dx = xi - (x[3 * j] + t.x[c]);
-      const double dy = yi - (x[3 * j + 1] + t.y[c]);
-      const double dz = zi - (x[3 * j + 2] + t.z[c]);
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double rs = Uniform ? rs0 : radsum[p];
-      const bool touch = rsq < rs * rs;
-      if constexpr (Friction) {
-        // LAMMPS zeroes the history of every pair not touching; only those that just
-        // separated can hold any.
-        if (touching[p] && !touch) hist[3 * p] = hist[3 * p + 1] = hist[3 * p + 2] = 0.0;
-      }
-      touching[p] = touch;
-      wp[nt] = p;
-      wi[nt] = static_cast<uint32_t>(i);
-      wj[nt] = j;
-      adx[nt] = dx;
-      ady[nt] = dy;
-      adz[nt] = dz;
-      arsq[nt] = rsq;
-      nt += touch;
+  // One flat loop over the pairs of [i0, i1): no inner loop of 0-6 trips to mispredict.
+  for (size_t p = off[i0]; p < off[i1]; ++p) {
+    const uint32_t i = pi[p], j = pj[p];
+    const unsigned c = code[p];
+    const double dx = x[3 * i] - (x[3 * j] + t.x[c]);
+    const double dy = x[3 * i + 1] - (x[3 * j + 1] + t.y[c]);
+    const double dz = x[3 * i + 2] - (x[3 * j + 2] + t.z[c]);
+    const double rsq = dx * dx + dy * dy + dz * dz;
+    const double rs = Uniform ? rs0 : radsum[p];
+    const bool touch = rsq < rs * rs;
+    if constexpr (Friction) {
+      // LAMMPS zeroes the history of every pair not touching; only those that just
+      // separated can hold any.
+      if (touching[p] && !touch) hist[3 * p] = hist[3 * p + 1] = hist[3 * p + 2] = 0.0;
     }
+    touching[p] = touch;
+    wp[nt] = static_cast<uint32_t>(p);
+    wi[nt] = i;
+    wj[nt] = j;
+    adx[nt] = dx;
+    ady[nt] = dy;
+    adz[nt] = dz;
+    arsq[nt] = rsq;
+    nt += touch;
   }
   // Gather what the contact law needs into contiguous columns.
   const double* __restrict v = s.v.data();
@@ -309,12 +307,14 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
   w.far.resize(static_cast<size_t>(nt));
   std::vector<ContactTally> tallies(static_cast<size_t>(nt));
   const ShiftTable table(s.cell);
-  std::fill(s.f.begin(), s.f.end(), 0.0);
-  std::fill(s.torque.begin(), s.torque.end(), 0.0);
 #pragma omp parallel num_threads(nt)
   {
     const auto t = static_cast<size_t>(omp_get_thread_num());
     const size_t lo = w.range[t], hi = w.range[t + 1];
+    // Each thread clears its own grains: before the barrier nobody else writes them.
+    std::fill(s.f.begin() + static_cast<std::ptrdiff_t>(3 * lo), s.f.begin() + static_cast<std::ptrdiff_t>(3 * hi), 0.0);
+    std::fill(s.torque.begin() + static_cast<std::ptrdiff_t>(3 * lo),
+              s.torque.begin() + static_cast<std::ptrdiff_t>(3 * hi), 0.0);
     const size_t base = pl.offset[lo];
     const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, lo, hi, base, w, cap);
     contact_law<Friction, Damping, Uniform>(m, pl, update, w.a.data(), base, base + count, cap);

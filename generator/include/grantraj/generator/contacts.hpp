@@ -14,6 +14,7 @@ namespace grantraj::gen {
 struct PairList {
   std::vector<uint32_t> offset;  //!< [N+1]: pairs of grain i are offset[i] .. offset[i+1]
   std::vector<uint32_t> j;       //!< partner
+  std::vector<uint32_t> i;       //!< [P]: the grain each pair belongs to (a flat loop needs no offsets)
   std::vector<int8_t> shift;     //!< [P][3]: j's image is x_j + sx a + sy b + sz c
   std::vector<uint8_t> code;     //!< [P]: (sx+1) + 3 (sy+1) + 9 (sz+1), an index into the step's shift table
   std::vector<double> radsum;    //!< [P]: r_i + r_j
@@ -29,6 +30,11 @@ struct PairList {
 //! lists every pair closer than r_i + r_j + skin; x must be wrapped into the cell.
 //! Carries history (and touching) from `old` where the same grains were in contact.
 void build_pairs(const System& s, double skin, bool with_history, const PairList& old, PairList& out);
+
+//! The pairs of `outer` closer than r_i + r_j + delta at the current positions and cell
+//! (an inner list, rebuilt far more often than the binned outer one), carrying the
+//! contact state of `old` as build_pairs does.
+void filter_pairs(const System& s, const PairList& outer, double delta, const PairList& old, PairList& out);
 
 //! Fills code, radsum, meff and the uniform-size fields from j, shift and the grains
 //! (build_pairs does it; a restored checkpoint needs it).

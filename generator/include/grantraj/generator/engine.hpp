@@ -22,7 +22,10 @@ namespace grantraj::gen {
 //! the cross-check. `sheared` rebuilds only when a pair could have closed the skin: with
 //! U the largest non-affine displacement since the build and e the strain since then,
 //! when 2U + e (2 r_max + skin + 2U) >= skin (performance.md); far fewer rebuilds, and
-//! so a thinner skin pays. Both find every contact; they differ in round-off only.
+//! so a thinner skin pays. With `sheared` the binned list (skin) is an outer list, and
+//! the force loop runs over an inner list filtered from it with a skin of `inner_skin`,
+//! refiltered by the same bound: most candidate pairs of the outer list never touch.
+//! Both rules find every contact; they differ in round-off only.
 enum class RebuildRule { lammps, sheared };
 
 class Engine {
@@ -35,7 +38,10 @@ class Engine {
   //! One step; with a tally, the contact sums of this step's force evaluation.
   void step(ContactTally* tally = nullptr);
 
-  int64_t rebuilds() const { return rebuilds_; }
+  int64_t rebuilds() const { return rebuilds_; }  //!< binned (outer) list builds
+  int64_t refilters() const { return refilters_; }  //!< inner list filterings
+  //! The inner skin of the `sheared` rule (default: 0.01 of the largest radius).
+  void set_inner_skin(double skin) { inner_skin_ = skin; }
   const PairList& pairs() const { return pairs_; }
   System& system() { return s_; }
   const ContactModel& model() const { return model_; }
@@ -53,6 +59,9 @@ class Engine {
   void wrap_all(bool image_flip);  // Domain::pbc with remap v, in fractional coordinates
   void rebuild();
   bool must_rebuild() const;
+  //! 2U + e (2 r_max + skin + 2U) >= skin, measured from `hold` and its tilt.
+  bool bound_exceeded(const std::vector<double>& hold, double xz_hold, double skin) const;
+  void refilter();
   void end_of_step();
   void prepare_integration();
   void kick_drift(int threads, bool drift);
@@ -66,7 +75,10 @@ class Engine {
   System& s_;
   PairList pairs_, spare_;
   ContactScratch scratch_;
-  std::vector<double> xhold_;
+  std::vector<double> xhold_, xhold_inner_;
+  double xz_hold_inner_ = 0;
+  double inner_skin_ = 0;
+  PairList outer_;
   std::vector<double> dtfm_, dtirotate_;  // per component: dt/2 / m, dt/2 / (0.4 m r^2)
   double xz_hold_ = 0;
   int64_t seg_begin_ = 0, seg_end_ = 0;
@@ -74,7 +86,7 @@ class Engine {
   bool flip_pending_ = false;
   double tilt_flip_ = 0;
   int flip_sign_ = 0;
-  int64_t rebuilds_ = 0;
+  int64_t rebuilds_ = 0, refilters_ = 0;
   bool nonaffine_ = false;
   std::vector<double> u_, xu_prev_;
   double strain_prev_ = 0;
