@@ -1,4 +1,5 @@
 // grantraj show: a human summary of any grantraj document.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -85,6 +86,47 @@ void print_observables(hid_t f) {
                 scalar(f, g + "phi"), scalar(f, g + "restitution"), scalar(f, g + "g0"), scalar(f, g + "D_KT"),
                 scalar(f, g + "D_KT_error"), scalar(f, g + "xi"), scalar(f, g + "xi_error"),
                 scalar(f, g + "empirical_ratio"), scalar(f, g + "empirical_ratio_error"));
+  }
+  if (h5::exists(f, "/observables/generator/coordination")) {
+    const std::string g = "/observables/generator/";
+    const auto mean = [&](const std::string& name, size_t stride, size_t at) {
+      const auto v = h5::read_dataset<double>(f, g + name);
+      double sum = 0;
+      size_t n = 0;
+      for (size_t k = at; k < v.size(); k += stride, ++n) sum += v[k];
+      return n ? sum / static_cast<double>(n) : std::nan("");
+    };
+    std::printf("generator, mean over frames: coordination %.4g, pressure (virial) xx %.4g yy %.4g zz %.4g xz %.4g [%s]\n",
+                mean("coordination", 1, 0), mean("pressure_virial", 9, 0), mean("pressure_virial", 9, 4),
+                mean("pressure_virial", 9, 8), mean("pressure_virial", 9, 2), unit_at(f, g + "pressure_virial").c_str());
+  }
+  if (h5::exists(f, "/observables/spectrum/E_normalised")) {
+    const std::string g = "/observables/spectrum/";
+    const auto k = h5::read_dataset<double>(f, g + "k"), e = h5::read_dataset<double>(f, g + "E_normalised");
+    const auto tr = h5::read_dataset<double>(f, g + "trusted");
+    std::printf("energy spectrum E(k)/E(2 pi/L), k < %.3g [%s] trusted:", scalar(f, g + "k_trusted"),
+                unit_at(f, g + "k").c_str());
+    for (size_t i = 0; i < k.size(); ++i)
+      if (tr[i] != 0) std::printf("  %.3g: %.3g", k[i], e[i]);
+    std::printf("\n");
+  }
+  if (h5::exists(f, "/observables/integral_length/longitudinal")) {
+    const std::string g = "/observables/integral_length/";
+    const auto l = values(f, g + "longitudinal", 3), le = values(f, g + "longitudinal_error", 3);
+    std::printf("integral length [%s]: L_xx %.3g +- %.2g, L_yy %.3g +- %.2g, L_zz %.3g +- %.2g; isotropic %.3g +- %.2g\n",
+                unit_at(f, g + "longitudinal").c_str(), l[0], le[0], l[1], le[1], l[2], le[2], scalar(f, g + "isotropic"),
+                scalar(f, g + "isotropic_error"));
+  }
+  if (h5::exists(f, "/observables/q6/Q6")) {
+    const auto q = h5::read_dataset<double>(f, "/observables/q6/Q6");
+    double sum = 0, hi = 0;
+    for (double v : q) {
+      sum += v;
+      hi = std::max(hi, v);
+    }
+    std::printf("Steinhardt Q6 over %zu frames: mean %.3g, largest %.3g (fcc 0.5745; no order ~ %.2g)\n", q.size(),
+                q.empty() ? std::nan("") : sum / static_cast<double>(q.size()), hi,
+                scalar(f, "/observables/q6/Q6_random_scale"));
   }
 }
 

@@ -58,8 +58,9 @@ done
 
 cat >demo.toml <<'TOML'
 # The README's demo: a small, fast box of the paper's phi = 0.57, e_n = 0.7 state point,
-# sheared ten times faster than the paper through six flips (strain 1 per flip).
-# About 550 grains, 70000 steps, 1200 frames: seconds on one core.
+# sheared five times faster than the paper through strain 20 (20 flips), long enough
+# for the MSD to turn diffusive (strain > 1) with ten blocks of strain 2 for the errors.
+# About 550 grains, 220000 steps, 800 frames: about ten seconds on one core.
 # Written by datasets/scenes/make_scenes.sh; fields and units: docs/scenes.md.
 name = "demo"
 
@@ -81,9 +82,9 @@ mu = 0.5
 dt = 0.02
 shear_rate = 0.005
 method = "deform"
-prep_strain = 1.0               # 10000 steps
-prod_strain = 6.0               # 60000 steps
-snapshot_every = 50             # a frame every strain 0.005
+prep_strain = 2.0               # 20000 steps
+prod_strain = 20.0              # 200000 steps
+snapshot_every = 250            # a frame every strain 0.025
 checkpoint_every = 0            # only on SIGINT/SIGTERM
 skin = 0.2
 seed = 1

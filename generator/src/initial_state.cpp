@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "grantraj/error.hpp"
+#include "grantraj/steinhardt.hpp"
 #include "grantraj/generator/cell_math.hpp"
 #include "grantraj/generator/contacts.hpp"
 
@@ -174,6 +175,11 @@ System make_initial_state(const Scene& sc, PackingReport* report) {
       rep.min_gap = std::min(rep.min_gap, (std::sqrt(ddx * ddx + ddy * ddy + ddz * ddz) - rs) / rs);
     }
   if (rep.min_gap <= 0) throw DataError("the initial packing still has overlaps", sc.name);
+  // The lattice start must not leave crystalline order (global Q6 ~ 1.3/sqrt(12 N) if none).
+  if (n > 12) {
+    const grantraj::Box box = grantraj::Box::from_lammps(0, sc.L, 0, sc.L, 0, sc.L);
+    rep.q6 = grantraj::steinhardt(box, s.x.data(), n, grantraj::SteinhardtOptions{}).Q;
+  }
 
   // The imposed stream profile plus noise of the shear scale.
   s.v.resize(3 * n);

@@ -275,11 +275,14 @@ void write_parameters(hid_t file, const Scene& sc, const RunFacts& facts, const 
     h5::Handle p = h5::create_group(g, "packing");
     h5::write_attr(p, "description",
                    std::string("the initial state (initial_state.hpp): achieved solid fraction, "
-                               "smallest gap (r - r_i - r_j) / (r_i + r_j), growth stages"));
+                               "smallest gap (r - r_i - r_j) / (r_i + r_j), growth stages, global Q6 "
+                               "(12 nearest; fcc 0.5745, disorder ~1.3/sqrt(12 N)); the prepared "
+                               "state's Q6 is that of frame 0: grantraj q6 --frames 0:1"));
     num(p, "phi", facts.packing.phi, "1");
     num(p, "min_gap", facts.packing.min_gap, "1");
     h5::write_scalar<int64_t>(p, "stages", facts.packing.stages, "1");
     h5::write_scalar<int64_t>(p, "iterations", facts.packing.iterations, "1");
+    num(p, "Q6", facts.packing.q6, "1");
   }
   // The names other tools read (ktcompare): achieved phi, e_n, mean diameter, rate, dt.
   h5::write_scalar<int64_t>(g, "grains", static_cast<int64_t>(facts.grains), "1");
@@ -432,6 +435,7 @@ void write_checkpoint(const std::string& path, const Scene& sc, const Checkpoint
     h5::write_scalar<double>(f, "packing_min_gap", c.packing.min_gap);
     h5::write_scalar<int64_t>(f, "packing_stages", c.packing.stages);
     h5::write_scalar<int64_t>(f, "packing_iterations", c.packing.iterations);
+    h5::write_scalar<double>(f, "packing_q6", c.packing.q6);
     const hsize_t nb = c.engine.size();
     h5::Handle space(H5Screate_simple(1, &nb, nullptr));
     h5::Handle dcpl = h5::dataset_creation();
@@ -476,6 +480,7 @@ Checkpoint read_checkpoint(const std::string& path, const Scene& sc, Observables
   c.packing.min_gap = h5::read_dataset<double>(f, "packing_min_gap").at(0);
   c.packing.stages = static_cast<int>(i64("packing_stages"));
   c.packing.iterations = i64("packing_iterations");
+  c.packing.q6 = h5::read_dataset<double>(f, "packing_q6").at(0);
   h5::Handle d = h5::open_dataset(f, "engine_state");
   const auto dims = h5::shape(d);
   if (dims.size() != 1) throw DataError("corrupt checkpoint (engine_state)", path);

@@ -15,6 +15,7 @@ struct PackingReport {
   double min_gap = 0;        //!< smallest (r - r_i - r_j) / (r_i + r_j) over pairs
   int stages = 0;
   int64_t iterations = 0;
+  double q6 = 0;             //!< global Steinhardt Q6 (12 nearest neighbours): ~0.57 would be fcc
 };
 
 //! Portable 64-bit generator (splitmix64) and the few draws the generator needs.
