@@ -1,6 +1,6 @@
-// Shared by `spectrum` and `integral-length` (header only): which frames, the grid and
-// whether it fits in memory, and each frame's grains (position, fluctuation velocity,
-// mass) read from a trajectory.
+// Shared by `spectrum` and `integral-length` (header only): their common options, which
+// frames, the grid and whether it fits in memory, each frame's grains (position,
+// fluctuation velocity, mass) read from a trajectory, and the loop over frames.
 #pragma once
 #include <unistd.h>
 
@@ -9,7 +9,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <CLI/CLI.hpp>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -19,6 +21,7 @@
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/shear_flow.hpp"
+#include "grantraj/progress.hpp"
 #include "grantraj/spectrum.hpp"
 
 namespace grantraj::cli::field_input {
@@ -200,6 +203,75 @@ class Grains {
   std::string velocity_unit_, length_unit_;
   std::vector<double> mass_, position_, dv_;
   double mean_diameter_ = 1;
+};
+
+//! The options both tools take: input, grid, kernel, frames.
+struct GridOptions {
+  std::string input = "-";
+  std::string grid;
+  double cell = 0;
+  std::string assignment = "cic";
+  std::string frames = ":";
+  size_t every = 1;
+
+  void add(CLI::App& app, const std::string& cell_default) {
+    app.add_option("INPUT", input, "trajectory document (- = stdin)")->capture_default_str();
+    app.add_option("--grid", grid, "N or N1,N2,N3 grid nodes (default: cells of about --cell)");
+    app.add_option("--cell", cell, "target cell size (length; default " + cell_default + ", d = mean diameter)")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--assignment", assignment, "deposition kernel: ngp, cic or tsc")
+        ->check(CLI::IsMember({"ngp", "cic", "tsc"}))
+        ->capture_default_str();
+    app.add_option("--frames", frames, "frames A:B to use (0-based, B excluded; default all)");
+    app.add_option("--every", every, "use every K-th frame of those")->check(CLI::PositiveNumber);
+  }
+};
+
+//! The input of one run of either tool, opened and checked: the command line first
+//! (exit 2 before any input is read), then frames, grains, grid and its memory.
+struct FieldRun {
+  FieldRun(const GridOptions& o, double cell_in_d, size_t blocks)
+      : given(o.grid.empty() ? std::nullopt : std::optional(parse_grid(o.grid))),
+        assignment(parse_assignment(o.assignment)),
+        in(io::InputDocument::open(o.input)),
+        tr(in.file(), in.name()),
+        use(select_frames(o.frames, o.every, tr.frames())),
+        grains(in, tr) {
+    if (use.empty())
+      throw DataError("no frames left to analyse (" + std::to_string(tr.frames()) + " frames; --frames '" + o.frames +
+                          "', --every " + std::to_string(o.every) + ")",
+                      in.name());
+    d = grains.mean_diameter();
+    grid = given ? *given : default_grid(tr.boxes()[use[0]], o.cell > 0 ? o.cell : cell_in_d * d);
+    check_memory(grid, grains.size(), in.name());
+    if (use.size() < 2)
+      warn("one frame: the error bars are undefined (NaN)");
+    else if (use.size() < blocks)
+      warn("only " + std::to_string(use.size()) + " frames for " + std::to_string(blocks) +
+           " blocks: one frame per block");
+  }
+  //! Deposits every selected frame on the grid and hands the field to est.add.
+  template <class Estimator>
+  void accumulate(Estimator& est, int threads, const std::string& label) {
+    VelocityField field(grid, assignment, threads);
+    Progress progress(label);
+    for (size_t i = 0; i < use.size(); ++i) {
+      grains.load(use[i]);
+      field.compute(tr.boxes()[use[i]], grains.position(), grains.dv(), grains.mass(), grains.size());
+      est.add(field);
+      progress.update(static_cast<double>(i + 1) / static_cast<double>(use.size()), "frame " + std::to_string(use[i]));
+    }
+    progress.finish();
+  }
+
+  std::optional<std::array<size_t, 3>> given;
+  Assignment assignment;
+  io::InputDocument in;
+  io::TrajectoryReader tr;
+  std::vector<size_t> use;
+  Grains grains;
+  double d = 0;
+  std::array<size_t, 3> grid{};
 };
 
 }  // namespace grantraj::cli::field_input

@@ -67,55 +67,24 @@ Example:
   grantraj export l.h5 integral_length/longitudinal)";
   }
   void configure(CLI::App& app) override {
-    app.add_option("INPUT", input_, "trajectory document (- = stdin)")->capture_default_str();
-    app.add_option("--grid", grid_, "N or N1,N2,N3 grid nodes (default: cells of about --cell)");
-    app.add_option("--cell", cell_, "target cell size (length; default d, the mean diameter)")
-        ->check(CLI::PositiveNumber);
-    app.add_option("--assignment", assignment_, "deposition kernel: ngp, cic or tsc")
-        ->check(CLI::IsMember({"ngp", "cic", "tsc"}))
-        ->capture_default_str();
+    io_.add(app, "d");
     app.add_flag("--deconvolve", opt_.field.deconvolve, "divide the correlated part by the kernel's window");
     app.add_flag("--subtract-shot-noise", opt_.field.subtract_shot_noise,
                  "remove the grains' own (self) term");
-    app.add_option("--frames", frames_, "frames A:B to use (0-based, B excluded; default all)");
-    app.add_option("--every", every_, "use every K-th frame of those")->check(CLI::PositiveNumber);
     app.add_option("--blocks", opt_.blocks, "contiguous blocks of frames for the error bars (>= 2)")
         ->check(CLI::Range(size_t{2}, size_t{1} << 24))
         ->capture_default_str();
   }
   void run() override {
-    // The command line first (exit 2 before any input is read).
-    const std::optional<std::array<size_t, 3>> given =
-        grid_.empty() ? std::nullopt : std::optional(fi::parse_grid(grid_));
-    auto in = io::InputDocument::open(input_);
-    io::TrajectoryReader tr(in.file(), in.name());
-    const auto use = fi::select_frames(frames_, every_, tr.frames());
-    fi::Grains grains(in, tr);
-    if (use.empty())
-      throw DataError("no frames left to analyse (" + std::to_string(tr.frames()) + " frames; --frames '" +
-                          frames_ + "', --every " + std::to_string(every_) + ")",
-                      in.name());
-    const double d = grains.mean_diameter();
-    const auto grid = !given ? fi::default_grid(tr.boxes()[use[0]], cell_ > 0 ? cell_ : d) : *given;
-    fi::check_memory(grid, grains.size(), in.name());
-    opt_.field.assignment = parse_assignment(assignment_);
-    if (use.size() < 2)
-      warn("one frame: the error bars are undefined (NaN)");
-    else if (use.size() < opt_.blocks)
-      warn("only " + std::to_string(use.size()) + " frames for " + std::to_string(opt_.blocks) +
-           " blocks: one frame per block");
-
-    VelocityField field(grid, opt_.field.assignment, common_.threads);
-    CorrelationEstimator est(opt_, use.size());
-    Progress progress("integral-length");
-    for (size_t i = 0; i < use.size(); ++i) {
-      grains.load(use[i]);
-      field.compute(tr.boxes()[use[i]], grains.position(), grains.dv(), grains.mass(), grains.size());
-      est.add(field);
-      progress.update(static_cast<double>(i + 1) / static_cast<double>(use.size()),
-                      "frame " + std::to_string(use[i]));
-    }
-    progress.finish();
+    fi::FieldRun run(io_, 1.0, opt_.blocks);
+    opt_.field.assignment = run.assignment;
+    CorrelationEstimator est(opt_, run.use.size());
+    run.accumulate(est, common_.threads, "integral-length");
+    const io::InputDocument& in = run.in;
+    const fi::Grains& grains = run.grains;
+    const auto& grid = run.grid;
+    const auto& use = run.use;
+    const double d = run.d;
     const IntegralLengthResult r = est.result();
 
     auto out = derive_output(in, {"observables/integral_length"});
@@ -131,8 +100,8 @@ Example:
     h5::write_attr(g, "shot_noise_subtracted", static_cast<int64_t>(opt_.field.subtract_shot_noise));
     h5::write_attr(g, "indices",
                    "correlation[j][i][a] = R_aa(r_j e_i); length[i][a]: i = direction, a = component");
-    h5::write_attr(g, "frames", frames_);
-    h5::write_attr(g, "every", static_cast<int64_t>(every_));
+    h5::write_attr(g, "frames", io_.frames);
+    h5::write_attr(g, "every", static_cast<int64_t>(io_.every));
     h5::write_dataset(g, "r", r.r, {R}, L);
     h5::write_dataset(g, "correlation", r.correlation, {R, 3, 3}, v2);
     h5::write_dataset(g, "correlation_error", r.correlation_error, {R, 3, 3}, v2);
@@ -160,12 +129,7 @@ Example:
   }
 
  private:
-  std::string input_ = "-";
-  std::string grid_;
-  double cell_ = 0;
-  std::string assignment_ = "cic";
-  std::string frames_ = ":";
-  size_t every_ = 1;
+  fi::GridOptions io_;
   CorrelationOptions opt_;
 };
 

@@ -70,63 +70,27 @@ Example:
   grantraj spectrum run.h5 --grid 32,32,48 --assignment tsc --every 10 -o s.h5)";
   }
   void configure(CLI::App& app) override {
-    app.add_option("INPUT", input_, "trajectory document (- = stdin)")->capture_default_str();
-    app.add_option("--grid", grid_, "N or N1,N2,N3 grid nodes (default: cells of about --cell)");
-    app.add_option("--cell", cell_, "target cell size (length; default d/2, d = mean diameter)")
-        ->check(CLI::PositiveNumber);
-    app.add_option("--assignment", assignment_, "deposition kernel: ngp, cic or tsc")
-        ->check(CLI::IsMember({"ngp", "cic", "tsc"}))
-        ->capture_default_str();
+    io_.add(app, "d/2");
     app.add_flag("!--no-deconvolve", opt_.field.deconvolve, "do not divide by the kernel's window");
     app.add_flag("!--keep-shot-noise", opt_.field.subtract_shot_noise,
                  "keep the white self term of the grains");
-    app.add_option("--frames", frames_, "frames A:B to use (0-based, B excluded; default all)");
-    app.add_option("--every", every_, "use every K-th frame of those")->check(CLI::PositiveNumber);
     app.add_option("--blocks", opt_.blocks, "contiguous blocks of frames for the error bars (>= 2)")
         ->check(CLI::Range(size_t{2}, size_t{1} << 24))
         ->capture_default_str();
   }
   void run() override {
-    // The command line first (exit 2 before any input is read).
-    const std::optional<std::array<size_t, 3>> given =
-        grid_.empty() ? std::nullopt : std::optional(fi::parse_grid(grid_));
-    auto in = io::InputDocument::open(input_);
-    io::TrajectoryReader tr(in.file(), in.name());
-    const auto use = fi::select_frames(frames_, every_, tr.frames());
-    fi::Grains grains(in, tr);
-    if (use.empty())
-      throw DataError("no frames left to analyse (" + std::to_string(tr.frames()) + " frames; --frames '" +
-                          frames_ + "', --every " + std::to_string(every_) + ")",
-                      in.name());
-    const double d = grains.mean_diameter();
-    const Box& box0 = tr.boxes()[use[0]];
-    const auto grid = !given ? fi::default_grid(box0, cell_ > 0 ? cell_ : d / 2) : *given;
-    fi::check_memory(grid, grains.size(), in.name());
-    opt_.field.assignment = parse_assignment(assignment_);
+    fi::FieldRun run(io_, 0.5, opt_.blocks);
+    const double d = run.d;
+    opt_.field.assignment = run.assignment;
     opt_.k_trusted = std::numbers::pi / d;
-    if (use.size() < 2)
-      warn("one frame: the error bars are undefined (NaN)");
-    else if (use.size() < opt_.blocks)
-      warn("only " + std::to_string(use.size()) + " frames for " + std::to_string(opt_.blocks) +
-           " blocks: one frame per block");
-
-    VelocityField field(grid, opt_.field.assignment, common_.threads);
-    SpectrumEstimator est(opt_, use.size());
-    Progress progress("spectrum");
-    for (size_t i = 0; i < use.size(); ++i) {
-      grains.load(use[i]);
-      field.compute(tr.boxes()[use[i]], grains.position(), grains.dv(), grains.mass(), grains.size());
-      est.add(field);
-      progress.update(static_cast<double>(i + 1) / static_cast<double>(use.size()),
-                      "frame " + std::to_string(use[i]));
-    }
-    progress.finish();
+    SpectrumEstimator est(opt_, run.use.size());
+    run.accumulate(est, common_.threads, "spectrum");
     const SpectrumResult r = est.result();
     if (!r.E.empty() && !(r.E[0] > 0))
       warn("E(k = 2 pi/L) = " + std::to_string(r.E[0]) +
            " is not positive (shot noise removed): E_normalised means nothing; use more frames or "
            "--keep-shot-noise");
-    write(in, r, grid, grains, d, use);
+    write(run.in, r, run.grid, run.grains, d, run.use);
   }
 
  private:
@@ -147,8 +111,8 @@ Example:
     h5::write_attr(g, "assignment", std::string(to_string(opt_.field.assignment)));
     h5::write_attr(g, "deconvolved", static_cast<int64_t>(opt_.field.deconvolve));
     h5::write_attr(g, "shot_noise_subtracted", static_cast<int64_t>(opt_.field.subtract_shot_noise));
-    h5::write_attr(g, "frames", frames_);
-    h5::write_attr(g, "every", static_cast<int64_t>(every_));
+    h5::write_attr(g, "frames", io_.frames);
+    h5::write_attr(g, "every", static_cast<int64_t>(io_.every));
     h5::write_dataset(g, "k", r.k, {K}, inv_l);
     h5::write_dataset(g, "k_mean", r.k_mean, {K}, inv_l);
     h5::write_dataset(g, "n_modes", r.n_modes, {K}, "1");
@@ -179,12 +143,7 @@ Example:
     finish_output(out, in.identity());
   }
 
-  std::string input_ = "-";
-  std::string grid_;
-  double cell_ = 0;
-  std::string assignment_ = "cic";
-  std::string frames_ = ":";
-  size_t every_ = 1;
+  fi::GridOptions io_;
   SpectrumOptions opt_;
 };
 
