@@ -23,6 +23,7 @@
 #include "grantraj/shear_flow.hpp"
 #include "grantraj/progress.hpp"
 #include "grantraj/spectrum.hpp"
+#include "tool.hpp"
 
 namespace grantraj::cli::field_input {
 
@@ -30,22 +31,7 @@ inline constexpr const char* kFluctuation = "/particles/all/fluctuation_velocity
 
 //! --frames "A:B" (0-based, B excluded, either may be left out) and --every K.
 inline std::vector<size_t> select_frames(const std::string& spec, size_t every, size_t total) {
-  const auto bad = [&] {
-    return UsageError(
-        "--frames wants A:B (0-based frame indices, B excluded, either may be left out), got '" + spec + "'");
-  };
-  const auto colon = spec.find(':');
-  if (colon == std::string::npos) throw bad();
-  auto bound = [&](std::string_view part, size_t fallback) {
-    if (part.empty()) return fallback;
-    size_t v = 0;
-    const auto [p, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
-    if (ec != std::errc() || p != part.data() + part.size()) throw bad();
-    return v;
-  };
-  const std::string_view sv(spec);
-  const size_t first = bound(sv.substr(0, colon), 0),
-               last = std::min(bound(sv.substr(colon + 1), total), total);
+  const auto [first, last] = grantraj::cli::parse_frames(spec, total);
   std::vector<size_t> use;
   for (size_t k = first; k < last; k += every) use.push_back(k);
   return use;

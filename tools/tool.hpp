@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grantraj/io/document.hpp"
@@ -44,6 +45,10 @@ class Tool {
  private:
   std::string command_line_;
 };
+
+//! --frames "A:B" -> [A, B) clipped to [0, total); either bound may be left out
+//! (0-based frame indices); a malformed spec is a UsageError.
+std::pair<size_t, size_t> parse_frames(const std::string& spec, size_t total);
 
 std::vector<std::unique_ptr<Tool>> all_tools();  //!< the registry, in help order
 
