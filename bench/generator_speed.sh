@@ -1,25 +1,26 @@
 #!/usr/bin/env bash
 # grantraj generate's stepping against LAMMPS (Debian lmp) on the paper's scene, side by
 # side in rounds (bench/README.md section 5):
-#   bench/generator_speed.sh [--steps 20000] [--rounds 3] [--scene datasets/scenes/phi0.57_en0.7.toml]
-# Both start from the same prepared state (grantraj's packing sheared to strain 1, cached);
+#   bench/generator_speed.sh [--steps 20000] [--rounds 3] [--prep 100000] [--scene datasets/scenes/phi0.57_en0.7.toml]
+# Both start from the same prepared state (grantraj's packing sheared --prep steps, cached);
 # LAMMPS gets it through a data file, without contact history (it rebuilds it in a few steps).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-steps=20000 rounds=3 scene=$root/datasets/scenes/phi0.57_en0.7.toml
+steps=20000 rounds=3 prep=100000 scene=$root/datasets/scenes/phi0.57_en0.7.toml
 bench=${GRANTRAJ_BENCH_BIN:-$root/build-bench/bench/bench_generator_speed}
 while [ $# -gt 0 ]; do
   case $1 in
     --steps) steps=$2; shift 2 ;;
     --rounds) rounds=$2; shift 2 ;;
     --scene) scene=$2; shift 2 ;;
-    *) echo "usage: $0 [--steps N] [--rounds R] [--scene FILE]" >&2; exit 2 ;;
+    --prep) prep=$2; shift 2 ;;
+    *) echo "usage: $0 [--steps N] [--rounds R] [--prep STEPS] [--scene FILE]" >&2; exit 2 ;;
   esac
 done
 work=${TMPDIR:-/tmp}/grantraj-bench/generator
 mkdir -p "$work"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-"$bench" --scene "$scene" --steps 1 --write-deck "$work/deck-$steps" >/dev/null
+"$bench" --scene "$scene" --prep "$prep" --steps 1 --write-deck "$work/deck-$steps" >/dev/null
 # The deck above runs 1 step; rewrite its run length.
 sed -i "s/^run 1 .*/run $steps/" "$work/deck-$steps/in.lammps"
 lammps() {  # ranks -> "atom-steps/s peakRSS_MB"
@@ -30,7 +31,7 @@ lammps() {  # ranks -> "atom-steps/s peakRSS_MB"
   awk -v t="$1" -v n="$2" -v s="$steps" -v m="$(cat "$work/deck-$steps/time.txt")" 'BEGIN {printf "%.4g %.1f", n*s/t, m/1024}'
 }
 ours() {  # threads -> "atom-steps/s peakRSS_MB"
-  OMP_NUM_THREADS=$1 /usr/bin/time -f "%M" -o "$work/time.txt" "$bench" --scene "$scene" --steps "$steps" --threads "$1" >"$work/ours.txt"
+  OMP_NUM_THREADS=$1 /usr/bin/time -f "%M" -o "$work/time.txt" "$bench" --scene "$scene" --prep "$prep" --steps "$steps" --threads "$1" >"$work/ours.txt"
   awk -v m="$(cat "$work/time.txt")" '{for (i = 1; i <= NF; ++i) if ($(i) == "atom-steps/s") r = $(i-1)} END {printf "%s %.1f", r, m/1024}' "$work/ours.txt"
 }
 printf "%-6s %-10s %-10s %-10s %-10s %-8s %-8s %-8s %-8s\n" round lmp_1 ours_1 lmp_2 ours_2 ratio_1 ratio_2 rss_lmp1 rss_ours1
