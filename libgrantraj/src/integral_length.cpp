@@ -63,17 +63,6 @@ void CorrelationEstimator::add(const VelocityField& field) {
   ++added_;
 }
 
-namespace {
-std::pair<double, double> block_stats(const std::vector<double>& x) {
-  const double b = static_cast<double>(x.size());
-  double mean = 0;
-  for (double v : x) mean += v / b;
-  if (x.size() < 2) return {mean, std::nan("")};
-  double ss = 0;
-  for (double v : x) ss += (v - mean) * (v - mean);
-  return {mean, std::sqrt(ss / (b - 1) / b)};
-}
-}  // namespace
 
 IntegralLengthResult CorrelationEstimator::result() const {
   if (added_ == 0) throw std::logic_error("CorrelationEstimator: no frames added");

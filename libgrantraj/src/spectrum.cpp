@@ -546,7 +546,8 @@ void add_into(std::vector<double>& acc, const std::vector<double>& v) {
 }
 double at(const std::vector<double>& v, size_t i) { return i < v.size() ? v[i] : 0.0; }
 
-// Mean and standard error of the block values x[b] (NaN error for fewer than 2).
+}  // namespace
+
 std::pair<double, double> block_stats(const std::vector<double>& x) {
   const double b = static_cast<double>(x.size());
   double mean = 0;
@@ -556,7 +557,6 @@ std::pair<double, double> block_stats(const std::vector<double>& x) {
   for (double v : x) ss += (v - mean) * (v - mean);
   return {mean, std::sqrt(ss / (b - 1) / b)};
 }
-}  // namespace
 
 void SpectrumEstimator::add(const VelocityField& field) {
   if (added_ >= frames_) throw std::logic_error("SpectrumEstimator: more frames than announced");

@@ -43,6 +43,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grantraj/box.hpp"
@@ -188,5 +189,9 @@ class SpectrumEstimator {
   std::vector<size_t> block_frames_;
   double energy_field_ = 0, energy_mean_ = 0, energy_particles_ = 0, empty_ = 0;
 };
+
+//! Mean and standard error of per-block values x[b] (NaN error for fewer than 2 blocks);
+//! the error bars of spectrum and integral-length.
+std::pair<double, double> block_stats(const std::vector<double>& x);
 
 }  // namespace grantraj
