@@ -64,45 +64,60 @@ class Reader {
   size_t at_ = 0;
 };
 
+// A restored pair list must index only the n grains and be consistent in itself.
+void check_pairs(const PairList& pl, size_t n, const Reader& r) {
+  if (pl.offset.size() != n + 1 || pl.offset.back() != pl.j.size() || pl.shift.size() != 3 * pl.j.size()) r.fail();
+  for (const uint32_t j : pl.j)
+    if (j >= n) r.fail();
+}
+
 }  // namespace
+
+// The one list of what a checkpoint holds, in order, for both directions (Self is
+// const Engine when saving); the pair lists' derived data is recomputed on load.
+template <class Self, class Archive>
+void Engine::fields(Self& e, Archive& a) {
+  auto& s = e.s_;
+  for (auto* v : {&s.x, &s.v, &s.omega, &s.f, &s.torque, &s.radius, &s.mass}) a.vec(*v);
+  a.vec(s.image);
+  a.pod(s.cell);
+  a.pod(s.step);
+  a.pod(s.time);
+  a.pod(s.offset);
+  a.pod(s.flips);
+  a.vec(e.pairs_.offset);
+  a.vec(e.pairs_.j);
+  a.vec(e.pairs_.shift);
+  a.vec(e.pairs_.history);
+  a.vec(e.pairs_.touching);
+  a.vec(e.xhold_);
+  a.pod(e.xz_hold_);
+  a.vec(e.outer_.offset);
+  a.vec(e.outer_.j);
+  a.vec(e.outer_.shift);
+  a.vec(e.xhold_inner_);
+  a.pod(e.xz_hold_inner_);
+  a.pod(e.inner_skin_);
+  a.pod(e.refilters_);
+  a.pod(e.seg_begin_);
+  a.pod(e.seg_end_);
+  a.pod(e.tilt_start_);
+  a.pod(e.tilt_stop_);
+  a.pod(e.flip_pending_);
+  a.pod(e.tilt_flip_);
+  a.pod(e.flip_sign_);
+  a.pod(e.rebuilds_);
+  a.pod(e.nonaffine_);
+  a.vec(e.u_);
+  a.vec(e.xu_prev_);
+  a.pod(e.strain_prev_);
+}
 
 std::vector<char> Engine::save_state() const {
   std::vector<char> b(kMagic, kMagic + 8);
   Writer w(b);
   w.pod<uint64_t>(s_.n);
-  for (const auto* v : {&s_.x, &s_.v, &s_.omega, &s_.f, &s_.torque, &s_.radius, &s_.mass}) w.vec(*v);
-  w.vec(s_.image);
-  w.pod(s_.cell);
-  w.pod(s_.step);
-  w.pod(s_.time);
-  w.pod(s_.offset);
-  w.pod(s_.flips);
-  w.vec(pairs_.offset);
-  w.vec(pairs_.j);
-  w.vec(pairs_.shift);
-  w.vec(pairs_.history);
-  w.vec(pairs_.touching);
-  w.vec(xhold_);
-  w.pod(xz_hold_);
-  w.vec(outer_.offset);
-  w.vec(outer_.j);
-  w.vec(outer_.shift);
-  w.vec(xhold_inner_);
-  w.pod(xz_hold_inner_);
-  w.pod(inner_skin_);
-  w.pod(refilters_);
-  w.pod(seg_begin_);
-  w.pod(seg_end_);
-  w.pod(tilt_start_);
-  w.pod(tilt_stop_);
-  w.pod(flip_pending_);
-  w.pod(tilt_flip_);
-  w.pod(flip_sign_);
-  w.pod(rebuilds_);
-  w.pod(nonaffine_);
-  w.vec(u_);
-  w.vec(xu_prev_);
-  w.pod(strain_prev_);
+  fields(*this, w);
   return b;
 }
 
@@ -114,54 +129,16 @@ void Engine::load_state(const std::vector<char>& b, const std::string& where) {
   uint64_t n = 0;
   r.pod(n);
   if (n != s_.n) throw DataError("the checkpoint holds " + std::to_string(n) + " grains, the scene " + std::to_string(s_.n), where);
-  for (auto* v : {&s_.x, &s_.v, &s_.omega, &s_.f, &s_.torque, &s_.radius, &s_.mass}) {
-    r.vec(*v);
-    if (v->size() != (v == &s_.radius || v == &s_.mass ? n : 3 * n)) r.fail();
-  }
-  r.vec(s_.image);
-  r.pod(s_.cell);
-  r.pod(s_.step);
-  r.pod(s_.time);
-  r.pod(s_.offset);
-  r.pod(s_.flips);
-  r.vec(pairs_.offset);
-  r.vec(pairs_.j);
-  r.vec(pairs_.shift);
-  r.vec(pairs_.history);
-  r.vec(pairs_.touching);
-  r.vec(xhold_);
-  r.pod(xz_hold_);
-  r.vec(outer_.offset);
-  r.vec(outer_.j);
-  r.vec(outer_.shift);
-  r.vec(xhold_inner_);
-  r.pod(xz_hold_inner_);
-  r.pod(inner_skin_);
-  r.pod(refilters_);
-  r.pod(seg_begin_);
-  r.pod(seg_end_);
-  r.pod(tilt_start_);
-  r.pod(tilt_stop_);
-  r.pod(flip_pending_);
-  r.pod(tilt_flip_);
-  r.pod(flip_sign_);
-  r.pod(rebuilds_);
-  r.pod(nonaffine_);
-  r.vec(u_);
-  r.vec(xu_prev_);
-  r.pod(strain_prev_);
-  if (!r.done() || s_.image.size() != 3 * n || pairs_.offset.size() != n + 1 || xhold_.size() != 3 * n) r.fail();
-  if (pairs_.offset.back() != pairs_.j.size()) r.fail();
-  for (const uint32_t j : pairs_.j)
-    if (j >= n) r.fail();
-  if (pairs_.shift.size() != 3 * pairs_.j.size() || pairs_.touching.size() != pairs_.j.size()) r.fail();
+  fields(*this, r);
+  if (!r.done()) r.fail();
+  for (const auto* v : {&s_.x, &s_.v, &s_.omega, &s_.f, &s_.torque})
+    if (v->size() != 3 * n) r.fail();
+  if (s_.radius.size() != n || s_.mass.size() != n || s_.image.size() != 3 * n || xhold_.size() != 3 * n) r.fail();
+  check_pairs(pairs_, n, r);
+  if (pairs_.touching.size() != pairs_.j.size()) r.fail();
   derive_pair_data(s_, pairs_);
   if (!outer_.offset.empty()) {
-    if (outer_.offset.size() != n + 1 || outer_.offset.back() != outer_.j.size() ||
-        outer_.shift.size() != 3 * outer_.j.size())
-      r.fail();
-    for (const uint32_t j : outer_.j)
-      if (j >= n) r.fail();
+    check_pairs(outer_, n, r);
     derive_pair_data(s_, outer_);
   }
   r_max_ = 0;

@@ -62,6 +62,8 @@ class Engine {
   //! 2U + e (2 r_max + skin + 2U) >= skin, measured from `hold` and its tilt.
   bool bound_exceeded(const std::vector<double>& hold, double xz_hold, double skin) const;
   void refilter();
+  template <class Self, class Archive>
+  static void fields(Self& e, Archive& a);  // engine_state.cpp: what a checkpoint holds
   void end_of_step();
   void prepare_integration();
   void kick_drift(int threads, bool drift);
