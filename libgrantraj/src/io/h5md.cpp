@@ -128,14 +128,33 @@ void SeriesWriter::append(const void* row) {
   ++rows_;
 }
 
-void TrajectoryWriter::write_incrementally(const ShearHistory& shear) {
-  if (incremental_ || !steps_.empty())
-    throw std::logic_error("write_incrementally: call it once, before appending");
-  incremental_ = true;
+namespace {
+
+// The per-frame box and shear elements, in the order of TrajectoryWriter::series_ after
+// step and time: path below /particles/all, row shape, and whether the values are integers.
+struct TimeElement {
+  const char* path;
+  std::vector<hsize_t> row;
+  bool integral;
+};
+const std::vector<TimeElement>& time_elements() {
+  static const std::vector<TimeElement> e = {{"box/edges", {3, 3}, false},         {"box/origin", {3}, false},
+                                             {"lees_edwards/offset", {}, false},   {"lees_edwards/strain", {}, false},
+                                             {"lees_edwards/shear_rate", {}, false}, {"lees_edwards/flips", {}, true}};
+  return e;
+}
+
+}  // namespace
+
+std::string TrajectoryWriter::time_element_unit(size_t k) const {
+  const std::string units[] = {units_.length, units_.length, units_.length, "1", units_.rate(), "1"};
+  return units[k];
+}
+
+template <class WriteValue>
+void TrajectoryWriter::write_time_elements(const ShearHistory& shear, WriteValue write_value) {
+  // position/{step,time} exist; every other element links them (H5MD's shared time).
   const std::string primary = element_path("position");
-  h5::Handle pos = h5::open_group(file_, primary);
-  series_.emplace_back(pos, "step", H5T_NATIVE_INT64, std::vector<hsize_t>{}, "");
-  series_.emplace_back(pos, "time", H5T_NATIVE_DOUBLE, std::vector<hsize_t>{}, units_.time);
   auto link_time = [&](const std::string& group) {
     h5::hard_link(file_, primary + "/step", group + "/step");
     h5::hard_link(file_, primary + "/time", group + "/time");
@@ -144,27 +163,35 @@ void TrajectoryWriter::write_incrementally(const ShearHistory& shear) {
   h5::Handle box = h5::create_group(file_, element_path("box"));
   h5::write_attr(box, "dimension", int64_t{3});
   h5::write_attr(box, "boundary", std::vector<std::string>{"periodic", "periodic", "periodic"});
-  auto time_element = [&](const std::string& name, hid_t type, std::vector<hsize_t> row,
-                          const std::string& unit) {
-    const std::string path = element_path(name);
+  const auto& elements = time_elements();
+  for (size_t k = 0; k < elements.size(); ++k) {
+    if (k == 2) {
+      h5::Handle le = h5::create_group(file_, element_path("lees_edwards"));
+      h5::write_attr(le, "grantraj_extension",
+                     std::string("simple shear: flow along `direction`, gradient along `normal`"));
+      h5::write_scalar<int32_t>(le, "direction", shear.flow_axis);
+      h5::write_scalar<int32_t>(le, "normal", shear.gradient_axis);
+      h5::write_scalar<double>(le, "nominal_shear_rate", shear.nominal_rate, units_.rate());
+    }
+    const std::string path = element_path(elements[k].path);
     h5::Handle g = h5::create_group(file_, path);
-    series_.emplace_back(g, "value", type, std::move(row), unit);
+    write_value(g, k);
     link_time(path);
-    return g;
-  };
-  time_element("box/edges", H5T_NATIVE_DOUBLE, {3, 3}, units_.length);
-  h5::Handle origin = time_element("box/origin", H5T_NATIVE_DOUBLE, {3}, units_.length);
-  h5::write_attr(origin, "grantraj_extension", std::string("box origin (xlo, ylo, zlo); H5MD has none"));
-  h5::Handle le = h5::create_group(file_, element_path("lees_edwards"));
-  h5::write_attr(le, "grantraj_extension",
-                 std::string("simple shear: flow along `direction`, gradient along `normal`"));
-  h5::write_scalar<int32_t>(le, "direction", shear.flow_axis);
-  h5::write_scalar<int32_t>(le, "normal", shear.gradient_axis);
-  h5::write_scalar<double>(le, "nominal_shear_rate", shear.nominal_rate, units_.rate());
-  time_element("lees_edwards/offset", H5T_NATIVE_DOUBLE, {}, units_.length);
-  time_element("lees_edwards/strain", H5T_NATIVE_DOUBLE, {}, "1");
-  time_element("lees_edwards/shear_rate", H5T_NATIVE_DOUBLE, {}, units_.rate());
-  time_element("lees_edwards/flips", H5T_NATIVE_INT64, {}, "1");
+    if (k == 1) h5::write_attr(g, "grantraj_extension", std::string("box origin (xlo, ylo, zlo); H5MD has none"));
+  }
+}
+
+void TrajectoryWriter::write_incrementally(const ShearHistory& shear) {
+  if (incremental_ || !steps_.empty())
+    throw std::logic_error("write_incrementally: call it once, before appending");
+  incremental_ = true;
+  h5::Handle pos = h5::open_group(file_, element_path("position"));
+  series_.emplace_back(pos, "step", H5T_NATIVE_INT64, std::vector<hsize_t>{}, "");
+  series_.emplace_back(pos, "time", H5T_NATIVE_DOUBLE, std::vector<hsize_t>{}, units_.time);
+  write_time_elements(shear, [&](hid_t g, size_t k) {
+    const TimeElement& e = time_elements()[k];
+    series_.emplace_back(g, "value", e.integral ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE, e.row, time_element_unit(k));
+  });
 }
 
 void TrajectoryWriter::append(const Frame& f, const ShearSample& sh) {
@@ -228,45 +255,26 @@ void TrajectoryWriter::finish(const ShearHistory& shear) {
     return;
   }
   const hsize_t t = steps_.size();
-  const std::string primary = element_path("position");
-  h5::Handle pos = h5::open_group(file_, primary);
+  h5::Handle pos = h5::open_group(file_, element_path("position"));
   h5::write_dataset(pos, "step", steps_, {t});
   h5::write_dataset(pos, "time", times_, {t}, units_.time);
-  auto link_time = [&](const std::string& group) {
-    h5::hard_link(file_, primary + "/step", group + "/step");
-    h5::hard_link(file_, primary + "/time", group + "/time");
-  };
-  for (size_t i = 1; i < elements_.size(); ++i) elements_[i].link_time(file_);
-
-  h5::Handle box = h5::create_group(file_, element_path("box"));
-  h5::write_attr(box, "dimension", int64_t{3});
-  h5::write_attr(box, "boundary", std::vector<std::string>{"periodic", "periodic", "periodic"});
-  auto time_element = [&](const std::string& name, auto values, std::vector<hsize_t> dims,
-                          const std::string& unit) {
-    const std::string path = element_path(name);
-    h5::Handle g = h5::create_group(file_, path);
-    h5::write_dataset(g, "value", values, dims, unit);
-    link_time(path);
-    return g;
-  };
-  time_element("box/edges", edges_, {t, 3, 3}, units_.length);
-  h5::Handle origin = time_element("box/origin", origins_, {t, 3}, units_.length);
-  h5::write_attr(origin, "grantraj_extension", std::string("box origin (xlo, ylo, zlo); H5MD has none"));
-
   auto sized = [&](auto v, auto fill) {
     if (v.size() != t) v.assign(t, fill);
     return v;
   };
-  h5::Handle le = h5::create_group(file_, element_path("lees_edwards"));
-  h5::write_attr(le, "grantraj_extension",
-                 std::string("simple shear: flow along `direction`, gradient along `normal`"));
-  h5::write_scalar<int32_t>(le, "direction", shear.flow_axis);
-  h5::write_scalar<int32_t>(le, "normal", shear.gradient_axis);
-  h5::write_scalar<double>(le, "nominal_shear_rate", shear.nominal_rate, units_.rate());
-  time_element("lees_edwards/offset", sized(shear.offset, 0.0), {t}, units_.length);
-  time_element("lees_edwards/strain", sized(shear.strain, 0.0), {t}, "1");
-  time_element("lees_edwards/shear_rate", sized(shear.rate, 0.0), {t}, units_.rate());
-  time_element("lees_edwards/flips", sized(shear.flips, int64_t{0}), {t}, "1");
+  write_time_elements(shear, [&](hid_t g, size_t k) {
+    std::vector<hsize_t> dims{t};
+    for (hsize_t r : time_elements()[k].row) dims.push_back(r);
+    const std::string unit = time_element_unit(k);
+    switch (k) {
+      case 0: h5::write_dataset(g, "value", edges_, dims, unit); break;
+      case 1: h5::write_dataset(g, "value", origins_, dims, unit); break;
+      case 2: h5::write_dataset(g, "value", sized(shear.offset, 0.0), dims, unit); break;
+      case 3: h5::write_dataset(g, "value", sized(shear.strain, 0.0), dims, unit); break;
+      case 4: h5::write_dataset(g, "value", sized(shear.rate, 0.0), dims, unit); break;
+      default: h5::write_dataset(g, "value", sized(shear.flips, int64_t{0}), dims, unit); break;
+    }
+  });
 }
 
 // ---------------------------------------------------------------------------------

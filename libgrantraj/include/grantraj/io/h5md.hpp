@@ -88,6 +88,11 @@ class TrajectoryWriter {
 
  private:
   void write_elements(const Frame& frame);
+  //! The box and lees_edwards groups, their attributes and time links, shared by both
+  //! modes; write_value(group, k) writes element k's `value` (order in h5md.cpp).
+  template <class WriteValue>
+  void write_time_elements(const ShearHistory& shear, WriteValue write_value);
+  std::string time_element_unit(size_t k) const;
   hid_t file_;
   size_t n_;
   Fields fields_;
