@@ -36,8 +36,7 @@ Scene cross_check_scene() {
   sc.shear_rate = 0.025;  // strain 0.5 (the first flip) after 1000 steps
   sc.prep_strain = 0;
   sc.prod_strain = 1.6;   // 3200 steps, flips after steps 1000 and 3000
-  sc.snapshot_every = std::getenv("XC_EVERY") ? std::atoi(std::getenv("XC_EVERY")) : 50;
-  if (std::getenv("XC_STRAIN")) sc.prod_strain = std::atof(std::getenv("XC_STRAIN"));
+  sc.snapshot_every = 50;
   sc.seed = 11;
   return sc;
 }
@@ -110,56 +109,75 @@ struct Both {
   Plan plan;
 };
 
-Both::Both(RebuildRule rule) {
-  {
-    dir = fs::temp_directory_path() / ("grantraj-gen-lammps-" + std::to_string(::getpid()) + "-" +
-                                       std::to_string(static_cast<int>(rule)));
-    fs::create_directories(dir);
-    System s = make_initial_state(scene);
-    n = s.n;
-    plan = make_plan(scene);
-    write_lammps_deck(scene, s, plan, dir.string());
-    const std::string lmp = GRANTRAJ_LMP;
-    if (!lmp.empty()) {
-      const std::string cmd = "cd '" + dir.string() + "' && '" + lmp + "' -in in.lammps -log log.lammps -screen none";
-      rc = std::system(cmd.c_str());
-    }
-    ContactModel m{scene.kn, scene.kn * scene.kt_over_kn, scene.damping(), scene.mu, scene.dt};
-    Engine e(m, scene.shear_rate, scene.skin, s, rule);
-    for (const Segment& seg : plan.segments) {
-      e.begin_segment(seg.steps);
-      for (int64_t k = 0; k < seg.steps; ++k) {
-        const bool snap = (s.step + 1) % scene.snapshot_every == 0;
-        ContactTally t;
-        e.step(snap ? &t : nullptr);
-        if (!snap) continue;
-        Box b = Box::from_lammps(s.cell.lo[0], s.cell.lo[0] + s.cell.L[0], s.cell.lo[1], s.cell.lo[1] + s.cell.L[1],
-                                 s.cell.lo[2], s.cell.lo[2] + s.cell.L[2], 0, s.cell.xz, 0);
-        auto& xu = ours.xu[s.step];
-        auto& vu = ours.vu[s.step];
-        xu.resize(3 * n);
-        vu.resize(3 * n);
-        for (size_t i = 0; i < n; ++i) {
-          const double img[3] = {double(s.image[3 * i]), double(s.image[3 * i + 1]), double(s.image[3 * i + 2])};
-          unbounded(b, &s.x[3 * i], img, &s.v[3 * i], scene.shear_rate, scene.dt, &xu[3 * i], &vu[3 * i]);
-        }
-        std::vector<double> o(7);
-        for (int c = 0; c < 6; ++c) o[c] = t.virial[c] / s.cell.volume();
-        o[6] = 2.0 * static_cast<double>(t.contacts) / static_cast<double>(n);
-        our_obs[s.step] = o;
-      }
-    }
-    flips = s.flips;
-    if (rc == 0) {
-      lammps = read_dump(dir / "dump.lammps", scene.shear_rate, scene.dt);
-      lmp_obs = read_observables(dir / "observables.lammps");
-    }
-    if (!std::getenv("GRANTRAJ_KEEP")) fs::remove_all(dir);
+// LAMMPS's run of the deck, made once for both rebuild rules.
+struct Reference {
+  Reference();
+  fs::path dir;
+  int rc = -1;
+  Frames frames;
+  std::map<int64_t, std::vector<double>> obs;
+};
+
+Reference::Reference() {
+  const Scene scene = cross_check_scene();
+  dir = fs::temp_directory_path() / ("grantraj-gen-lammps-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  write_lammps_deck(scene, make_initial_state(scene), make_plan(scene), dir.string());
+  const std::string lmp = GRANTRAJ_LMP;
+  if (!lmp.empty()) {
+    const std::string cmd = "cd '" + dir.string() + "' && '" + lmp + "' -in in.lammps -log log.lammps -screen none";
+    rc = std::system(cmd.c_str());
   }
+  if (rc == 0) {
+    frames = read_dump(dir / "dump.lammps", scene.shear_rate, scene.dt);
+    obs = read_observables(dir / "observables.lammps");
+  }
+  if (!std::getenv("GRANTRAJ_KEEP")) fs::remove_all(dir);
 }
 
-// The LAMMPS run is the same for both rebuild rules; it is made twice (1 s each) to keep
-// the two cases independent.
+const Reference& reference() {
+  static const Reference r;
+  return r;
+}
+
+// The generator from the same initial state (make_initial_state is deterministic).
+Both::Both(RebuildRule rule) {
+  const Reference& ref = reference();
+  dir = ref.dir;
+  rc = ref.rc;
+  lammps = ref.frames;
+  lmp_obs = ref.obs;
+  System s = make_initial_state(scene);
+  n = s.n;
+  plan = make_plan(scene);
+  ContactModel m{scene.kn, scene.kn * scene.kt_over_kn, scene.damping(), scene.mu, scene.dt};
+  Engine e(m, scene.shear_rate, scene.skin, s, rule);
+  for (const Segment& seg : plan.segments) {
+    e.begin_segment(seg.steps);
+    for (int64_t k = 0; k < seg.steps; ++k) {
+      const bool snap = (s.step + 1) % scene.snapshot_every == 0;
+      ContactTally t;
+      e.step(snap ? &t : nullptr);
+      if (!snap) continue;
+      Box b = Box::from_lammps(s.cell.lo[0], s.cell.lo[0] + s.cell.L[0], s.cell.lo[1], s.cell.lo[1] + s.cell.L[1],
+                               s.cell.lo[2], s.cell.lo[2] + s.cell.L[2], 0, s.cell.xz, 0);
+      auto& xu = ours.xu[s.step];
+      auto& vu = ours.vu[s.step];
+      xu.resize(3 * n);
+      vu.resize(3 * n);
+      for (size_t i = 0; i < n; ++i) {
+        const double img[3] = {double(s.image[3 * i]), double(s.image[3 * i + 1]), double(s.image[3 * i + 2])};
+        unbounded(b, &s.x[3 * i], img, &s.v[3 * i], scene.shear_rate, scene.dt, &xu[3 * i], &vu[3 * i]);
+      }
+      std::vector<double> o(7);
+      for (int c = 0; c < 6; ++c) o[c] = t.virial[c] / s.cell.volume();
+      o[6] = 2.0 * static_cast<double>(t.contacts) / static_cast<double>(n);
+      our_obs[s.step] = o;
+    }
+  }
+  flips = s.flips;
+}
+
 const Both& both(RebuildRule rule) {
   static Both lammps_rule(RebuildRule::lammps), sheared_rule(RebuildRule::sheared);
   return rule == RebuildRule::lammps ? lammps_rule : sheared_rule;
