@@ -305,7 +305,8 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
     w.range[t] = std::clamp(w.range[t], w.range[t - 1], n);
   }
   w.far.resize(static_cast<size_t>(nt));
-  std::vector<ContactTally> tallies(static_cast<size_t>(nt));
+  std::vector<ContactTally>& tallies = w.tallies;
+  tallies.assign(static_cast<size_t>(nt), ContactTally{});
   const ShiftTable table(s.cell);
 #pragma omp parallel num_threads(nt)
   {

@@ -42,6 +42,7 @@ struct ContactScratch {
   std::vector<double> a;              // per touching pair: geometry, velocities, results
   std::vector<std::vector<uint32_t>> far;  // per thread: touching pairs whose j lies outside its range
   std::vector<size_t> range;          // thread t owns grains range[t] .. range[t+1]
+  std::vector<ContactTally> tallies;  // per thread, summed in thread order
 };
 
 //! f and torque := contact forces at the current x, v, omega and cell. update_history =
