@@ -11,6 +11,8 @@
 #include <numeric>
 #include <unordered_map>
 
+#include <omp.h>
+
 #include "grantraj/error.hpp"
 
 namespace grantraj {
@@ -149,9 +151,11 @@ int32_t to_int32(double v, const char* what, const Where& where) {
 
 double step_span(int64_t a, int64_t b) { return static_cast<double>(a) - static_cast<double>(b); }
 
-// Parses frames on a second thread, two ahead, while the caller sorts, unwraps and
-// writes the previous one (text parsing is about half of an import). Errors surface in
-// frame order, after every earlier frame has been handed out.
+// Reads frames on a second thread, two ahead, while the caller sorts, unwraps and
+// writes. Parsing, most of an import, is shared: the reader parses the first part of
+// each frame's lines and the caller the rest, and the split follows whichever side
+// waited, so both cores stay busy whatever the input (gzip, short or long lines).
+// The parsed values do not depend on the split. Errors surface in file order.
 class FramePipeline {
  public:
   FramePipeline(io::DumpReader& reader, std::vector<int> select, std::vector<bool> integral, bool threaded)
@@ -175,6 +179,7 @@ class FramePipeline {
       return true;
     }
     std::unique_lock<std::mutex> lk(m_);
+    const bool waited = ready_.empty() && !done_;
     cv_.wait(lk, [this] { return !ready_.empty() || done_; });
     if (ready_.empty()) {
       if (error_) std::rethrow_exception(error_);
@@ -182,34 +187,59 @@ class FramePipeline {
     }
     Slot s = std::move(ready_.front());
     ready_.pop_front();
+    share_ = std::clamp(share_ + (waited ? -kShareStep : kShareStep), 0.0, 1.0);
+    lk.unlock();
+    if (s.error) std::rethrow_exception(s.error);
     h = std::move(s.header);
+    const int threads = std::max(1, omp_get_max_threads() - 1);  // the reader is the other one
+    io::parse_atom_lines(h, s.lines, select_, integral_, s.raw.data(), s.parsed, s.lines.size(), threads);
     std::swap(raw, s.raw);
-    free_.push_back(std::move(s.raw));  // the caller's old buffer is reused
+    lk.lock();
+    free_.push_back({std::move(s.lines), std::move(s.raw)});  // the reader reuses the buffers
     lk.unlock();
     cv_.notify_all();
     return true;
   }
 
  private:
+  static constexpr double kShareStep = 1.0 / 64;
   struct Slot {
     io::DumpHeader header;
+    io::AtomLines lines;
+    std::vector<double> raw;
+    size_t parsed = 0;         //!< lines [0, parsed) are parsed
+    std::exception_ptr error;  //!< from parsing them
+  };
+  struct Buffers {
+    io::AtomLines lines;
     std::vector<double> raw;
   };
   void produce() {
     try {
       for (;;) {
         Slot s;
+        double share = 0;
         {
           std::unique_lock<std::mutex> lk(m_);
           cv_.wait(lk, [this] { return ready_.size() < 2 || stop_; });
           if (stop_) return;
           if (!free_.empty()) {
-            s.raw = std::move(free_.back());
+            s.lines = std::move(free_.back().lines);
+            s.raw = std::move(free_.back().raw);
             free_.pop_back();
           }
+          share = share_;
         }
         if (!reader_.next_header(s.header)) break;
-        reader_.read_atoms(s.header, select_, integral_, s.raw);
+        reader_.read_atom_lines(s.header, s.lines);
+        const size_t n = s.lines.size();
+        s.raw.resize(n * select_.size());
+        s.parsed = static_cast<size_t>(share * static_cast<double>(n));
+        try {
+          io::parse_atom_lines(s.header, s.lines, select_, integral_, s.raw.data(), 0, s.parsed, 1);
+        } catch (...) {
+          s.error = std::current_exception();
+        }
         std::lock_guard<std::mutex> lk(m_);
         ready_.push_back(std::move(s));
         cv_.notify_all();
@@ -230,7 +260,8 @@ class FramePipeline {
   std::mutex m_;
   std::condition_variable cv_;
   std::deque<Slot> ready_;
-  std::vector<std::vector<double>> free_;
+  std::vector<Buffers> free_;
+  double share_ = 0.5;  //!< fraction of each frame's lines the reader parses
   bool stop_ = false, done_ = false;
   std::exception_ptr error_;
 };

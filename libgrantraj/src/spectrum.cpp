@@ -166,12 +166,6 @@ VelocityField::VelocityField(const std::array<size_t, 3>& grid, Assignment assig
 VelocityField::~VelocityField() = default;
 
 // A grain as the deposition reads it, in the order it is read (sorted by grid row).
-struct VelocityField::Grain {
-  int32_t first[3];  //!< first kernel node per axis
-  double frac[3];    //!< offset from it (grid units)
-  double m, p[3];    //!< mass and momentum m dv
-};
-
 namespace {
 
 // Adds grains [q0, q1) into the mass and the three u grids; P = kernel order. The

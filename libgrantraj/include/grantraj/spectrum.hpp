@@ -136,7 +136,11 @@ class VelocityField {
   double mean_mass_ = 0, particle_energy_ = 0, field_energy_ = 0, mean_energy_ = 0, empty_fraction_ = 0;
   std::array<double, 3> shot_{};
   // Buffers of the deposition, kept between frames (no allocation per frame).
-  struct Grain;
+  struct Grain {  // defined here: a vector of an incomplete type is not portable (clang)
+    int32_t first[3];  //!< first kernel node per axis
+    double frac[3];    //!< offset from it (grid units)
+    double m, p[3];    //!< mass and momentum m dv
+  };
   std::vector<Grain> sorted_;             //!< grains packed in grid-row order
   std::vector<size_t> row_;               //!< per grain: its row, then its place in sorted_
   std::vector<size_t> row_start_, next_;  //!< counting sort over the N1 N2 rows

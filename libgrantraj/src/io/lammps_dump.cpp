@@ -4,7 +4,10 @@
 #include <charconv>
 #include <cmath>
 
+#include <omp.h>
+
 #include "grantraj/error.hpp"
+#include "grantraj/io/decimal.hpp"
 
 namespace grantraj::io {
 
@@ -152,64 +155,14 @@ bool DumpReader::next_header(DumpHeader& h) {
 
 namespace {
 
-// Clinger's fast path: a decimal with at most 15 significant digits and a power of ten
-// within 1e+-22 is m * 10^e with m and 10^e exact doubles, so one multiply or divide
-// is correctly rounded, the same double std::from_chars gives. Anything else (more
-// digits, nan, inf, hex) goes to std::from_chars.
-const char* parse_double(const char* p, const char* end, double& v) {
-  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
-                                      1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-  const char* q = p;
-  bool neg = false;
-  if (q < end && (*q == '-' || *q == '+')) neg = *q++ == '-';
-  uint64_t m = 0;
-  int digits = 0, exp10 = 0;
-  bool any = false;
-  while (q < end && *q >= '0' && *q <= '9') {
-    if (m != 0 || *q != '0') ++digits;
-    m = m * 10 + static_cast<uint64_t>(*q++ - '0');
-    any = true;
-    if (digits > 15) goto slow;
-  }
-  if (q < end && *q == '.') {
-    ++q;
-    while (q < end && *q >= '0' && *q <= '9') {
-      if (m != 0 || *q != '0') ++digits;
-      m = m * 10 + static_cast<uint64_t>(*q++ - '0');
-      --exp10;
-      any = true;
-      if (digits > 15) goto slow;
-    }
-  }
-  if (!any) goto slow;
-  if (q < end && (*q == 'e' || *q == 'E')) {
-    const char* r = q + 1;
-    bool eneg = false;
-    if (r < end && (*r == '-' || *r == '+')) eneg = *r++ == '-';
-    int e = 0;
-    const char* digits_start = r;
-    while (r < end && *r >= '0' && *r <= '9' && e < 10000) e = e * 10 + (*r++ - '0');
-    if (r == digits_start) goto slow;
-    exp10 += eneg ? -e : e;
-    q = r;
-  }
-  if (exp10 < -22 || exp10 > 22) goto slow;
-  {
-    const double mv = static_cast<double>(m);
-    v = exp10 < 0 ? mv / kPow10[-exp10] : mv * kPow10[exp10];
-    if (neg) v = -v;
-    return q;
-  }
-slow:
-  auto [ptr, ec] = std::from_chars(p, end, v);
-  return ec == std::errc() ? ptr : nullptr;
-}
-
 struct LineError {
   std::string what;  // empty: the line is fine
 };
 
-// Parses one atom line into row[slot] for the selected columns.
+// Parses one atom line into row[slot] for the selected columns. The value checks wait
+// on each number's division, so the fast pass leaves them to rows_valid() and only a
+// failing line is parsed again with them, for its message.
+template <bool CheckValues>
 LineError parse_atom_line(std::string_view line, const DumpHeader& h, const std::vector<int>& col_to_slot,
                           const std::vector<bool>& integral, double* row) {
   const size_t ncol = h.columns.size();
@@ -226,14 +179,14 @@ LineError parse_atom_line(std::string_view line, const DumpHeader& h, const std:
       continue;
     }
     double v = 0;
-    const char* ptr = parse_double(p, end, v);
+    const char* ptr = parse_decimal(p, end, v);
     if (!ptr || (ptr < end && !is_space(*ptr))) {
       const char* q = p;
       while (q < end && !is_space(*q)) ++q;
       return {"column '" + h.columns[c] + "' holds a non-numeric value '" + std::string(p, q) + "' (" + h.where() + ")"};
     }
-    if (!std::isfinite(v)) return {"column '" + h.columns[c] + "' holds a non-finite value (" + h.where() + ")"};
-    if (integral[static_cast<size_t>(slot)] && (v != std::floor(v) || std::abs(v) > 9007199254740992.0))
+    if (CheckValues && !std::isfinite(v)) return {"column '" + h.columns[c] + "' holds a non-finite value (" + h.where() + ")"};
+    if (CheckValues && integral[static_cast<size_t>(slot)] && (v != std::floor(v) || std::abs(v) > 9007199254740992.0))
       return {"column '" + h.columns[c] + "' must hold integers below 2^53, found '" + std::string(p, ptr) + "' (" +
               h.where() + ")"};
     row[slot] = v;
@@ -244,18 +197,26 @@ LineError parse_atom_line(std::string_view line, const DumpHeader& h, const std:
             h.where() + ")"};
   return {};
 }
+
+// The first of rows [0, n) holding a non-finite value, or a non-integer (or one beyond
+// 2^53) in one of int_slots; n when all are valid. Branch-free per row.
+size_t first_invalid_row(const double* rows, size_t n, size_t nsel, const std::vector<size_t>& int_slots) {
+  for (size_t i = 0; i < n; ++i) {
+    const double* r = rows + i * nsel;
+    bool ok = true;
+    for (size_t j = 0; j < nsel; ++j) ok &= std::isfinite(r[j]);
+    for (size_t j : int_slots)
+      ok &= std::abs(r[j]) <= 9007199254740992.0 && r[j] == static_cast<double>(static_cast<int64_t>(r[j]));
+    if (!ok) return i;
+  }
+  return n;
+}
 }  // namespace
 
-// Lines are first copied out of the reader (which refills its buffer) into one block,
-// then parsed in parallel: number parsing is most of an import.
-void DumpReader::read_atoms(const DumpHeader& h, const std::vector<int>& select,
-                            const std::vector<bool>& integral, std::vector<double>& out) {
-  const size_t ncol = h.columns.size(), nsel = select.size();
-  col_to_slot_.assign(ncol, -1);
-  for (size_t j = 0; j < nsel; ++j) col_to_slot_[static_cast<size_t>(select[j])] = static_cast<int>(j);
-  if (nsel > 0 && h.atoms > out.max_size() / nsel) fail("NUMBER OF ATOMS is too large");
-  text_.clear();
-  starts_.clear();
+void DumpReader::read_atom_lines(const DumpHeader& h, AtomLines& lines) {
+  lines.text.clear();
+  lines.starts.clear();
+  lines.file = lines_.name();
   std::string_view line;
   for (size_t a = 0; a < h.atoms; ++a) {
     if (!next_line(line))
@@ -265,30 +226,68 @@ void DumpReader::read_atoms(const DumpHeader& h, const std::vector<int>& select,
     if (line.size() >= 5 && line.substr(0, 5) == "ITEM:")
       fail(h.where() + " has only " + std::to_string(a) + " atom lines, NUMBER OF ATOMS says " +
            std::to_string(h.atoms));
-    starts_.push_back(text_.size());
-    text_.append(line);
+    lines.starts.push_back(lines.text.size());
+    lines.text.append(line);
+    lines.text.push_back('\n');  // parse_decimal's digit scan stops here
   }
-  starts_.push_back(text_.size());
-  const uint64_t first_line = lines_.line_number() + 1 - h.atoms;
+  lines.starts.push_back(lines.text.size());
+  lines.text.append(8, '\0');  // and may load 8 bytes from the last position
+  lines.first_line = lines_.line_number() + 1 - h.atoms;
+}
+
+void DumpReader::read_atoms(const DumpHeader& h, const std::vector<int>& select, const std::vector<bool>& integral,
+                            std::vector<double>& out) {
+  read_atom_lines(h, atom_lines_);
+  parse_atom_lines(h, atom_lines_, select, integral, out);
+}
+
+void parse_atom_lines(const DumpHeader& h, const AtomLines& lines, const std::vector<int>& select,
+                      const std::vector<bool>& integral, std::vector<double>& out) {
+  if (lines.size() != h.atoms) throw DataError(h.where() + ": the atom lines do not belong to this header", lines.file);
   // Sized only now, when the lines exist: a corrupt NUMBER OF ATOMS cannot allocate.
-  out.resize(h.atoms * nsel);
-  const auto n = static_cast<std::ptrdiff_t>(h.atoms);
-  size_t bad = h.atoms;
+  out.resize(lines.size() * select.size());
+  parse_atom_lines(h, lines, select, integral, out.data(), 0, lines.size(), 0);
+}
+
+// Number parsing is most of an import, so the lines are parsed in parallel, in chunks
+// that are parsed and then checked (see parse_atom_line).
+void parse_atom_lines(const DumpHeader& h, const AtomLines& lines, const std::vector<int>& select,
+                      const std::vector<bool>& integral, double* out, size_t lo, size_t hi, int threads) {
+  const size_t ncol = h.columns.size(), nsel = select.size();
+  std::vector<int> col_to_slot(ncol, -1);
+  for (size_t j = 0; j < nsel; ++j) col_to_slot[static_cast<size_t>(select[j])] = static_cast<int>(j);
+  std::vector<size_t> int_slots;
+  for (size_t j = 0; j < nsel; ++j)
+    if (integral[j]) int_slots.push_back(j);
+  constexpr size_t kChunk = 64;
+  const size_t count = hi - lo;
+  const auto chunks = static_cast<std::ptrdiff_t>((count + kChunk - 1) / kChunk);
+  if (threads <= 0) threads = omp_get_max_threads();
+  size_t bad = hi;
   std::string bad_what;
-#pragma omp parallel for schedule(static) if (n > 2048)
-  for (std::ptrdiff_t a = 0; a < n; ++a) {
-    const size_t i = static_cast<size_t>(a);
-    const std::string_view l(text_.data() + starts_[i], starts_[i + 1] - starts_[i]);
-    LineError e = parse_atom_line(l, h, col_to_slot_, integral, out.data() + i * nsel);
-    if (!e.what.empty()) {
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && count > 4 * kChunk)
+  for (std::ptrdiff_t c = 0; c < chunks; ++c) {
+    const size_t clo = lo + static_cast<size_t>(c) * kChunk, chi = std::min(hi, clo + kChunk);
+    size_t first = chi;
+    LineError e;
+    for (size_t i = clo; i < chi && first == chi; ++i) {
+      e = parse_atom_line<false>(lines.line(i), h, col_to_slot, integral, out + i * nsel);
+      if (!e.what.empty()) first = i;
+    }
+    const size_t invalid = clo + first_invalid_row(out + clo * nsel, first - clo, nsel, int_slots);
+    if (invalid < first) {
+      first = invalid;
+      e = parse_atom_line<true>(lines.line(first), h, col_to_slot, integral, out + first * nsel);
+    }
+    if (first < chi) {
 #pragma omp critical(grantraj_dump_error)
-      if (i < bad) {  // report the first bad line, as a serial reader would
-        bad = i;
+      if (first < bad) {  // report the first bad line, as a serial reader would
+        bad = first;
         bad_what = std::move(e.what);
       }
     }
   }
-  if (bad < h.atoms) throw DataError(bad_what, lines_.name() + ":" + std::to_string(first_line + bad));
+  if (bad < hi) throw DataError(bad_what, lines.file + ":" + std::to_string(lines.first_line + bad));
 }
 
 }  // namespace grantraj::io

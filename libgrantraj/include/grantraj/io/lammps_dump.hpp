@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "grantraj/box.hpp"
@@ -29,14 +30,36 @@ struct DumpHeader {
   std::string where() const;    //!< "frame K (timestep S)"
 };
 
+//! One frame's atom lines, copied out of the reader so that they can be parsed later
+//! or on another thread.
+struct AtomLines {
+  std::string text;            //!< the lines back to back, each ended by '\n', then 8 bytes of padding
+  std::vector<size_t> starts;  //!< where each line starts in text (+ the end)
+  std::string file;            //!< for messages
+  uint64_t first_line = 0;     //!< line number of the first atom line
+  size_t size() const { return starts.empty() ? 0 : starts.size() - 1; }
+  std::string_view line(size_t i) const { return {text.data() + starts[i], starts[i + 1] - starts[i] - 1}; }
+};
+
+//! Parses the atom lines of a frame. For each column c in `select` (indices into
+//! h.columns), out[atom * select.size() + j] = value of column select[j]. `integral[j]`
+//! demands an integer value there. Non-finite values are errors, naming file:line of
+//! the first bad line. Parallel (OpenMP).
+void parse_atom_lines(const DumpHeader& h, const AtomLines& lines, const std::vector<int>& select,
+                      const std::vector<bool>& integral, std::vector<double>& out);
+//! The same for lines [lo, hi) only, into those rows of out (which holds lines.size()
+//! rows), with at most `threads` threads (0: OpenMP's default).
+void parse_atom_lines(const DumpHeader& h, const AtomLines& lines, const std::vector<int>& select,
+                      const std::vector<bool>& integral, double* out, size_t lo, size_t hi, int threads);
+
 class DumpReader {
  public:
   explicit DumpReader(LineReader lines);
   //! Reads the next header; false at a clean end of file.
   bool next_header(DumpHeader& h);
-  //! Parses the atom lines of the frame just read. For each column c in `select`
-  //! (indices into h.columns), out[atom * select.size() + j] = value of column select[j].
-  //! `integral[j]` demands an integer value there. Non-finite values are errors.
+  //! Copies out the atom lines of the frame just read (h), checking their count.
+  void read_atom_lines(const DumpHeader& h, AtomLines& lines);
+  //! read_atom_lines, then parse_atom_lines.
   void read_atoms(const DumpHeader& h, const std::vector<int>& select,
                   const std::vector<bool>& integral, std::vector<double>& out);
   const LineReader& lines() const { return lines_; }
@@ -48,9 +71,7 @@ class DumpReader {
   LineReader lines_;
   size_t frames_ = 0;
   std::optional<std::string> pending_units_;
-  std::vector<int> col_to_slot_;
-  std::string text_;            //!< the current frame's atom lines, back to back
-  std::vector<size_t> starts_;  //!< where each line starts in text_ (+ the end)
+  AtomLines atom_lines_;
 };
 
 }  // namespace grantraj::io
