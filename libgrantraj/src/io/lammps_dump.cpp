@@ -255,7 +255,13 @@ void parse_atom_lines(const DumpHeader& h, const AtomLines& lines, const std::ve
                       const std::vector<bool>& integral, double* out, size_t lo, size_t hi, int threads) {
   const size_t ncol = h.columns.size(), nsel = select.size();
   std::vector<int> col_to_slot(ncol, -1);
-  for (size_t j = 0; j < nsel; ++j) col_to_slot[static_cast<size_t>(select[j])] = static_cast<int>(j);
+  for (size_t j = 0; j < nsel; ++j) {
+    // The selection comes from an earlier frame; this one may have fewer columns.
+    if (select[j] < 0 || static_cast<size_t>(select[j]) >= ncol)
+      throw DataError(h.where() + " has only " + std::to_string(ncol) + " ATOMS columns, fewer than the columns asked for",
+                      lines.file + ":" + std::to_string(h.line));
+    col_to_slot[static_cast<size_t>(select[j])] = static_cast<int>(j);
+  }
   std::vector<size_t> int_slots;
   for (size_t j = 0; j < nsel; ++j)
     if (integral[j]) int_slots.push_back(j);
