@@ -59,6 +59,8 @@ add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer
 set_tests_properties(install_consumer PROPERTIES LABELS install)
 grantraj_unit_test(test_contact_law LABELS generator)
 target_link_libraries(test_contact_law PRIVATE grantraj::generator)
+grantraj_unit_test(test_lees_edwards LABELS generator)
+target_link_libraries(test_lees_edwards PRIVATE grantraj::generator)
 grantraj_unit_test(test_generator_lammps LABELS "generator;lammps")
 target_link_libraries(test_generator_lammps PRIVATE grantraj::generator)
 grantraj_unit_test(test_generator_run LABELS generator)

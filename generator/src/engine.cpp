@@ -13,8 +13,9 @@ constexpr double kInertia = 0.4;  // solid sphere, as fix nve/sphere
 
 }  // namespace
 
-Engine::Engine(ContactModel model, double shear_rate, double skin, System& s, RebuildRule rule)
-    : model_(model), rate_(shear_rate), skin_(skin), rule_(rule), s_(s) {
+Engine::Engine(ContactModel model, double shear_rate, double skin, System& s, RebuildRule rule, ShearMethod method)
+    : model_(model), rate_(shear_rate), skin_(skin), rule_(rule), method_(method), s_(s) {
+  le_base_ = s_.offset - rate_ * s_.cell.L[2] * s_.time;
   for (double r : s_.radius) r_max_ = std::max(r_max_, r);
   inner_skin_ = std::min(skin_, 0.01 * r_max_);  // measured: 0.005-0.02 d all within 3 %
   s_.f.assign(3 * s_.n, 0.0);
@@ -29,6 +30,7 @@ void Engine::begin_segment(int64_t nsteps) {
   const double delt = static_cast<double>(nsteps) * model_.dt;
   tilt_stop_ = tilt_start_ + delt * rate_ * s_.cell.L[2];
   s_.cell.tilt_rate = delt != 0.0 ? (tilt_stop_ - tilt_start_) / delt : 0.0;
+  if (method_ == ShearMethod::lees_edwards) s_.cell.tilt_rate = rate_ * s_.cell.L[2];
   wrap_all(false);
   rebuild();
   compute_forces(model_, s_, pairs_, scratch_, false, nullptr);
@@ -158,21 +160,26 @@ void Engine::kick_drift(int nt, bool drift) {
   }
 }
 
+void Engine::flip() {
+  // FixDeform::pre_exchange: new tilt, Domain::image_flip (ix -= n iz), remap all.
+  s_.cell.xz = tilt_flip_;
+  for (size_t i = 0; i < s_.n; ++i) s_.image[3 * i] += flip_sign_ * s_.image[3 * i + 2];
+  s_.flips += flip_sign_;
+  wrap_all(true);
+  flip_pending_ = false;
+  wrap_all(false);
+  rebuild();
+}
+
 void Engine::step(ContactTally* tally) {
   if (dtfm_.size() != 3 * s_.n) prepare_integration();
   ++s_.step;
   s_.time = static_cast<double>(s_.step) * model_.dt;
   const int nt = thread_count(s_.n);
   kick_drift(nt, true);
+  if (method_ == ShearMethod::lees_edwards) lees_edwards_offset();
   if (flip_pending_) {
-    // FixDeform::pre_exchange: new tilt, Domain::image_flip (ix -= n iz), remap all.
-    s_.cell.xz = tilt_flip_;
-    for (size_t i = 0; i < s_.n; ++i) s_.image[3 * i] += flip_sign_ * s_.image[3 * i + 2];
-    s_.flips += flip_sign_;
-    wrap_all(true);
-    flip_pending_ = false;
-    wrap_all(false);
-    rebuild();
+    flip();
   } else if (rule_ == RebuildRule::lammps ? must_rebuild() : bound_exceeded(xhold_inner_, xz_hold_inner_, inner_skin_)) {
     // The inner list may be refiltered only while the outer one still holds every pair
     // that could touch.
@@ -185,8 +192,21 @@ void Engine::step(ContactTally* tally) {
   }
   compute_forces(model_, s_, pairs_, scratch_, true, tally);
   kick_drift(nt, false);
-  end_of_step();
+  if (method_ == ShearMethod::deform) end_of_step();
   if (nonaffine_) integrate_nonaffine_end();
+}
+
+void Engine::lees_edwards_offset() {
+  Cell& c = s_.cell;
+  s_.offset = le_base_ + rate_ * c.L[2] * s_.time;
+  const double tilt = s_.offset - static_cast<double>(s_.flips) * c.L[0];
+  if (tilt > 0.5 * c.L[0] || tilt < -0.5 * c.L[0]) {
+    flip_sign_ = tilt > 0 ? 1 : -1;
+    tilt_flip_ = tilt - flip_sign_ * c.L[0];
+    flip_pending_ = true;  // the caller applies it before this step's forces
+  } else {
+    c.xz = tilt;
+  }
 }
 
 void Engine::end_of_step() {

@@ -9,7 +9,7 @@
 namespace grantraj::gen {
 namespace {
 
-constexpr char kMagic[8] = {'G', 'T', 'J', 'C', 'K', 'P', 'T', '2'};
+constexpr char kMagic[8] = {'G', 'T', 'J', 'C', 'K', 'P', 'T', '3'};
 
 class Writer {
  public:
@@ -111,6 +111,7 @@ void Engine::fields(Self& e, Archive& a) {
   a.vec(e.u_);
   a.vec(e.xu_prev_);
   a.pod(e.strain_prev_);
+  a.pod(e.le_base_);
 }
 
 std::vector<char> Engine::save_state() const {

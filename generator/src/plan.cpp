@@ -18,7 +18,8 @@ Plan make_plan(const Scene& sc, double xz0, int lead) {
   // The flag is raised at the end of the first step n whose tilt exceeds (k - 1/2) L,
   // and the flip happens on step n + 1; the setup lands `lead` steps before n.
   const double lx = sc.L;
-  for (int64_t k = 1;; ++k) {
+  // Lees-Edwards re-bases the cell within a step and has no fix deform to work around.
+  for (int64_t k = 1; sc.method == ShearMethod::deform; ++k) {
     const double tilt = (static_cast<double>(k) - 0.5) * lx - xz0;
     const auto n = static_cast<int64_t>(std::floor(tilt / (strain_per_step * sc.L))) + 1;
     if (n - lead >= p.total()) break;

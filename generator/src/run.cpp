@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "grantraj/error.hpp"
+#include "grantraj/generator/cell_math.hpp"
 #include "grantraj/generator/engine.hpp"
 #include "grantraj/generator/forces.hpp"
 #include "grantraj/generator/plan.hpp"
@@ -294,8 +295,11 @@ void write_parameters(hid_t file, const Scene& sc, const RunFacts& facts, const 
 
   h5::Handle r = h5::require_group(file, "/parameters/generator");
   h5::write_attr(r, "description",
-                 std::string("the run plan of `grantraj generate` (plan.hpp): LAMMPS-like `run` "
-                             "segments that start one step before each box flip"));
+                 std::string(sc.method == ShearMethod::deform
+                                 ? "the run plan of `grantraj generate` (plan.hpp): LAMMPS-like `run` "
+                                   "segments that start one step before each box flip"
+                                 : "the run plan of `grantraj generate` (plan.hpp): preparation and "
+                                   "production (Lees-Edwards needs no segments at flips)"));
   h5::write_scalar<int64_t>(r, "prep_steps", plan.prep_steps, "steps");
   h5::write_scalar<int64_t>(r, "prod_steps", plan.prod_steps, "steps");
   std::vector<int64_t> begins;
@@ -649,9 +653,6 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
   using clock = std::chrono::steady_clock;
   const auto t_start = clock::now();
   const std::string where = opt.source.empty() ? sc.name : opt.source;
-  if (sc.method != ShearMethod::deform)
-    throw DataError("run.method = \"lees-edwards\" is not implemented by the generator yet: use \"deform\"",
-                    where);
   const bool to_file = opt.output != "-";
   RunReport rep;
   rep.part_path = to_file ? part_path(opt.output) : temp_part_path();
@@ -707,11 +708,11 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
     // radius, for its rebuild rule): construct the real one on the checkpoint's grains.
     System probe_system;
     probe_system.n = loaded.grains;
-    Engine probe(model, sc.shear_rate, sc.skin, probe_system);
+    Engine probe(model, sc.shear_rate, sc.skin, probe_system, RebuildRule::sheared, sc.method);
     probe.load_state(loaded.engine, ckpt);
     s = std::move(probe_system);
   }
-  Engine e(model, sc.shear_rate, sc.skin, s);
+  Engine e(model, sc.shear_rate, sc.skin, s, RebuildRule::sheared, sc.method);
   if (resume) e.load_state(loaded.engine, ckpt);
   facts.grains = s.n;
   facts.mean_diameter = mean_diameter(s);
@@ -791,6 +792,8 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
                              0, c.xz, 0);
     f.position = s.x;
     f.image = s.image;
+    if (sc.method == ShearMethod::lees_edwards)
+      for (size_t i = 0; i < s.n; ++i) wrap_orthogonal(c, &f.position[3 * i], &f.image[3 * i]);
     if (sc.record_velocity) f.velocity = s.v;
     if (sc.record_force) f.force = s.f;
     if (sc.record_angular_velocity) f.angular_velocity = s.omega;

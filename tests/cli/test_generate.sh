@@ -175,7 +175,42 @@ bad_scene "phi 0.7" 'particles.phi = 0.7.*bad.toml:[0-9]+' '^phi = 0.55' 'phi = 
 bad_scene "negative dt" 'run.dt.*bad.toml:[0-9]+' '^dt = 0.02' 'dt = -0.02'
 bad_scene "dt above t_c/10" 'run.dt = 0.5 is above t_c/10.*bad.toml:[0-9]+' '^dt = 0.02' 'dt = 0.5'
 bad_scene "mu < 0" 'contact.mu.*bad.toml:[0-9]+' '^mu = 0.5' 'mu = -0.1'
-bad_scene "lees-edwards" 'run.method = "lees-edwards" is not implemented' '^method = "deform"' 'method = "lees-edwards"'
+
+# --- the lees-edwards method: the same scene, positions in the orthogonal box ---
+sed 's|^method = "deform"|method = "lees-edwards"|' "$S" >"$T/le.toml"
+mkdir -p "$T/le"
+if (cd "$T/le" && "$G" generate -q "$T/le.toml" -o run.h5 2>err); then ok; else bad "generate lees-edwards: $(cat "$T/le/err")"; fi
+if "$PY" - "$T/le/run.h5" "$T/a/run.h5" <<'EOF'; then ok; else bad "lees-edwards run read back"; fi
+import sys
+import h5py
+import numpy as np
+le_f, de_f = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+pa, pd = le_f["/particles/all"], de_f["/particles/all"]
+bad = []
+def need(cond, what):
+    if not cond:
+        bad.append(what)
+need(le_f["/parameters/scene/run/method"][()].decode() == "lees-edwards", "method recorded")
+need(np.array_equal(pa["position/step"][()], pd["position/step"][()]), "same frames as the deform run")
+x, edges = pa["position/value"][()], pa["box/edges/value"][()]
+need(np.all((x[:, :, :2] >= 0) & (x[:, :, :2] < 6.0)), "x and y in the orthogonal box [0, 6)")
+le = pa["lees_edwards"]
+t = pa["position/time"][()]
+need(np.allclose(le["offset/value"][()], 0.01 * 6.0 * t, rtol=0, atol=1e-12), "offset = rate Lz t exactly")
+need(np.allclose(le["offset/value"][()] - le["flips/value"][()] * 6.0, edges[:, 2, 0], atol=1e-12), "offset = xz + flips Lx")
+need(np.all(np.abs(edges[:, 2, 0]) <= 3.0 + 1e-12), "|xz| <= Lx/2")
+# Unwrapped positions against the deform run from the same state: the methods differ only
+# in fix deform's one-step tilt lag (gamma_dot dt Lz = 1.2e-3 d on the images across z),
+# so the grains stay close (measured: 1.0e-3 d after 280 steps), far closer than the 0.3 d
+# that one lost velocity shift would give by then, or a wrong image (6 d).
+def unwrap(p, k):
+    return p["position/value"][k] + p["image/value"][k] @ p["box/edges/value"][k]
+dx = np.abs(unwrap(pa, 0) - unwrap(pd, 0)).max()
+print("lees-edwards vs deform, first frame: max |dx_u| = %.3g d" % dx)
+need(dx < 0.02, "first frame: lees-edwards vs deform unwrapped positions differ by %g" % dx)
+if bad:
+    sys.exit("; ".join(bad))
+EOF
 expect 1 'grantraj generate: .*no-such.toml' "missing scene file" -- "$G" generate "$T/no-such.toml" -o "$T/bad.h5"
 expect 1 'output directory does not exist' "missing output directory" -- "$G" generate "$S" -o "$T/no/such/dir/run.h5"
 
@@ -186,7 +221,7 @@ if [[ -s $T/deck/in.lammps && -s $T/deck/data.grantraj ]] && grep -q '^225 atoms
 if [[ $(grep -c '^run ' "$T/deck/in.lammps") -eq 4 ]]; then ok; else bad "deck: preparation + 3 production runs (2 flips)"; fi
 expect 1 'exists and is not empty.*--force' "lammps-deck into a non-empty directory" -- "$G" lammps-deck "$S" -o "$T/deck"
 expect 0 '' "lammps-deck --force" -- "$G" lammps-deck -q "$S" -o "$T/deck" --force
-expect 1 'lees-edwards.*no LAMMPS equivalent' "lammps-deck of a lees-edwards scene" -- "$G" lammps-deck "$T/bad.toml" -o "$T/deck2"
+expect 1 'lees-edwards.*no LAMMPS equivalent' "lammps-deck of a lees-edwards scene" -- "$G" lammps-deck "$T/le.toml" -o "$T/deck2"
 
 LMP=$(command -v lmp || true)
 MPIRUN=$(command -v mpirun || true)

@@ -1,6 +1,9 @@
 // Fractional ("lamda") coordinates of the xz-tilted cell, evaluated in the same order as
 // LAMMPS's Domain::x2lamda / lamda2x so that rebuild-time wrapping rounds as it does.
 #pragma once
+#include <cmath>
+#include <cstdint>
+
 #include "grantraj/generator/system.hpp"
 
 namespace grantraj::gen {
@@ -21,6 +24,20 @@ inline void from_lamda(const Cell& c, const double* lam, double* x) {
   x[0] = c.L[0] * lam[0] + 0.0 * lam[1] + c.xz * lam[2] + c.lo[0];
   x[1] = c.L[1] * lam[1] + 0.0 * lam[2] + c.lo[1];
   x[2] = c.L[2] * lam[2] + c.lo[2];
+}
+
+//! Lees-Edwards output convention: x and y moved by whole edges a and b into the
+//! orthogonal box [lo, lo + L), with the image flags changed to match, so that
+//! x + image . edges (the unwrapped position) is unchanged. z is left as the engine
+//! holds it: moving along c would change the velocity of the image as well.
+inline void wrap_orthogonal(const Cell& c, double* x, int32_t* image) {
+  for (int k = 0; k < 2; ++k) {
+    const double n = std::floor((x[k] - c.lo[k]) / c.L[k]);
+    if (n != 0.0) {
+      x[k] -= n * c.L[k];
+      image[k] += static_cast<int32_t>(n);
+    }
+  }
 }
 
 }  // namespace grantraj::gen

@@ -6,6 +6,10 @@
 //           of the previous step, as in LAMMPS, where fix deform acts at end_of_step).
 // Unlike LAMMPS 2021/2022 (physics.md a.11), grains wrapped in z at a flip get the
 // remap-v shift.
+// ShearMethod::lees_edwards is the same lattice of images without fix deform's
+// artefacts: the offset is gamma_dot Lz t at the time forces are evaluated (no one-step
+// lag, no per-run interpolation), and when it passes +-Lx/2 the cell is re-based (as a
+// flip) on that step. Physics identical, so the same cell code serves both.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -13,6 +17,7 @@
 
 #include "grantraj/generator/contacts.hpp"
 #include "grantraj/generator/forces.hpp"
+#include "grantraj/generator/scene.hpp"
 #include "grantraj/generator/system.hpp"
 
 namespace grantraj::gen {
@@ -30,7 +35,8 @@ enum class RebuildRule { lammps, sheared };
 
 class Engine {
  public:
-  Engine(ContactModel model, double shear_rate, double skin, System& s, RebuildRule rule = RebuildRule::sheared);
+  Engine(ContactModel model, double shear_rate, double skin, System& s, RebuildRule rule = RebuildRule::sheared,
+         ShearMethod method = ShearMethod::deform);
 
   //! LAMMPS `run nsteps`: the box schedule restarts from the current tilt and the
   //! forces are re-evaluated (without history update) from the current state.
@@ -65,6 +71,8 @@ class Engine {
   template <class Self, class Archive>
   static void fields(Self& e, Archive& a);  // engine_state.cpp: what a checkpoint holds
   void end_of_step();
+  void lees_edwards_offset();  // the offset of the current time, re-basing past +-Lx/2
+  void flip();                 // apply the pending flip: new tilt, image_flip, remap, rebuild
   void prepare_integration();
   void kick_drift(int threads, bool drift);
   void integrate_nonaffine_end();
@@ -73,6 +81,8 @@ class Engine {
   ContactModel model_;
   double rate_, skin_;
   RebuildRule rule_;
+  ShearMethod method_;
+  double le_base_ = 0;  //!< lees_edwards: offset(t) = le_base_ + shear_rate Lz t
   double r_max_ = 0;
   System& s_;
   PairList pairs_, spare_;
