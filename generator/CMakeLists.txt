@@ -18,8 +18,10 @@ target_link_libraries(grantraj_generator
   PUBLIC grantraj::grantraj
   PRIVATE grantraj_warnings tomlplusplus::tomlplusplus)
 target_compile_features(grantraj_generator PUBLIC cxx_std_20)
-# Lets gcc vectorise sqrt and friends in hot loops (performance.md).
-target_compile_options(grantraj_generator PRIVATE -fno-math-errno)
+# Lets gcc vectorise sqrt and friends in hot loops (performance.md), and if-convert the
+# Coulomb cap's division (else it is "possibly trapping" and the contact law stays
+# scalar). Neither changes a result: IEEE operations round the same either way.
+target_compile_options(grantraj_generator PRIVATE -fno-math-errno -fno-trapping-math)
 set_target_properties(grantraj_generator PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The contact kernels gain ~1.3x from the host's vector units (performance.md); off by

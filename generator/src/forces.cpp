@@ -115,9 +115,10 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
 // Pass 2: the contact law of PairGranHookeHistory::compute, term by term in its order,
 // over contiguous columns so that the compiler vectorises it.
 // Uniform: one radius and mass for all grains, so r_i + r_j and m_eff are constants.
-template <bool Friction, bool Damping, bool Uniform>
-void contact_law(const ContactModel& m, const PairList& pl, bool update, double* __restrict a, size_t k0, size_t k1,
-                 size_t cap) {
+// Update: LAMMPS's shearupdate, a template parameter because a branch in the loop
+// keeps gcc from vectorising it.
+template <bool Friction, bool Damping, bool Uniform, bool Update>
+void contact_law(const ContactModel& m, const PairList& pl, double* __restrict a, size_t k0, size_t k1, size_t cap) {
   const double rs0 = pl.radsum0, meff0 = pl.meff0;
   const double kn = m.kn, kt = m.kt, gamman = m.gamma_n, xmu = m.mu, dt = m.dt;
   double* __restrict dxa = a + DX * cap;
@@ -162,14 +163,14 @@ void contact_law(const ContactModel& m, const PairList& pl, bool update, double*
       const double vtr2 = vt2 - (delx * wr3 - delz * wr1);
       const double vtr3 = vt3 - (dely * wr1 - delx * wr2);
       double sh1 = s1a[k], sh2 = s2a[k], sh3 = s3a[k];
-      if (update) {
+      if constexpr (Update) {
         sh1 += vtr1 * dt;
         sh2 += vtr2 * dt;
         sh3 += vtr3 * dt;
       }
       const double shrmag = std::sqrt(sh1 * sh1 + sh2 * sh2 + sh3 * sh3);
       const double rsht = (sh1 * delx + sh2 * dely + sh3 * delz) * rsqinv;
-      if (update) {
+      if constexpr (Update) {
         sh1 -= rsht * delx;
         sh2 -= rsht * dely;
         sh3 -= rsht * delz;
@@ -180,18 +181,19 @@ void contact_law(const ContactModel& m, const PairList& pl, bool update, double*
       const double fs = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
       const double fn = xmu * std::fabs(ccel * r);
       // The Coulomb cap: s and F_t scaled to mu |F_n| (zero when there is no history).
-      const double ratio = fs > fn ? (shrmag != 0.0 ? fn / fs : 0.0) : 1.0;
-      if (fs > fn && shrmag != 0.0) {
-        sh1 *= ratio;
-        sh2 *= ratio;
-        sh3 *= ratio;
-      }
-      if (fs > fn) {
-        fs1 *= ratio;
-        fs2 *= ratio;
-        fs3 *= ratio;
-      }
-      sla[k] = fs > fn ? 1.0 : 0.0;
+      // Selects, not branches, and the division taken in every lane (its value is used
+      // only where fs > fn >= 0), so that the loop vectorises.
+      const bool slide = fs > fn;
+      const double q = fn / fs;
+      const double ratio = slide ? (shrmag != 0.0 ? q : 0.0) : 1.0;
+      const bool scale_s = slide && shrmag != 0.0;
+      sh1 = scale_s ? sh1 * ratio : sh1;
+      sh2 = scale_s ? sh2 * ratio : sh2;
+      sh3 = scale_s ? sh3 * ratio : sh3;
+      fs1 = slide ? fs1 * ratio : fs1;
+      fs2 = slide ? fs2 * ratio : fs2;
+      fs3 = slide ? fs3 * ratio : fs3;
+      sla[k] = slide ? 1.0 : 0.0;
       s1a[k] = sh1;
       s2a[k] = sh2;
       s3a[k] = sh3;
@@ -318,7 +320,10 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
               s.torque.begin() + static_cast<std::ptrdiff_t>(3 * hi), 0.0);
     const size_t base = pl.offset[lo];
     const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, lo, hi, base, w, cap);
-    contact_law<Friction, Damping, Uniform>(m, pl, update, w.a.data(), base, base + count, cap);
+    if (update)
+      contact_law<Friction, Damping, Uniform, true>(m, pl, w.a.data(), base, base + count, cap);
+    else
+      contact_law<Friction, Damping, Uniform, false>(m, pl, w.a.data(), base, base + count, cap);
     std::vector<uint32_t>& far = w.far[t];
     if (tally)
       scatter<Friction, Uniform, true>(m, s, pl, w, base, base + count, cap, lo, hi, far, &tallies[t]);
