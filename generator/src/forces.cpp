@@ -24,15 +24,15 @@ struct ShiftTable {
   }
 };
 
-// Pass 1: the distance test over the pairs of grains [i0, i1), compacting the touching
-// ones (branch-free) with their geometry and velocities. Returns how many touch.
+// Pass 1: the distance test over the candidate pairs [p0, p1), compacting the touching
+// ones (branch-free) with their geometry and velocities into w. Returns how many touch.
 template <bool Friction, bool Uniform>
-size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t i0, size_t i1, size_t base,
-                      ContactScratch& w, size_t cap) {
+size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1,
+                      ContactScratch::Thread& w) {
+  constexpr size_t cap = ContactScratch::kBlock;
   // Raw restrict pointers: through std::vector members the compiler would reload every
   // base pointer after each store.
   const double* __restrict x = s.x.data();
-  const uint32_t* __restrict off = pl.offset.data();
   const uint32_t* __restrict pj = pl.j.data();
   const uint8_t* __restrict code = pl.code.data();
   const double* __restrict radsum = pl.radsum.data();
@@ -49,9 +49,9 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
   double* __restrict arsq = a + RSQ * cap;
   const double rs0 = pl.radsum0;
   const uint32_t* __restrict pi = pl.i.data();
-  size_t nt = base;
-  // One flat loop over the pairs of [i0, i1): no inner loop of 0-6 trips to mispredict.
-  for (size_t p = off[i0]; p < off[i1]; ++p) {
+  size_t nt = 0;
+  // One flat loop over the pairs: no inner loop of 0-6 trips to mispredict.
+  for (size_t p = p0; p < p1; ++p) {
     const uint32_t i = pi[p], j = pj[p];
     const unsigned c = code[p];
     const double dx = x[3 * i] - (x[3 * j] + t.x[c]);
@@ -90,7 +90,7 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
   double* __restrict as1 = a + S1 * cap;
   double* __restrict as2 = a + S2 * cap;
   double* __restrict as3 = a + S3 * cap;
-  for (size_t k = base; k < nt; ++k) {
+  for (size_t k = 0; k < nt; ++k) {
     const uint32_t i = wi[k], j = wj[k], p = wp[k];
     avr1[k] = v[3 * i] - (v[3 * j] + t.vx[code[p]]);
     avr2[k] = v[3 * i + 1] - v[3 * j + 1];
@@ -109,7 +109,7 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
       as3[k] = hist[3 * p + 2];
     }
   }
-  return nt - base;
+  return nt;
 }
 
 // Pass 2: the contact law of PairGranHookeHistory::compute, term by term in its order,
@@ -118,7 +118,8 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
 // Update: LAMMPS's shearupdate, a template parameter because a branch in the loop
 // keeps gcc from vectorising it.
 template <bool Friction, bool Damping, bool Uniform, bool Update>
-void contact_law(const ContactModel& m, const PairList& pl, double* __restrict a, size_t k0, size_t k1, size_t cap) {
+void contact_law(const ContactModel& m, const PairList& pl, double* __restrict a, size_t k1) {
+  constexpr size_t cap = ContactScratch::kBlock;
   const double rs0 = pl.radsum0, meff0 = pl.meff0;
   const double kn = m.kn, kt = m.kt, gamman = m.gamma_n, xmu = m.mu, dt = m.dt;
   double* __restrict dxa = a + DX * cap;
@@ -144,7 +145,7 @@ void contact_law(const ContactModel& m, const PairList& pl, double* __restrict a
   double* __restrict t3a = a + T3 * cap;
   double* __restrict sla = a + SL * cap;
 #pragma omp simd
-  for (size_t k = k0; k < k1; ++k) {
+  for (size_t k = 0; k < k1; ++k) {
     const double delx = dxa[k], dely = dya[k], delz = dza[k], rsq = rsqa[k];
     const double r = std::sqrt(rsq);
     const double rinv = 1.0 / r;
@@ -208,11 +209,12 @@ void contact_law(const ContactModel& m, const PairList& pl, double* __restrict a
 }
 
 // Pass 3: forces and torques onto the grains, in pair order. A partner outside this
-// thread's range is left for later (its pair index goes to `far`), so that no two
-// threads write one grain; apply_far adds those after the barrier, in thread order.
+// thread's range is left for later (in `far`), so that no two threads write one grain;
+// the far forces are added after the barrier, in thread order.
 template <bool Friction, bool Uniform, bool Tally>
-void scatter(const ContactModel& m, System& s, PairList& pl, const ContactScratch& w, size_t k0, size_t k1,
-             size_t cap, size_t lo, size_t hi, std::vector<uint32_t>& far, ContactTally* tally) {
+void scatter(const ContactModel& m, System& s, PairList& pl, ContactScratch::Thread& w, size_t count, size_t lo,
+             size_t hi) {
+  constexpr size_t cap = ContactScratch::kBlock;
   const double* __restrict a = w.a.data();
   const double* __restrict rad = s.radius.data();
   const uint32_t* __restrict wi = w.i.data();
@@ -221,9 +223,8 @@ void scatter(const ContactModel& m, System& s, PairList& pl, const ContactScratc
   double* __restrict hist = pl.history.data();
   double* __restrict f = s.f.data();
   double* __restrict tq = s.torque.data();
-  ContactTally t;
-  far.clear();
-  for (size_t k = k0; k < k1; ++k) {
+  ContactTally& t = w.tally;
+  for (size_t k = 0; k < count; ++k) {
     const uint32_t i = wi[k], j = wj[k];
     const double fx = a[FX * cap + k], fy = a[FY * cap + k], fz = a[FZ * cap + k];
     const bool local = j >= lo && j < hi;
@@ -234,8 +235,6 @@ void scatter(const ContactModel& m, System& s, PairList& pl, const ContactScratc
       f[3 * j] -= fx;
       f[3 * j + 1] -= fy;
       f[3 * j + 2] -= fz;
-    } else {
-      far.push_back(static_cast<uint32_t>(k));
     }
     if constexpr (Friction) {
       const uint32_t p = wp[k];
@@ -251,7 +250,11 @@ void scatter(const ContactModel& m, System& s, PairList& pl, const ContactScratc
         tq[3 * j] -= rj * tor1;
         tq[3 * j + 1] -= rj * tor2;
         tq[3 * j + 2] -= rj * tor3;
+      } else {
+        w.far.push_back({j, {fx, fy, fz}, {rj * tor1, rj * tor2, rj * tor3}});
       }
+    } else if (!local) {
+      w.far.push_back({j, {fx, fy, fz}, {0, 0, 0}});
     }
     if constexpr (Tally) {
       const double delx = a[DX * cap + k], dely = a[DY * cap + k], delz = a[DZ * cap + k];
@@ -273,31 +276,33 @@ void scatter(const ContactModel& m, System& s, PairList& pl, const ContactScratc
       t.max_overlap = std::max(t.max_overlap, overlap / rs);
     }
   }
-  if constexpr (Tally) *tally = t;
 }
 
 template <bool Friction>
-void apply_far(System& s, const ContactScratch& w, const std::vector<uint32_t>& far, size_t cap) {
-  const double* a = w.a.data();
-  for (const uint32_t k : far) {
-    const uint32_t j = w.j[k];
-    for (int c = 0; c < 3; ++c) s.f[3 * j + c] -= a[(FX + c) * cap + k];
+void apply_far(System& s, const std::vector<ContactScratch::Far>& far) {
+  for (const ContactScratch::Far& e : far) {
+    for (int c = 0; c < 3; ++c) s.f[3 * e.j + c] -= e.f[c];
     if constexpr (Friction)
-      for (int c = 0; c < 3; ++c) s.torque[3 * j + c] -= s.radius[j] * a[(T1 + c) * cap + k];
+      for (int c = 0; c < 3; ++c) s.torque[3 * e.j + c] -= e.t[c];
   }
 }
 
 template <bool Friction, bool Damping, bool Uniform>
 void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally) {
+  constexpr size_t kBlock = ContactScratch::kBlock;
   const size_t n = s.n, np = pl.size();
   const int nt = thread_count(n);
-  const size_t cap = std::max<size_t>(np, 1);
-  if (w.pair.size() < cap) {
-    w.pair.resize(cap);
-    w.i.resize(cap);
-    w.j.resize(cap);
+  w.threads.resize(static_cast<size_t>(nt));
+  for (ContactScratch::Thread& th : w.threads) {
+    if (th.pair.size() < kBlock) {
+      th.pair.resize(kBlock);
+      th.i.resize(kBlock);
+      th.j.resize(kBlock);
+      th.a.assign(NCOL * kBlock, 0.0);
+    }
+    th.far.clear();
+    th.tally = ContactTally{};
   }
-  if (w.a.size() < NCOL * cap) w.a.assign(NCOL * cap, 0.0);
   // Ranges of grains with about equal numbers of pairs.
   w.range.assign(static_cast<size_t>(nt) + 1, n);
   w.range[0] = 0;
@@ -306,38 +311,37 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
     w.range[t] = static_cast<size_t>(std::lower_bound(pl.offset.begin(), pl.offset.end(), target) - pl.offset.begin());
     w.range[t] = std::clamp(w.range[t], w.range[t - 1], n);
   }
-  w.far.resize(static_cast<size_t>(nt));
-  std::vector<ContactTally>& tallies = w.tallies;
-  tallies.assign(static_cast<size_t>(nt), ContactTally{});
   const ShiftTable table(s.cell);
 #pragma omp parallel num_threads(nt)
   {
     const auto t = static_cast<size_t>(omp_get_thread_num());
+    ContactScratch::Thread& th = w.threads[t];
     const size_t lo = w.range[t], hi = w.range[t + 1];
     // Each thread clears its own grains: before the barrier nobody else writes them.
     std::fill(s.f.begin() + static_cast<std::ptrdiff_t>(3 * lo), s.f.begin() + static_cast<std::ptrdiff_t>(3 * hi), 0.0);
     std::fill(s.torque.begin() + static_cast<std::ptrdiff_t>(3 * lo),
               s.torque.begin() + static_cast<std::ptrdiff_t>(3 * hi), 0.0);
-    const size_t base = pl.offset[lo];
-    const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, lo, hi, base, w, cap);
-    if (update)
-      contact_law<Friction, Damping, Uniform, true>(m, pl, w.a.data(), base, base + count, cap);
-    else
-      contact_law<Friction, Damping, Uniform, false>(m, pl, w.a.data(), base, base + count, cap);
-    std::vector<uint32_t>& far = w.far[t];
-    if (tally)
-      scatter<Friction, Uniform, true>(m, s, pl, w, base, base + count, cap, lo, hi, far, &tallies[t]);
-    else
-      scatter<Friction, Uniform, false>(m, s, pl, w, base, base + count, cap, lo, hi, far, nullptr);
+    for (size_t p0 = pl.offset[lo], end = pl.offset[hi]; p0 < end; p0 += kBlock) {
+      const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, p0, std::min(end, p0 + kBlock), th);
+      if (update)
+        contact_law<Friction, Damping, Uniform, true>(m, pl, th.a.data(), count);
+      else
+        contact_law<Friction, Damping, Uniform, false>(m, pl, th.a.data(), count);
+      if (tally)
+        scatter<Friction, Uniform, true>(m, s, pl, th, count, lo, hi);
+      else
+        scatter<Friction, Uniform, false>(m, s, pl, th, count, lo, hi);
+    }
     if (nt > 1) {
 #pragma omp barrier
 #pragma omp single
-      for (const auto& list : w.far) apply_far<Friction>(s, w, list, cap);
+      for (const ContactScratch::Thread& other : w.threads) apply_far<Friction>(s, other.far);
     }
   }
   if (tally) {
     *tally = {};
-    for (const ContactTally& t : tallies) {
+    for (const ContactScratch::Thread& th : w.threads) {
+      const ContactTally& t = th.tally;
       for (int c = 0; c < 6; ++c) tally->virial[c] += t.virial[c];
       tally->elastic_energy += t.elastic_energy;
       tally->contacts += t.contacts;

@@ -36,13 +36,23 @@ struct ContactTally {
 int thread_count(size_t n);
 
 //! Working arrays of the three passes (distance test, contact law, scatter), kept
-//! between steps so that a step allocates nothing.
+//! between steps so that a step allocates nothing. The passes run block by block over
+//! kBlock candidate pairs, so that these arrays stay in cache.
 struct ContactScratch {
-  std::vector<uint32_t> pair, i, j;   // touching pairs, compacted
-  std::vector<double> a;              // per touching pair: geometry, velocities, results
-  std::vector<std::vector<uint32_t>> far;  // per thread: touching pairs whose j lies outside its range
-  std::vector<size_t> range;          // thread t owns grains range[t] .. range[t+1]
-  std::vector<ContactTally> tallies;  // per thread, summed in thread order
+  static constexpr size_t kBlock = 512;
+  //! A force (and torque) on a grain outside the thread's range, added after the barrier.
+  struct Far {
+    uint32_t j;
+    double f[3], t[3];
+  };
+  struct Thread {
+    std::vector<uint32_t> pair, i, j;  // touching pairs of the block, compacted
+    std::vector<double> a;             // per touching pair: geometry, velocities, results
+    std::vector<Far> far;
+    ContactTally tally;
+  };
+  std::vector<Thread> threads;
+  std::vector<size_t> range;  // thread t owns grains range[t] .. range[t+1]
 };
 
 //! f and torque := contact forces at the current x, v, omega and cell. update_history =
