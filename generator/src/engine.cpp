@@ -132,8 +132,8 @@ void Engine::prepare_integration() {
     }
 }
 
-void Engine::kick_drift(int nt, bool drift) {
-  const size_t m = 3 * s_.n;
+bool Engine::kick_drift(int nt, bool check_inner) {
+  const size_t n = s_.n;
   double* __restrict v = s_.v.data();
   double* __restrict x = s_.x.data();
   double* __restrict w = s_.omega.data();
@@ -141,23 +141,43 @@ void Engine::kick_drift(int nt, bool drift) {
   const double* __restrict tq = s_.torque.data();
   const double* __restrict dtfm = dtfm_.data();
   const double* __restrict dtir = dtirotate_.data();
+  const double* __restrict h = xhold_inner_.data();
   const double dtv = model_.dt;
   const bool rot = model_.friction();
-  // One loop, one barrier: v, x and omega of a component are independent of the others.
-  if (rot) {
-#pragma omp parallel for simd num_threads(nt) schedule(static)
-    for (size_t k = 0; k < m; ++k) {
-      v[k] += dtfm[k] * f[k];
-      if (drift) x[k] += dtv * v[k];
-      w[k] += dtir[k] * tq[k];
+  const double e = (s_.cell.xz - xz_hold_inner_) / s_.cell.L[2];
+  const double zlo = s_.cell.lo[2];
+  double u2 = 0;
+  // One region: the half kick and drift (over components, which vectorises), a barrier,
+  // then the sheared rule's displacement bound over the moved grains.
+#pragma omp parallel num_threads(nt)
+  {
+    if (rot) {
+#pragma omp for simd schedule(static) nowait
+      for (size_t c = 0; c < 3 * n; ++c) {
+        v[c] += dtfm[c] * f[c];
+        x[c] += dtv * v[c];
+        w[c] += dtir[c] * tq[c];
+      }
+    } else {
+#pragma omp for simd schedule(static) nowait
+      for (size_t c = 0; c < 3 * n; ++c) {
+        v[c] += dtfm[c] * f[c];
+        x[c] += dtv * v[c];
+      }
     }
-  } else {
-#pragma omp parallel for simd num_threads(nt) schedule(static)
-    for (size_t k = 0; k < m; ++k) {
-      v[k] += dtfm[k] * f[k];
-      if (drift) x[k] += dtv * v[k];
+#pragma omp barrier
+    if (check_inner) {
+#pragma omp for schedule(static) reduction(max : u2)
+      for (size_t i = 0; i < n; ++i) {
+        const size_t c = 3 * i;
+        const double dx = x[c] - h[c] - e * (h[c + 2] - zlo), dy = x[c + 1] - h[c + 1], dz = x[c + 2] - h[c + 2];
+        u2 = std::max(u2, dx * dx + dy * dy + dz * dz);
+      }
     }
   }
+  if (!check_inner) return false;
+  const double u = std::sqrt(u2);
+  return 2 * u + std::fabs(e) * (2 * r_max_ + inner_skin_ + 2 * u) >= inner_skin_;
 }
 
 void Engine::flip() {
@@ -176,11 +196,11 @@ void Engine::step(ContactTally* tally) {
   ++s_.step;
   s_.time = static_cast<double>(s_.step) * model_.dt;
   const int nt = thread_count(s_.n);
-  kick_drift(nt, true);
-  if (method_ == ShearMethod::lees_edwards) lees_edwards_offset();
+  if (method_ == ShearMethod::lees_edwards) lees_edwards_offset();  // only the cell: before the drift
+  const bool inner_exceeded = kick_drift(nt, rule_ == RebuildRule::sheared);
   if (flip_pending_) {
     flip();
-  } else if (rule_ == RebuildRule::lammps ? must_rebuild() : bound_exceeded(xhold_inner_, xz_hold_inner_, inner_skin_)) {
+  } else if (rule_ == RebuildRule::lammps ? must_rebuild() : inner_exceeded) {
     // The inner list may be refiltered only while the outer one still holds every pair
     // that could touch.
     if (rule_ == RebuildRule::sheared && !bound_exceeded(xhold_, xz_hold_, skin_)) {
@@ -190,8 +210,8 @@ void Engine::step(ContactTally* tally) {
       rebuild();
     }
   }
-  compute_forces(model_, s_, pairs_, scratch_, true, tally);
-  kick_drift(nt, false);
+  const HalfKick kick{dtfm_.data(), dtirotate_.data(), model_.friction()};
+  compute_forces(model_, s_, pairs_, scratch_, true, tally, &kick);
   if (method_ == ShearMethod::deform) end_of_step();
   if (nonaffine_) integrate_nonaffine_end();
 }

@@ -278,17 +278,40 @@ void scatter(const ContactModel& m, System& s, PairList& pl, ContactScratch::Thr
   }
 }
 
+// The far forces onto the grains [lo, hi), by the thread that owns them: list after
+// list in thread order, so every grain gets its terms in the same order as serially.
 template <bool Friction>
-void apply_far(System& s, const std::vector<ContactScratch::Far>& far) {
+void apply_far(System& s, const std::vector<ContactScratch::Far>& far, size_t lo, size_t hi) {
   for (const ContactScratch::Far& e : far) {
+    if (e.j < lo || e.j >= hi) continue;
     for (int c = 0; c < 3; ++c) s.f[3 * e.j + c] -= e.f[c];
     if constexpr (Friction)
       for (int c = 0; c < 3; ++c) s.torque[3 * e.j + c] -= e.t[c];
   }
 }
 
+void half_kick(const HalfKick& k, System& s, size_t lo, size_t hi) {
+  double* __restrict v = s.v.data();
+  double* __restrict w = s.omega.data();
+  const double* __restrict f = s.f.data();
+  const double* __restrict tq = s.torque.data();
+  const double* __restrict dtfm = k.dtfm;
+  const double* __restrict dtir = k.dtirotate;
+  if (k.rotation) {
+#pragma omp simd
+    for (size_t c = 3 * lo; c < 3 * hi; ++c) {
+      v[c] += dtfm[c] * f[c];
+      w[c] += dtir[c] * tq[c];
+    }
+  } else {
+#pragma omp simd
+    for (size_t c = 3 * lo; c < 3 * hi; ++c) v[c] += dtfm[c] * f[c];
+  }
+}
+
 template <bool Friction, bool Damping, bool Uniform>
-void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally) {
+void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally,
+              const HalfKick* kick) {
   constexpr size_t kBlock = ContactScratch::kBlock;
   const size_t n = s.n, np = pl.size();
   const int nt = thread_count(n);
@@ -334,9 +357,9 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
     }
     if (nt > 1) {
 #pragma omp barrier
-#pragma omp single
-      for (const ContactScratch::Thread& other : w.threads) apply_far<Friction>(s, other.far);
+      for (const ContactScratch::Thread& other : w.threads) apply_far<Friction>(s, other.far, lo, hi);
     }
+    if (kick) half_kick(*kick, s, lo, hi);
   }
   if (tally) {
     *tally = {};
@@ -352,11 +375,12 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
 }
 
 template <bool Friction, bool Damping>
-void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally) {
+void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally,
+             const HalfKick* kick) {
   if (pl.uniform)
-    evaluate<Friction, Damping, true>(m, s, pl, w, update, tally);
+    evaluate<Friction, Damping, true>(m, s, pl, w, update, tally, kick);
   else
-    evaluate<Friction, Damping, false>(m, s, pl, w, update, tally);
+    evaluate<Friction, Damping, false>(m, s, pl, w, update, tally, kick);
 }
 
 }  // namespace
@@ -364,16 +388,16 @@ void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, 
 int thread_count(size_t n) { return std::clamp(static_cast<int>(n / 2048), 1, omp_get_max_threads()); }
 
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, ContactScratch& w, bool update_history,
-                    ContactTally* tally) {
+                    ContactTally* tally, const HalfKick* kick) {
   // Only the physics the scene needs is compiled into the loop it runs.
   if (m.friction() && m.damping())
-    by_size<true, true>(m, s, pairs, w, update_history, tally);
+    by_size<true, true>(m, s, pairs, w, update_history, tally, kick);
   else if (m.friction())
-    by_size<true, false>(m, s, pairs, w, update_history, tally);
+    by_size<true, false>(m, s, pairs, w, update_history, tally, kick);
   else if (m.damping())
-    by_size<false, true>(m, s, pairs, w, update_history, tally);
+    by_size<false, true>(m, s, pairs, w, update_history, tally, kick);
   else
-    by_size<false, false>(m, s, pairs, w, update_history, tally);
+    by_size<false, false>(m, s, pairs, w, update_history, tally, kick);
 }
 
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, bool update_history, ContactTally* tally) {

@@ -74,7 +74,9 @@ class Engine {
   void lees_edwards_offset();  // the offset of the current time, re-basing past +-Lx/2
   void flip();                 // apply the pending flip: new tilt, image_flip, remap, rebuild
   void prepare_integration();
-  void kick_drift(int threads, bool drift);
+  //! The first half kick and the drift; with check_inner, whether the inner list's
+  //! bound is then exceeded (bound_exceeded for xhold_inner_, fused into the same pass).
+  bool kick_drift(int threads, bool check_inner);
   void integrate_nonaffine_end();
   void unwrapped(size_t i, double* xu) const;
 
