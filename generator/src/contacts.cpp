@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "grantraj/generator/cell_math.hpp"
+#include "grantraj/generator/forces.hpp"  // thread_count
 
 namespace grantraj::gen {
 namespace {
@@ -14,6 +15,7 @@ int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 void carry_contacts(const PairList& old, bool with_history, PairList& out) {
   const size_t n = out.offset.size() - 1;
   if (old.offset.size() != n + 1) return;
+#pragma omp parallel for num_threads(thread_count(n)) schedule(static)
   for (size_t i = 0; i < n; ++i)
     for (uint32_t p = out.offset[i]; p < out.offset[i + 1]; ++p) {
       const uint32_t j = out.j[p];
@@ -101,14 +103,14 @@ void filter_pairs(const System& s, const PairList& outer, double delta, const Pa
   const size_t n = s.n;
   const Cell& c = s.cell;
   const double* x = s.x.data();
+  const int nt = thread_count(n);
+  // Two parallel passes (count, then fill at the prefix sums): the same list as a
+  // serial filter, for any thread count.
+  std::vector<uint8_t> keep(outer.size());
   out.offset.assign(n + 1, 0);
-  out.j.clear();
-  out.i.clear();
-  out.shift.clear();
-  out.code.clear();
-  out.radsum.clear();
-  out.meff.clear();
+#pragma omp parallel for num_threads(nt) schedule(static)
   for (size_t i = 0; i < n; ++i) {
+    uint32_t count = 0;
     for (uint32_t p = outer.offset[i]; p < outer.offset[i + 1]; ++p) {
       const uint32_t j = outer.j[p];
       const int sx = outer.shift[3 * p], sy = outer.shift[3 * p + 1], sz = outer.shift[3 * p + 2];
@@ -116,21 +118,38 @@ void filter_pairs(const System& s, const PairList& outer, double delta, const Pa
       const double dy = x[3 * i + 1] - (x[3 * j + 1] + sy * c.L[1]);
       const double dz = x[3 * i + 2] - (x[3 * j + 2] + sz * c.L[2]);
       const double cut = outer.radsum[p] + delta;
-      if (dx * dx + dy * dy + dz * dz > cut * cut) continue;
-      out.j.push_back(j);
-      out.i.push_back(static_cast<uint32_t>(i));
-      for (int k = 0; k < 3; ++k) out.shift.push_back(outer.shift[3 * p + k]);
-      out.code.push_back(outer.code[p]);
-      out.radsum.push_back(outer.radsum[p]);
-      out.meff.push_back(outer.meff[p]);
+      keep[p] = dx * dx + dy * dy + dz * dz <= cut * cut;
+      count += keep[p];
     }
-    out.offset[i + 1] = static_cast<uint32_t>(out.j.size());
+    out.offset[i + 1] = count;
+  }
+  for (size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
+  const size_t np = out.offset[n];
+  out.j.resize(np);
+  out.i.resize(np);
+  out.shift.resize(3 * np);
+  out.code.resize(np);
+  out.radsum.resize(np);
+  out.meff.resize(np);
+#pragma omp parallel for num_threads(nt) schedule(static)
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t q = out.offset[i];
+    for (uint32_t p = outer.offset[i]; p < outer.offset[i + 1]; ++p) {
+      if (!keep[p]) continue;
+      out.j[q] = outer.j[p];
+      out.i[q] = static_cast<uint32_t>(i);
+      for (int k = 0; k < 3; ++k) out.shift[3 * q + k] = outer.shift[3 * p + k];
+      out.code[q] = outer.code[p];
+      out.radsum[q] = outer.radsum[p];
+      out.meff[q] = outer.meff[p];
+      ++q;
+    }
   }
   out.uniform = outer.uniform;
   out.radsum0 = outer.radsum0;
   out.meff0 = outer.meff0;
-  out.touching.assign(out.j.size(), 0);
-  out.history.assign(old.history.empty() ? 0 : 3 * out.j.size(), 0.0);
+  out.touching.assign(np, 0);
+  out.history.assign(old.history.empty() ? 0 : 3 * np, 0.0);
   carry_contacts(old, !old.history.empty(), out);
 }
 
