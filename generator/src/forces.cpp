@@ -5,6 +5,13 @@
 #include <algorithm>
 #include <cmath>
 
+// gcc clones templates for several instruction sets; clang (the fuzzing build) cannot.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define GRANTRAJ_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define GRANTRAJ_VECTOR_CLONES
+#endif
+
 namespace grantraj::gen {
 namespace {
 
@@ -116,9 +123,11 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
 // over contiguous columns so that the compiler vectorises it.
 // Uniform: one radius and mass for all grains, so r_i + r_j and m_eff are constants.
 // Update: LAMMPS's shearupdate, a template parameter because a branch in the loop
-// keeps gcc from vectorising it.
+// keeps gcc from vectorising it. Cloned for AVX-512 and AVX2, chosen at load time: 8 or
+// 4 lanes instead of SSE2's 2 (1.4x the whole step on AVX-512, bench/README.md 6).
+// Neither clone enables FMA, so every lane rounds as the SSE2 code (and LAMMPS) does.
 template <bool Friction, bool Damping, bool Uniform, bool Update>
-void contact_law(const ContactModel& m, const PairList& pl, double* __restrict a, size_t k1) {
+GRANTRAJ_VECTOR_CLONES void contact_law(const ContactModel& m, const PairList& pl, double* __restrict a, size_t k1) {
   constexpr size_t cap = ContactScratch::kBlock;
   const double rs0 = pl.radsum0, meff0 = pl.meff0;
   const double kn = m.kn, kt = m.kt, gamman = m.gamma_n, xmu = m.mu, dt = m.dt;
