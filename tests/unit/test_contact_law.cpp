@@ -6,6 +6,7 @@
 
 #include "grantraj/generator/engine.hpp"
 #include "grantraj/generator/initial_state.hpp"
+#include "generator_fixtures.hpp"
 
 using namespace grantraj::gen;
 
@@ -13,18 +14,8 @@ namespace {
 
 // Two unit grains (density 6/pi: mass 1) in a big box, no shear.
 System pair(double gap, double v_rel) {
-  System s;
-  s.n = 2;
-  for (double& l : s.cell.L) l = 20;
-  s.x = {9.5 - 0.5 * gap, 10, 10, 10.5 + 0.5 * gap, 10, 10};
-  s.v = {0.5 * v_rel, 0, 0, -0.5 * v_rel, 0, 0};
-  s.omega.assign(6, 0.0);
-  s.image.assign(6, 0);
-  s.radius = {0.5, 0.5};
-  s.mass = {1, 1};
-  s.f.assign(6, 0.0);
-  s.torque.assign(6, 0.0);
-  return s;
+  return fixtures::unit_grains(20, {9.5 - 0.5 * gap, 10, 10, 10.5 + 0.5 * gap, 10, 10},
+                              {0.5 * v_rel, 0, 0, -0.5 * v_rel, 0, 0});
 }
 
 double gamma_for(double en) {  // m_eff = 1/2, k_n = 1: omega0^2 = 2

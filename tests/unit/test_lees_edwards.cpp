@@ -9,6 +9,7 @@
 #include "grantraj/generator/cell_math.hpp"
 #include "grantraj/generator/engine.hpp"
 #include "grantraj/generator/plan.hpp"
+#include "generator_fixtures.hpp"
 
 using namespace grantraj::gen;
 
@@ -18,18 +19,7 @@ constexpr double kL = 4;
 
 // Two unit grains overlapping by 0.1 across the z faces: A at the top, B at the bottom.
 System straddling_pair() {
-  System s;
-  s.n = 2;
-  for (double& l : s.cell.L) l = kL;
-  s.x = {2.0, 2.0, kL - 0.45, 2.0, 2.0, 0.45};
-  s.v.assign(6, 0.0);
-  s.omega.assign(6, 0.0);
-  s.image.assign(6, 0);
-  s.radius = {0.5, 0.5};
-  s.mass = {1, 1};
-  s.f.assign(6, 0.0);
-  s.torque.assign(6, 0.0);
-  return s;
+  return fixtures::unit_grains(kL, {2.0, 2.0, kL - 0.45, 2.0, 2.0, 0.45}, std::vector<double>(6, 0.0));
 }
 
 ContactModel elastic() {  // e_n = 1, mu = 0: F = kn (r_i + r_j - r) n, no history
@@ -71,19 +61,12 @@ TEST(LeesEdwards, ForcesSeeTheOffsetOfTheCurrentStep) {
 TEST(LeesEdwards, OffsetIsExactThroughManyRebasingsAndMotionIsContinuous) {
   // A dilute gas of 27 grains on a lattice with random-ish velocities, sheared hard
   // enough for 30 re-basings in 6000 steps.
-  System s;
-  s.n = 27;
-  for (double& l : s.cell.L) l = kL;
+  std::vector<double> x, v;
   for (int i = 0; i < 27; ++i) {
-    s.x.insert(s.x.end(), {0.3 + 1.3 * (i % 3), 0.3 + 1.3 * ((i / 3) % 3), 0.3 + 1.3 * (i / 9)});
-    s.v.insert(s.v.end(), {0.01 * std::sin(i), 0.01 * std::cos(3 * i), 0.02 * std::sin(7 * i)});
+    x.insert(x.end(), {0.3 + 1.3 * (i % 3), 0.3 + 1.3 * ((i / 3) % 3), 0.3 + 1.3 * (i / 9)});
+    v.insert(v.end(), {0.01 * std::sin(i), 0.01 * std::cos(3 * i), 0.02 * std::sin(7 * i)});
   }
-  s.omega.assign(81, 0.0);
-  s.image.assign(81, 0);
-  s.radius.assign(27, 0.5);
-  s.mass.assign(27, 1.0);
-  s.f.assign(81, 0.0);
-  s.torque.assign(81, 0.0);
+  System s = fixtures::unit_grains(kL, x, v);
   const double rate = 30 * kL / (kL * 6000 * 0.01);  // offset = rate Lz t = 30 Lx after 6000 steps
   Engine e(elastic(), rate, 0.2, s, RebuildRule::sheared, ShearMethod::lees_edwards);
   e.begin_segment(6000);
