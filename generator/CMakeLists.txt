@@ -21,7 +21,10 @@ target_compile_features(grantraj_generator PUBLIC cxx_std_20)
 # Lets gcc vectorise sqrt and friends in hot loops (performance.md), and if-convert the
 # Coulomb cap's division (else it is "possibly trapping" and the contact law stays
 # scalar). Neither changes a result: IEEE operations round the same either way.
-target_compile_options(grantraj_generator PRIVATE -fno-math-errno -fno-trapping-math)
+# -ffp-contract=off: no fused multiply-adds, which the AVX-512 clone of the contact law
+# would otherwise use (avx512f implies FMA in gcc) and which round differently from
+# LAMMPS and from the SSE2 path (test_contact_law checks every lane).
+target_compile_options(grantraj_generator PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
 set_target_properties(grantraj_generator PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The contact kernels gain ~1.3x from the host's vector units (performance.md); off by

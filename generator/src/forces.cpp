@@ -125,7 +125,8 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
 // Update: LAMMPS's shearupdate, a template parameter because a branch in the loop
 // keeps gcc from vectorising it. Cloned for AVX-512 and AVX2, chosen at load time: 8 or
 // 4 lanes instead of SSE2's 2 (1.4x the whole step on AVX-512, bench/README.md 6).
-// Neither clone enables FMA, so every lane rounds as the SSE2 code (and LAMMPS) does.
+// -ffp-contract=off (generator/CMakeLists.txt) keeps the AVX-512 clone from fusing
+// multiply-adds, so every lane rounds as the SSE2 code (and LAMMPS) does.
 template <bool Friction, bool Damping, bool Uniform, bool Update>
 GRANTRAJ_VECTOR_CLONES void contact_law(const ContactModel& m, const PairList& pl, double* __restrict a, size_t k1) {
   constexpr size_t cap = ContactScratch::kBlock;

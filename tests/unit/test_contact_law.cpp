@@ -198,3 +198,118 @@ TEST(ContactLaw, MonodisperseFastPathEqualsTheGeneralOne) {
   EXPECT_EQ(a.torque, b.torque);
   EXPECT_EQ(fast.history, general.history);
 }
+
+namespace {
+// One pair by the formulas of forces.cpp written out in scalar code (this file is built
+// for baseline x86-64, where gcc has no FMA to fuse with): the reference every SIMD lane
+// of the cloned contact law must equal bit for bit.
+struct PairResult {
+  double f[3], tor[3], s[3];
+  bool slid;
+};
+PairResult reference_pair(const ContactModel& m, const System& s, size_t i, size_t j, const double* hist) {
+  const double delx = s.x[3 * i] - s.x[3 * j], dely = s.x[3 * i + 1] - s.x[3 * j + 1],
+               delz = s.x[3 * i + 2] - s.x[3 * j + 2];
+  const double rsq = delx * delx + dely * dely + delz * delz;
+  const double r = std::sqrt(rsq), rinv = 1.0 / r, rsqinv = 1.0 / rsq;
+  const double vr1 = s.v[3 * i] - s.v[3 * j], vr2 = s.v[3 * i + 1] - s.v[3 * j + 1],
+               vr3 = s.v[3 * i + 2] - s.v[3 * j + 2];
+  const double vnnr = vr1 * delx + vr2 * dely + vr3 * delz;
+  const double meff = s.mass[i] * s.mass[j] / (s.mass[i] + s.mass[j]);
+  double ccel = m.kn * ((s.radius[i] + s.radius[j]) - r) * rinv;
+  ccel -= meff * m.gamma_n * vnnr * rsqinv;
+  const double vt1 = vr1 - delx * vnnr * rsqinv, vt2 = vr2 - dely * vnnr * rsqinv, vt3 = vr3 - delz * vnnr * rsqinv;
+  const double ri = s.radius[i], rj = s.radius[j];
+  const double wr1 = (ri * s.omega[3 * i] + rj * s.omega[3 * j]) * rinv;
+  const double wr2 = (ri * s.omega[3 * i + 1] + rj * s.omega[3 * j + 1]) * rinv;
+  const double wr3 = (ri * s.omega[3 * i + 2] + rj * s.omega[3 * j + 2]) * rinv;
+  const double vtr1 = vt1 - (delz * wr2 - dely * wr3), vtr2 = vt2 - (delx * wr3 - delz * wr1),
+               vtr3 = vt3 - (dely * wr1 - delx * wr2);
+  double sh1 = hist[0] + vtr1 * m.dt, sh2 = hist[1] + vtr2 * m.dt, sh3 = hist[2] + vtr3 * m.dt;
+  const double shrmag = std::sqrt(sh1 * sh1 + sh2 * sh2 + sh3 * sh3);
+  const double rsht = (sh1 * delx + sh2 * dely + sh3 * delz) * rsqinv;
+  sh1 -= rsht * delx;
+  sh2 -= rsht * dely;
+  sh3 -= rsht * delz;
+  double fs1 = -(m.kt * sh1), fs2 = -(m.kt * sh2), fs3 = -(m.kt * sh3);
+  const double fs = std::sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3);
+  const double fn = m.mu * std::fabs(ccel * r);
+  if (fs > fn) {
+    const double ratio = shrmag != 0.0 ? fn / fs : 0.0;
+    if (shrmag != 0.0) {
+      sh1 *= ratio;
+      sh2 *= ratio;
+      sh3 *= ratio;
+    }
+    fs1 *= ratio;
+    fs2 *= ratio;
+    fs3 *= ratio;
+  }
+  PairResult out{};
+  out.slid = fs > fn;
+  out.f[0] = delx * ccel + fs1;
+  out.f[1] = dely * ccel + fs2;
+  out.f[2] = delz * ccel + fs3;
+  out.tor[0] = rinv * (dely * fs3 - delz * fs2);
+  out.tor[1] = rinv * (delz * fs1 - delx * fs3);
+  out.tor[2] = rinv * (delx * fs2 - dely * fs1);
+  out.s[0] = sh1;
+  out.s[1] = sh2;
+  out.s[2] = sh3;
+  return out;
+}
+}  // namespace
+
+TEST(ContactLaw, EveryVectorLaneRoundsAsTheScalarFormula) {
+  // 216 isolated overlapping pairs (full vectors of every width, plus a remainder), with
+  // random sizes, velocities, spins and history, some sliding and some not. Whatever
+  // clone the CPU selects (AVX-512, AVX2, SSE2), forces, torques and history must be
+  // the scalar ones bit for bit: a fused multiply-add or a reordered sum would differ.
+  Random rng(11);
+  std::vector<double> x, v, radius;
+  const int side = 6;
+  for (int c = 0; c < side * side * side; ++c) {
+    const double cx = 2.0 + 4.0 * (c % side), cy = 2.0 + 4.0 * ((c / side) % side), cz = 2.0 + 4.0 * (c / 36);
+    radius.push_back(0.45 + 0.1 * rng.uniform());
+    radius.push_back(0.45 + 0.1 * rng.uniform());
+    const double dir[3] = {rng.normal(), rng.normal(), rng.normal()};
+    const double len = std::hypot(dir[0], dir[1], dir[2]);
+    const double sep = radius[radius.size() - 2] + radius.back() - (0.005 + 0.05 * rng.uniform());
+    for (int k = 0; k < 3; ++k) x.push_back((k == 0 ? cx : k == 1 ? cy : cz) + 0.5 * sep * dir[k] / len);
+    for (int k = 0; k < 3; ++k) x.push_back((k == 0 ? cx : k == 1 ? cy : cz) - 0.5 * sep * dir[k] / len);
+    for (int k = 0; k < 6; ++k) v.push_back(0.05 * rng.normal());
+  }
+  System s = fixtures::unit_grains(4.0 * side, x, v);
+  for (size_t i = 0; i < s.n; ++i) {
+    s.radius[i] = radius[i];
+    s.mass[i] = std::pow(2 * s.radius[i], 3);
+    for (int k = 0; k < 3; ++k) s.omega[3 * i + k] = 0.2 * rng.normal();
+  }
+  ContactModel m;
+  m.mu = 0.5;
+  m.gamma_n = 0.4;
+  m.kt = 2.0 / 7;
+  m.dt = 0.02;
+  PairList old, pl;
+  build_pairs(s, 0.2, true, old, pl);
+  ASSERT_EQ(pl.size(), 216u);
+  std::fill(pl.touching.begin(), pl.touching.end(), 1);
+  for (double& h : pl.history) h = 0.05 * rng.normal();  // large: many pairs slide
+  const std::vector<double> hist0 = pl.history;
+  compute_forces(m, s, pl, true, nullptr);
+  size_t sliding = 0;
+  for (size_t p = 0; p < pl.size(); ++p) {
+    const size_t i = pl.i[p], j = pl.j[p];
+    const PairResult want = reference_pair(m, s, i, j, &hist0[3 * p]);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(s.f[3 * i + k], want.f[k]) << "pair " << p;
+      ASSERT_EQ(s.f[3 * j + k], -want.f[k]) << "pair " << p;
+      ASSERT_EQ(s.torque[3 * i + k], -(s.radius[i] * want.tor[k])) << "pair " << p;
+      ASSERT_EQ(pl.history[3 * p + k], want.s[k]) << "pair " << p;
+    }
+    sliding += want.slid;
+  }
+  std::printf("%zu of 216 pairs at the Coulomb limit\n", sliding);
+  EXPECT_GT(sliding, 20u);  // both branches of the cap are exercised
+  EXPECT_LT(sliding, 196u);
+}
