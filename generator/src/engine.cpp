@@ -132,8 +132,8 @@ void Engine::prepare_integration() {
     }
 }
 
-bool Engine::kick_drift(int nt, bool check_inner) {
-  const size_t n = s_.n;
+void Engine::kick_drift(int nt, bool drift) {
+  const size_t m = 3 * s_.n;
   double* __restrict v = s_.v.data();
   double* __restrict x = s_.x.data();
   double* __restrict w = s_.omega.data();
@@ -141,43 +141,23 @@ bool Engine::kick_drift(int nt, bool check_inner) {
   const double* __restrict tq = s_.torque.data();
   const double* __restrict dtfm = dtfm_.data();
   const double* __restrict dtir = dtirotate_.data();
-  const double* __restrict h = xhold_inner_.data();
   const double dtv = model_.dt;
   const bool rot = model_.friction();
-  const double e = (s_.cell.xz - xz_hold_inner_) / s_.cell.L[2];
-  const double zlo = s_.cell.lo[2];
-  double u2 = 0;
-  // One region: the half kick and drift (over components, which vectorises), a barrier,
-  // then the sheared rule's displacement bound over the moved grains.
-#pragma omp parallel num_threads(nt)
-  {
-    if (rot) {
-#pragma omp for simd schedule(static) nowait
-      for (size_t c = 0; c < 3 * n; ++c) {
-        v[c] += dtfm[c] * f[c];
-        x[c] += dtv * v[c];
-        w[c] += dtir[c] * tq[c];
-      }
-    } else {
-#pragma omp for simd schedule(static) nowait
-      for (size_t c = 0; c < 3 * n; ++c) {
-        v[c] += dtfm[c] * f[c];
-        x[c] += dtv * v[c];
-      }
+  // One loop, one barrier: v, x and omega of a component are independent of the others.
+  if (rot) {
+#pragma omp parallel for simd num_threads(nt) schedule(static)
+    for (size_t k = 0; k < m; ++k) {
+      v[k] += dtfm[k] * f[k];
+      if (drift) x[k] += dtv * v[k];
+      w[k] += dtir[k] * tq[k];
     }
-#pragma omp barrier
-    if (check_inner) {
-#pragma omp for schedule(static) reduction(max : u2)
-      for (size_t i = 0; i < n; ++i) {
-        const size_t c = 3 * i;
-        const double dx = x[c] - h[c] - e * (h[c + 2] - zlo), dy = x[c + 1] - h[c + 1], dz = x[c + 2] - h[c + 2];
-        u2 = std::max(u2, dx * dx + dy * dy + dz * dz);
-      }
+  } else {
+#pragma omp parallel for simd num_threads(nt) schedule(static)
+    for (size_t k = 0; k < m; ++k) {
+      v[k] += dtfm[k] * f[k];
+      if (drift) x[k] += dtv * v[k];
     }
   }
-  if (!check_inner) return false;
-  const double u = std::sqrt(u2);
-  return 2 * u + std::fabs(e) * (2 * r_max_ + inner_skin_ + 2 * u) >= inner_skin_;
 }
 
 void Engine::flip() {
@@ -196,11 +176,11 @@ void Engine::step(ContactTally* tally) {
   ++s_.step;
   s_.time = static_cast<double>(s_.step) * model_.dt;
   const int nt = thread_count(s_.n);
-  if (method_ == ShearMethod::lees_edwards) lees_edwards_offset();  // only the cell: before the drift
-  const bool inner_exceeded = kick_drift(nt, rule_ == RebuildRule::sheared);
+  kick_drift(nt, true);
+  if (method_ == ShearMethod::lees_edwards) lees_edwards_offset();
   if (flip_pending_) {
     flip();
-  } else if (rule_ == RebuildRule::lammps ? must_rebuild() : inner_exceeded) {
+  } else if (rule_ == RebuildRule::lammps ? must_rebuild() : bound_exceeded(xhold_inner_, xz_hold_inner_, inner_skin_)) {
     // The inner list may be refiltered only while the outer one still holds every pair
     // that could touch.
     if (rule_ == RebuildRule::sheared && !bound_exceeded(xhold_, xz_hold_, skin_)) {
@@ -210,8 +190,8 @@ void Engine::step(ContactTally* tally) {
       rebuild();
     }
   }
-  const HalfKick kick{dtfm_.data(), dtirotate_.data(), model_.friction()};
-  compute_forces(model_, s_, pairs_, scratch_, true, tally, &kick);
+  compute_forces(model_, s_, pairs_, scratch_, true, tally);
+  kick_drift(nt, false);
   if (method_ == ShearMethod::deform) end_of_step();
   if (nonaffine_) integrate_nonaffine_end();
 }
@@ -220,13 +200,24 @@ void Engine::lees_edwards_offset() {
   Cell& c = s_.cell;
   s_.offset = le_base_ + rate_ * c.L[2] * s_.time;
   const double tilt = s_.offset - static_cast<double>(s_.flips) * c.L[0];
-  if (tilt > 0.5 * c.L[0] || tilt < -0.5 * c.L[0]) {
-    flip_sign_ = tilt > 0 ? 1 : -1;
-    tilt_flip_ = tilt - flip_sign_ * c.L[0];
-    flip_pending_ = true;  // the caller applies it before this step's forces
-  } else {
-    c.xz = tilt;
+  if (!schedule_flip(tilt)) c.xz = tilt;  // else step() applies the flip before this step's forces
+}
+
+bool Engine::schedule_flip(double tilt) {
+  const double lx = s_.cell.L[0];
+  if (!(tilt < -0.5 * lx || tilt > 0.5 * lx)) return false;
+  flip_pending_ = true;
+  tilt_flip_ = tilt;
+  flip_sign_ = 0;
+  if (tilt_flip_ < -0.5 * lx) {
+    tilt_flip_ += lx;
+    flip_sign_ = -1;
   }
+  if (tilt_flip_ > 0.5 * lx) {
+    tilt_flip_ -= lx;
+    flip_sign_ = 1;
+  }
+  return true;
 }
 
 void Engine::end_of_step() {
@@ -238,19 +229,7 @@ void Engine::end_of_step() {
   while (tilt / denom - current > 0.0) tilt -= denom;
   while (tilt / denom - current < 0.0) tilt += denom;
   if (std::fabs(tilt / denom - 1.0 - current) < std::fabs(tilt / denom - current)) tilt -= denom;
-  if (tilt < -0.5 * c.L[0] || tilt > 0.5 * c.L[0]) {
-    flip_pending_ = true;
-    tilt_flip_ = tilt;
-    flip_sign_ = 0;
-    if (tilt_flip_ < -0.5 * c.L[0]) {
-      tilt_flip_ += c.L[0];
-      flip_sign_ = -1;
-    }
-    if (tilt_flip_ > 0.5 * c.L[0]) {
-      tilt_flip_ -= c.L[0];
-      flip_sign_ = 1;
-    }
-  }
+  schedule_flip(tilt);  // applied at the next step's pre_exchange
   c.xz = tilt;
   s_.offset = c.xz + static_cast<double>(s_.flips) * c.L[0];
 }

@@ -300,28 +300,8 @@ void apply_far(System& s, const std::vector<ContactScratch::Far>& far, size_t lo
   }
 }
 
-void half_kick(const HalfKick& k, System& s, size_t lo, size_t hi) {
-  double* __restrict v = s.v.data();
-  double* __restrict w = s.omega.data();
-  const double* __restrict f = s.f.data();
-  const double* __restrict tq = s.torque.data();
-  const double* __restrict dtfm = k.dtfm;
-  const double* __restrict dtir = k.dtirotate;
-  if (k.rotation) {
-#pragma omp simd
-    for (size_t c = 3 * lo; c < 3 * hi; ++c) {
-      v[c] += dtfm[c] * f[c];
-      w[c] += dtir[c] * tq[c];
-    }
-  } else {
-#pragma omp simd
-    for (size_t c = 3 * lo; c < 3 * hi; ++c) v[c] += dtfm[c] * f[c];
-  }
-}
-
 template <bool Friction, bool Damping, bool Uniform>
-void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally,
-              const HalfKick* kick) {
+void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally) {
   constexpr size_t kBlock = ContactScratch::kBlock;
   const size_t n = s.n, np = pl.size();
   const int nt = thread_count(n);
@@ -369,7 +349,6 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
 #pragma omp barrier
       for (const ContactScratch::Thread& other : w.threads) apply_far<Friction>(s, other.far, lo, hi);
     }
-    if (kick) half_kick(*kick, s, lo, hi);
   }
   if (tally) {
     *tally = {};
@@ -385,12 +364,11 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
 }
 
 template <bool Friction, bool Damping>
-void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally,
-             const HalfKick* kick) {
+void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally) {
   if (pl.uniform)
-    evaluate<Friction, Damping, true>(m, s, pl, w, update, tally, kick);
+    evaluate<Friction, Damping, true>(m, s, pl, w, update, tally);
   else
-    evaluate<Friction, Damping, false>(m, s, pl, w, update, tally, kick);
+    evaluate<Friction, Damping, false>(m, s, pl, w, update, tally);
 }
 
 }  // namespace
@@ -398,16 +376,16 @@ void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, 
 int thread_count(size_t n) { return std::clamp(static_cast<int>(n / 2048), 1, omp_get_max_threads()); }
 
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, ContactScratch& w, bool update_history,
-                    ContactTally* tally, const HalfKick* kick) {
+                    ContactTally* tally) {
   // Only the physics the scene needs is compiled into the loop it runs.
   if (m.friction() && m.damping())
-    by_size<true, true>(m, s, pairs, w, update_history, tally, kick);
+    by_size<true, true>(m, s, pairs, w, update_history, tally);
   else if (m.friction())
-    by_size<true, false>(m, s, pairs, w, update_history, tally, kick);
+    by_size<true, false>(m, s, pairs, w, update_history, tally);
   else if (m.damping())
-    by_size<false, true>(m, s, pairs, w, update_history, tally, kick);
+    by_size<false, true>(m, s, pairs, w, update_history, tally);
   else
-    by_size<false, false>(m, s, pairs, w, update_history, tally, kick);
+    by_size<false, false>(m, s, pairs, w, update_history, tally);
 }
 
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, bool update_history, ContactTally* tally) {

@@ -160,7 +160,7 @@ struct LineError {
 };
 
 // Parses one atom line into row[slot] for the selected columns. The value checks wait
-// on each number's division, so the fast pass leaves them to rows_valid() and only a
+// on each number's division, so the fast pass leaves them to first_invalid_row() and only a
 // failing line is parsed again with them, for its message.
 template <bool CheckValues>
 LineError parse_atom_line(std::string_view line, const DumpHeader& h, const std::vector<int>& col_to_slot,

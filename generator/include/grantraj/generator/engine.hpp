@@ -72,11 +72,10 @@ class Engine {
   static void fields(Self& e, Archive& a);  // engine_state.cpp: what a checkpoint holds
   void end_of_step();
   void lees_edwards_offset();  // the offset of the current time, re-basing past +-Lx/2
+  bool schedule_flip(double tilt);  // a tilt beyond +-Lx/2: sets the pending flip, true
   void flip();                 // apply the pending flip: new tilt, image_flip, remap, rebuild
   void prepare_integration();
-  //! The first half kick and the drift; with check_inner, whether the inner list's
-  //! bound is then exceeded (bound_exceeded for xhold_inner_, fused into the same pass).
-  bool kick_drift(int threads, bool check_inner);
+  void kick_drift(int threads, bool drift);
   void integrate_nonaffine_end();
   void unwrapped(size_t i, double* xu) const;
 

@@ -55,21 +55,12 @@ struct ContactScratch {
   std::vector<size_t> range;  // thread t owns grains range[t] .. range[t+1]
 };
 
-//! The half kick of fix nve/sphere that follows a force evaluation, per component:
-//! v += dtfm f and (with rotation) omega += dtirotate torque.
-struct HalfKick {
-  const double* dtfm = nullptr;
-  const double* dtirotate = nullptr;
-  bool rotation = false;
-};
-
 //! f and torque := contact forces at the current x, v, omega and cell. update_history =
 //! false is LAMMPS's setup evaluation (shearupdate = 0). tally may be null. Threads
 //! (OpenMP) own contiguous ranges of grains; for one thread count the sums are
-//! always taken in the same order, so results are reproducible. With a kick, each
-//! thread also kicks its grains once their forces are complete (no second pass).
+//! always taken in the same order, so results are reproducible.
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, ContactScratch& scratch,
-                    bool update_history, ContactTally* tally, const HalfKick* kick = nullptr);
+                    bool update_history, ContactTally* tally);
 //! The same with a scratch of its own (tests).
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, bool update_history, ContactTally* tally);
 
