@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "grantraj/generator/cell_math.hpp"
-#include "grantraj/generator/forces.hpp"  // thread_count
+#include "grantraj/generator/forces.hpp"  // thread_count, ContactScratch::kBlock
 
 namespace grantraj::gen {
 namespace {
@@ -151,6 +152,20 @@ void filter_pairs(const System& s, const PairList& outer, double delta, const Pa
   out.touching.assign(np, 0);
   out.history.assign(old.history.empty() ? 0 : 3 * np, 0.0);
   carry_contacts(old, !old.history.empty(), out);
+  make_blocks(out);
+}
+
+void make_blocks(PairList& pl) {
+  if (pl.offset.empty()) return;
+  const size_t n = pl.offset.size() - 1;
+  // Blocks of whole grains, as many as fit in ContactScratch::kBlock pairs.
+  pl.block.assign(1, 0);
+  for (size_t g = 0; g < n; ++g) {
+    if (pl.offset[g + 1] - pl.offset[g] > ContactScratch::kBlock)
+      throw std::runtime_error("a grain has more than 512 neighbours: the skin is far too large");
+    if (pl.offset[g + 1] - pl.offset[pl.block.back()] > ContactScratch::kBlock) pl.block.push_back(static_cast<uint32_t>(g));
+  }
+  if (n > 0) pl.block.push_back(static_cast<uint32_t>(n));
 }
 
 void derive_pair_data(const System& s, PairList& pl) {
@@ -172,6 +187,7 @@ void derive_pair_data(const System& s, PairList& pl) {
                std::all_of(s.mass.begin(), s.mass.end(), [&](double m) { return m == s.mass[0]; });
   pl.radsum0 = pl.uniform ? 2 * s.radius[0] : 0;
   pl.meff0 = pl.uniform ? s.mass[0] * s.mass[0] / (s.mass[0] + s.mass[0]) : 0;
+  make_blocks(pl);
 }
 
 size_t count_contacts_brute_force(const System& s) {

@@ -1,5 +1,7 @@
 #include "grantraj/generator/engine.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -93,14 +95,26 @@ bool Engine::bound_exceeded(const std::vector<double>& hold, double xz_hold, dou
   const double* h = hold.data();
   const double e = (s_.cell.xz - xz_hold) / s_.cell.L[2];
   const double zlo = s_.cell.lo[2];
+  const int nt = thread_count(s_.n);
   double u2 = 0;
-#pragma omp parallel for num_threads(thread_count(s_.n)) schedule(static) reduction(max : u2)
-  for (size_t i = 0; i < 3 * s_.n; i += 3) {
-    const double dx = x[i] - h[i] - e * (h[i + 2] - zlo), dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
-    u2 = std::max(u2, dx * dx + dy * dy + dz * dz);
+#pragma omp parallel num_threads(nt) reduction(max : u2)
+  {
+    const auto [g0, g1] = grains_of(omp_get_thread_num(), nt);
+    for (size_t i = 3 * g0; i < 3 * g1; i += 3) {
+      const double dx = x[i] - h[i] - e * (h[i + 2] - zlo), dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
+      u2 = std::max(u2, dx * dx + dy * dy + dz * dz);
+    }
   }
   const double u = std::sqrt(u2);
   return 2 * u + std::fabs(e) * (2 * r_max_ + skin + 2 * u) >= skin;
+}
+
+std::pair<size_t, size_t> Engine::grains_of(int t, int nt) const {
+  // The force evaluation's split, so that each thread keeps finding its grains in its cache.
+  const std::vector<size_t>& g = scratch_.grains;
+  const auto u = static_cast<size_t>(t), m = static_cast<size_t>(nt);
+  if (g.size() == m + 1 && g[m] == s_.n) return {g[u], g[u + 1]};
+  return {s_.n * u / m, s_.n * (u + 1) / m};
 }
 
 bool Engine::must_rebuild() const {
@@ -133,7 +147,6 @@ void Engine::prepare_integration() {
 }
 
 void Engine::kick_drift(int nt, bool drift) {
-  const size_t m = 3 * s_.n;
   double* __restrict v = s_.v.data();
   double* __restrict x = s_.x.data();
   double* __restrict w = s_.omega.data();
@@ -144,18 +157,22 @@ void Engine::kick_drift(int nt, bool drift) {
   const double dtv = model_.dt;
   const bool rot = model_.friction();
   // One loop, one barrier: v, x and omega of a component are independent of the others.
-  if (rot) {
-#pragma omp parallel for simd num_threads(nt) schedule(static)
-    for (size_t k = 0; k < m; ++k) {
-      v[k] += dtfm[k] * f[k];
-      if (drift) x[k] += dtv * v[k];
-      w[k] += dtir[k] * tq[k];
-    }
-  } else {
-#pragma omp parallel for simd num_threads(nt) schedule(static)
-    for (size_t k = 0; k < m; ++k) {
-      v[k] += dtfm[k] * f[k];
-      if (drift) x[k] += dtv * v[k];
+#pragma omp parallel num_threads(nt)
+  {
+    const auto [g0, g1] = grains_of(omp_get_thread_num(), nt);
+    if (rot) {
+#pragma omp simd
+      for (size_t k = 3 * g0; k < 3 * g1; ++k) {
+        v[k] += dtfm[k] * f[k];
+        if (drift) x[k] += dtv * v[k];
+        w[k] += dtir[k] * tq[k];
+      }
+    } else {
+#pragma omp simd
+      for (size_t k = 3 * g0; k < 3 * g1; ++k) {
+        v[k] += dtfm[k] * f[k];
+        if (drift) x[k] += dtv * v[k];
+      }
     }
   }
 }

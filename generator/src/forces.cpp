@@ -15,8 +15,8 @@
 namespace grantraj::gen {
 namespace {
 
-// Per touching pair, columns of ContactScratch::a (structure of arrays, stride = capacity).
-enum Col { DX, DY, DZ, RSQ, VR1, VR2, VR3, WS1, WS2, WS3, RS, MEFF, S1, S2, S3, FX, FY, FZ, T1, T2, T3, SL, NCOL };
+// Per touching pair of a block, columns of ContactScratch::Thread::a (stride kBlock).
+enum Col { DX, DY, DZ, RSQ, VR1, VR2, VR3, WS1, WS2, WS3, RS, MEFF, S1, S2, S3, SL, FX, FY, FZ, T1, T2, T3, NCOL };
 
 struct ShiftTable {
   double x[27], y[27], z[27], vx[27];
@@ -47,8 +47,6 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
   uint8_t* __restrict touching = pl.touching.data();
   double* __restrict hist = pl.history.data();
   uint32_t* __restrict wp = w.pair.data();
-  uint32_t* __restrict wi = w.i.data();
-  uint32_t* __restrict wj = w.j.data();
   double* __restrict a = w.a.data();
   double* __restrict adx = a + DX * cap;
   double* __restrict ady = a + DY * cap;
@@ -74,8 +72,6 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
     }
     touching[p] = touch;
     wp[nt] = static_cast<uint32_t>(p);
-    wi[nt] = i;
-    wj[nt] = j;
     adx[nt] = dx;
     ady[nt] = dy;
     adz[nt] = dz;
@@ -98,7 +94,7 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
   double* __restrict as2 = a + S2 * cap;
   double* __restrict as3 = a + S3 * cap;
   for (size_t k = 0; k < nt; ++k) {
-    const uint32_t i = wi[k], j = wj[k], p = wp[k];
+    const uint32_t p = wp[k], i = pi[p], j = pj[p];
     avr1[k] = v[3 * i] - (v[3 * j] + t.vx[code[p]]);
     avr2[k] = v[3 * i + 1] - v[3 * j + 1];
     avr3[k] = v[3 * i + 2] - v[3 * j + 2];
@@ -218,55 +214,49 @@ GRANTRAJ_VECTOR_CLONES void contact_law(const ContactModel& m, const PairList& p
   }
 }
 
-// Pass 3: forces and torques onto the grains, in pair order. A partner outside this
-// thread's range is left for later (in `far`), so that no two threads write one grain;
-// the far forces are added after the barrier, in thread order.
+// Pass 3, for the grains of one block: force and torque from their own pairs (as i) in
+// pair order; each contact's share for its partner j listed for the thread that owns j;
+// the history back to the pairs; the block's sums when asked for.
 template <bool Friction, bool Uniform, bool Tally>
-void scatter(const ContactModel& m, System& s, PairList& pl, ContactScratch::Thread& w, size_t count, size_t lo,
-             size_t hi) {
+void finish_block(const ContactModel& m, System& s, PairList& pl, ContactScratch::Thread& w, const uint8_t* owner,
+                  size_t g0, size_t g1, size_t count, ContactTally* tally) {
   constexpr size_t cap = ContactScratch::kBlock;
   const double* __restrict a = w.a.data();
-  const double* __restrict rad = s.radius.data();
-  const uint32_t* __restrict wi = w.i.data();
-  const uint32_t* __restrict wj = w.j.data();
   const uint32_t* __restrict wp = w.pair.data();
+  const uint32_t* __restrict pi = pl.i.data();
+  const uint32_t* __restrict pj = pl.j.data();
+  const double* __restrict rad = s.radius.data();
   double* __restrict hist = pl.history.data();
   double* __restrict f = s.f.data();
   double* __restrict tq = s.torque.data();
-  ContactTally& t = w.tally;
+  std::fill(f + 3 * g0, f + 3 * g1, 0.0);
+  if constexpr (Friction) std::fill(tq + 3 * g0, tq + 3 * g1, 0.0);
   for (size_t k = 0; k < count; ++k) {
-    const uint32_t i = wi[k], j = wj[k];
+    const uint32_t p = wp[k], i = pi[p], j = pj[p];
     const double fx = a[FX * cap + k], fy = a[FY * cap + k], fz = a[FZ * cap + k];
-    const bool local = j >= lo && j < hi;
     f[3 * i] += fx;
     f[3 * i + 1] += fy;
     f[3 * i + 2] += fz;
-    if (local) {
-      f[3 * j] -= fx;
-      f[3 * j + 1] -= fy;
-      f[3 * j + 2] -= fz;
-    }
+    ContactScratch::Partner& e = w.to[owner[j]].emplace_back();
+    e.j = j;
+    e.f[0] = fx;
+    e.f[1] = fy;
+    e.f[2] = fz;
     if constexpr (Friction) {
-      const uint32_t p = wp[k];
+      const double t1 = a[T1 * cap + k], t2 = a[T2 * cap + k], t3 = a[T3 * cap + k];
+      const double ri = rad[i];
+      tq[3 * i] -= ri * t1;
+      tq[3 * i + 1] -= ri * t2;
+      tq[3 * i + 2] -= ri * t3;
+      e.t[0] = t1;
+      e.t[1] = t2;
+      e.t[2] = t3;
       hist[3 * p] = a[S1 * cap + k];
       hist[3 * p + 1] = a[S2 * cap + k];
       hist[3 * p + 2] = a[S3 * cap + k];
-      const double tor1 = a[T1 * cap + k], tor2 = a[T2 * cap + k], tor3 = a[T3 * cap + k];
-      const double ri = rad[i], rj = rad[j];
-      tq[3 * i] -= ri * tor1;
-      tq[3 * i + 1] -= ri * tor2;
-      tq[3 * i + 2] -= ri * tor3;
-      if (local) {
-        tq[3 * j] -= rj * tor1;
-        tq[3 * j + 1] -= rj * tor2;
-        tq[3 * j + 2] -= rj * tor3;
-      } else {
-        w.far.push_back({j, {fx, fy, fz}, {rj * tor1, rj * tor2, rj * tor3}});
-      }
-    } else if (!local) {
-      w.far.push_back({j, {fx, fy, fz}, {0, 0, 0}});
     }
     if constexpr (Tally) {
+      ContactTally& t = *tally;
       const double delx = a[DX * cap + k], dely = a[DY * cap + k], delz = a[DZ * cap + k];
       t.virial[0] += delx * fx;
       t.virial[1] += dely * fy;
@@ -288,72 +278,72 @@ void scatter(const ContactModel& m, System& s, PairList& pl, ContactScratch::Thr
   }
 }
 
-// The far forces onto the grains [lo, hi), by the thread that owns them: list after
-// list in thread order, so every grain gets its terms in the same order as serially.
+// Pass 4, after the barrier: the partners' shares onto the grains of thread `me`, list by
+// list in thread order, so each grain gets them in pair order whatever the split.
 template <bool Friction>
-void apply_far(System& s, const std::vector<ContactScratch::Far>& far, size_t lo, size_t hi) {
-  for (const ContactScratch::Far& e : far) {
-    if (e.j < lo || e.j >= hi) continue;
-    for (int c = 0; c < 3; ++c) s.f[3 * e.j + c] -= e.f[c];
-    if constexpr (Friction)
-      for (int c = 0; c < 3; ++c) s.torque[3 * e.j + c] -= e.t[c];
-  }
+void add_partner_forces(System& s, const std::vector<ContactScratch::Thread>& threads, size_t me) {
+  const double* __restrict rad = s.radius.data();
+  double* __restrict f = s.f.data();
+  double* __restrict tq = s.torque.data();
+  for (const ContactScratch::Thread& from : threads)
+    for (const ContactScratch::Partner& e : from.to[me]) {
+      const uint32_t j = e.j;
+      f[3 * j] -= e.f[0];
+      f[3 * j + 1] -= e.f[1];
+      f[3 * j + 2] -= e.f[2];
+      if constexpr (Friction) {
+        const double rj = rad[j];
+        tq[3 * j] -= rj * e.t[0];
+        tq[3 * j + 1] -= rj * e.t[1];
+        tq[3 * j + 2] -= rj * e.t[2];
+      }
+    }
 }
 
 template <bool Friction, bool Damping, bool Uniform>
 void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally) {
-  constexpr size_t kBlock = ContactScratch::kBlock;
-  const size_t n = s.n, np = pl.size();
-  const int nt = thread_count(n);
+  const size_t nblocks = pl.block.size() - 1;
+  const int nt = thread_count(s.n);
   w.threads.resize(static_cast<size_t>(nt));
   for (ContactScratch::Thread& th : w.threads) {
-    if (th.pair.size() < kBlock) {
-      th.pair.resize(kBlock);
-      th.i.resize(kBlock);
-      th.j.resize(kBlock);
-      th.a.assign(NCOL * kBlock, 0.0);
+    if (th.pair.size() < ContactScratch::kBlock) {
+      th.pair.resize(ContactScratch::kBlock);
+      th.a.assign(NCOL * ContactScratch::kBlock, 0.0);
     }
-    th.far.clear();
-    th.tally = ContactTally{};
+    th.to.resize(static_cast<size_t>(nt));
+    for (std::vector<ContactScratch::Partner>& list : th.to) list.clear();
   }
-  // Ranges of grains with about equal numbers of pairs.
-  w.range.assign(static_cast<size_t>(nt) + 1, n);
-  w.range[0] = 0;
-  for (int t = 1; t < nt; ++t) {
-    const auto target = static_cast<uint32_t>(np * static_cast<size_t>(t) / static_cast<size_t>(nt));
-    w.range[t] = static_cast<size_t>(std::lower_bound(pl.offset.begin(), pl.offset.end(), target) - pl.offset.begin());
-    w.range[t] = std::clamp(w.range[t], w.range[t - 1], n);
-  }
+  w.tallies.assign(tally ? nblocks : 0, ContactTally{});
+  w.partition(nt, pl);
   const ShiftTable table(s.cell);
 #pragma omp parallel num_threads(nt)
   {
     const auto t = static_cast<size_t>(omp_get_thread_num());
     ContactScratch::Thread& th = w.threads[t];
-    const size_t lo = w.range[t], hi = w.range[t + 1];
-    // Each thread clears its own grains: before the barrier nobody else writes them.
-    std::fill(s.f.begin() + static_cast<std::ptrdiff_t>(3 * lo), s.f.begin() + static_cast<std::ptrdiff_t>(3 * hi), 0.0);
-    std::fill(s.torque.begin() + static_cast<std::ptrdiff_t>(3 * lo),
-              s.torque.begin() + static_cast<std::ptrdiff_t>(3 * hi), 0.0);
-    for (size_t p0 = pl.offset[lo], end = pl.offset[hi]; p0 < end; p0 += kBlock) {
-      const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, p0, std::min(end, p0 + kBlock), th);
+    const double start = omp_get_wtime();
+    for (size_t b = w.blocks[t]; b < w.blocks[t + 1]; ++b) {
+      const size_t g0 = pl.block[b], g1 = pl.block[b + 1];
+      const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, pl.offset[g0], pl.offset[g1], th);
       if (update)
         contact_law<Friction, Damping, Uniform, true>(m, pl, th.a.data(), count);
       else
         contact_law<Friction, Damping, Uniform, false>(m, pl, th.a.data(), count);
       if (tally)
-        scatter<Friction, Uniform, true>(m, s, pl, th, count, lo, hi);
+        finish_block<Friction, Uniform, true>(m, s, pl, th, w.owner.data(), g0, g1, count, &w.tallies[b]);
       else
-        scatter<Friction, Uniform, false>(m, s, pl, th, count, lo, hi);
+        finish_block<Friction, Uniform, false>(m, s, pl, th, w.owner.data(), g0, g1, count, nullptr);
     }
+    double busy = omp_get_wtime() - start;
     if (nt > 1) {
 #pragma omp barrier
-      for (const ContactScratch::Thread& other : w.threads) apply_far<Friction>(s, other.far, lo, hi);
     }
+    const double resume = omp_get_wtime();
+    add_partner_forces<Friction>(s, w.threads, t);
+    th.busy += busy + (omp_get_wtime() - resume);
   }
   if (tally) {
     *tally = {};
-    for (const ContactScratch::Thread& th : w.threads) {
-      const ContactTally& t = th.tally;
+    for (const ContactTally& t : w.tallies) {
       for (int c = 0; c < 6; ++c) tally->virial[c] += t.virial[c];
       tally->elastic_energy += t.elastic_energy;
       tally->contacts += t.contacts;
@@ -372,6 +362,40 @@ void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, 
 }
 
 }  // namespace
+
+void ContactScratch::partition(int nt, const PairList& pl) {
+  constexpr int kWindow = 64;  // evaluations between re-balances
+  const auto m = static_cast<size_t>(nt);
+  if (share.size() != m) {
+    share.assign(m, 1.0 / nt);
+    calls = 0;
+    for (Thread& th : threads) th.busy = 0;
+  } else if (nt > 1 && ++calls == kWindow) {
+    // Each thread's speed in blocks per second; the next shares in proportion, half way.
+    double total = 0;
+    std::vector<double> speed(m);
+    for (size_t t = 0; t < m; ++t) total += speed[t] = share[t] / std::max(threads[t].busy, 1e-9);
+    for (size_t t = 0; t < m; ++t) {
+      share[t] = 0.5 * share[t] + 0.5 * speed[t] / total;
+      threads[t].busy = 0;
+    }
+    calls = 0;
+  }
+  const size_t nb = pl.block.size() - 1, n = pl.block.back();
+  blocks.assign(m + 1, nb);
+  grains.assign(m + 1, pl.block.back());
+  double cumulative = 0;
+  blocks[0] = 0;
+  grains[0] = 0;
+  for (size_t t = 1; t < m; ++t) {
+    cumulative += share[t - 1];
+    blocks[t] = std::clamp(static_cast<size_t>(std::lround(cumulative * static_cast<double>(nb))), blocks[t - 1], nb);
+    grains[t] = pl.block[blocks[t]];
+  }
+  owner.resize(n);
+  for (size_t t = 0; t < m; ++t) std::fill(owner.begin() + static_cast<std::ptrdiff_t>(grains[t]),
+                                           owner.begin() + static_cast<std::ptrdiff_t>(grains[t + 1]), static_cast<uint8_t>(t));
+}
 
 int thread_count(size_t n) { return std::clamp(static_cast<int>(n / 2048), 1, omp_get_max_threads()); }
 

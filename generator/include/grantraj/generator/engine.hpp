@@ -13,6 +13,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grantraj/generator/contacts.hpp"
@@ -76,6 +77,8 @@ class Engine {
   void flip();                 // apply the pending flip: new tilt, image_flip, remap, rebuild
   void prepare_integration();
   void kick_drift(int threads, bool drift);
+  //! Thread t's grains (of nt): those it takes in the force evaluation.
+  std::pair<size_t, size_t> grains_of(int t, int nt) const;
   void integrate_nonaffine_end();
   void unwrapped(size_t i, double* xu) const;
 

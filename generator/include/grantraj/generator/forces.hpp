@@ -35,30 +35,39 @@ struct ContactTally {
 //! where a step is too short to share (a barrier costs more than it saves).
 int thread_count(size_t n);
 
-//! Working arrays of the three passes (distance test, contact law, scatter), kept
-//! between steps so that a step allocates nothing. The passes run block by block over
-//! kBlock candidate pairs, so that these arrays stay in cache.
+//! Working arrays of the force evaluation, kept between steps so that a step allocates
+//! nothing, and the split of the work between threads. The pairs are taken in blocks of
+//! whole grains (PairList::block); a thread takes a run of blocks, and its share follows
+//! the measured speed of each thread (the cores of a VM can differ by 1.6x). No sum
+//! depends on the split, so the results are the same bits for any split and thread count.
 struct ContactScratch {
-  static constexpr size_t kBlock = 512;
-  //! A force (and torque) on a grain outside the thread's range, added after the barrier.
-  struct Far {
+  static constexpr size_t kBlock = 512;  //!< most pairs in a block
+  //! A contact's force and torque term, for its partner j (added after the barrier).
+  struct Partner {
     uint32_t j;
     double f[3], t[3];
   };
   struct Thread {
-    std::vector<uint32_t> pair, i, j;  // touching pairs of the block, compacted
-    std::vector<double> a;             // per touching pair: geometry, velocities, results
-    std::vector<Far> far;
-    ContactTally tally;
+    std::vector<uint32_t> pair;            // touching pairs of the block, compacted
+    std::vector<double> a;                 // per touching pair: geometry, velocities, results
+    std::vector<std::vector<Partner>> to;  // [thread owning j]: in pair order
+    double busy = 0;                       // seconds of work since the last re-balance
   };
   std::vector<Thread> threads;
-  std::vector<size_t> range;  // thread t owns grains range[t] .. range[t+1]
+  std::vector<ContactTally> tallies;  // one per block, summed in block order
+  std::vector<double> share;          // fraction of the blocks each thread takes
+  std::vector<size_t> blocks;         // thread t takes blocks blocks[t] .. blocks[t+1]
+  std::vector<size_t> grains;         // and so grains grains[t] .. grains[t+1]
+  std::vector<uint8_t> owner;         // [N]: the thread that takes each grain
+  int calls = 0;                      // evaluations since the last re-balance
+  //! Sets blocks, grains and owner for nt threads, re-balancing the shares now and then.
+  void partition(int nt, const PairList& pl);
 };
 
 //! f and torque := contact forces at the current x, v, omega and cell. update_history =
-//! false is LAMMPS's setup evaluation (shearupdate = 0). tally may be null. Threads
-//! (OpenMP) own contiguous ranges of grains; for one thread count the sums are
-//! always taken in the same order, so results are reproducible.
+//! false is LAMMPS's setup evaluation (shearupdate = 0). tally may be null. Every
+//! grain's sum is taken in one order (its pairs as i, then as j, each in pair order),
+//! whichever thread computes what, so results are the same bits for any thread count.
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, ContactScratch& scratch,
                     bool update_history, ContactTally* tally);
 //! The same with a scratch of its own (tests).

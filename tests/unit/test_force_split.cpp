@@ -1,0 +1,113 @@
+// The force evaluation's split between threads: every grain sums its contacts in one
+// order, so forces, torques, history and the tallies are the same bits for any thread
+// count and any split of the blocks (the split follows measured speed, so it varies from
+// run to run), and so is a sheared trajectory.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstdio>
+#include <vector>
+
+#include "grantraj/generator/engine.hpp"
+#include "grantraj/generator/forces.hpp"
+#include "grantraj/generator/initial_state.hpp"
+
+using namespace grantraj::gen;
+
+namespace {
+
+// Dense, polydisperse, spinning and overlapping: about 7400 grains, enough for 3 threads
+// (thread_count gives one per 2048 grains), with some 1.6 contacts per grain.
+System make_dense_state() {
+  Scene sc;
+  sc.L = 19;
+  sc.phi = 0.57;
+  sc.shear_rate = 0.01;
+  sc.seed = 11;
+  System s = make_initial_state(sc);
+  for (double& r : s.radius) r *= 1.015;
+  Random rng(2);
+  for (double& w : s.omega) w = 0.1 * rng.normal();
+  return s;
+}
+
+const System& dense_state() {
+  static const System s = make_dense_state();  // some seconds: made once for both tests
+  return s;
+}
+
+struct Forces {
+  std::vector<double> f, torque, history;
+  ContactTally tally;
+};
+
+// Three evaluations (history accumulating) with `threads` threads, the blocks split by `share`.
+Forces evaluate(const System& s0, const PairList& pl0, int threads, std::vector<double> share) {
+  System s = s0;
+  PairList pl = pl0;
+  ContactModel m;
+  m.gamma_n = 0.3;
+  ContactScratch w;
+  omp_set_num_threads(threads);
+  Forces out;
+  for (int k = 0; k < 3; ++k) {
+    w.share = share;  // partition() keeps a share of the right size (and re-balances only every 64 calls)
+    compute_forces(m, s, pl, w, true, &out.tally);
+  }
+  EXPECT_EQ(w.blocks.size(), share.size() + 1);
+  out.f = s.f;
+  out.torque = s.torque;
+  out.history = pl.history;
+  return out;
+}
+
+}  // namespace
+
+TEST(ForceSplit, SameBitsForAnyThreadCountAndSplit) {
+  const System& s = dense_state();
+  ASSERT_GE(s.n / 2048, 3u);
+  PairList old, pl;
+  build_pairs(s, 0.1, true, old, pl);
+  const Forces ref = evaluate(s, pl, 1, {1.0});
+  std::printf("N %zu, %zu pairs in %zu blocks, %zu contacts, %zu sliding\n", s.n, pl.size(), pl.block.size() - 1,
+              ref.tally.contacts, ref.tally.sliding);
+  ASSERT_GT(ref.tally.contacts, s.n);
+  ASSERT_GT(ref.tally.sliding, 0u);
+  const std::vector<std::vector<double>> splits = {{0.5, 0.5}, {0.1, 0.9}, {0.97, 0.03}, {0.2, 0.3, 0.5}, {0.0, 0.6, 0.4}};
+  for (const std::vector<double>& share : splits) {
+    const Forces got = evaluate(s, pl, static_cast<int>(share.size()), share);
+    EXPECT_EQ(got.f, ref.f) << share.size() << " threads, first share " << share[0];
+    EXPECT_EQ(got.torque, ref.torque) << share.size() << " threads, first share " << share[0];
+    EXPECT_EQ(got.history, ref.history) << share.size() << " threads, first share " << share[0];
+    EXPECT_EQ(got.tally.virial, ref.tally.virial);
+    EXPECT_EQ(got.tally.elastic_energy, ref.tally.elastic_energy);
+    EXPECT_EQ(got.tally.contacts, ref.tally.contacts);
+    EXPECT_EQ(got.tally.max_overlap, ref.tally.max_overlap);
+  }
+  omp_set_num_threads(1);
+}
+
+TEST(ForceSplit, ShearedTrajectoryIsTheSameForOneTwoAndThreeThreads) {
+  // 400 steps at a shear rate of 0.01 with history, damping and re-balancing splits
+  // (every 64 evaluations): positions, velocities and spins bit for bit.
+  const System& s0 = dense_state();
+  ContactModel m;
+  m.gamma_n = 0.3;
+  std::vector<System> runs;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    System s = s0;
+    for (double& r : s.radius) r /= 1.015;
+    Engine e(m, 0.01, 0.2, s);
+    e.begin_segment(400);
+    for (int k = 0; k < 400; ++k) e.step();
+    EXPECT_GT(e.refilters(), 2) << threads;
+    runs.push_back(s);
+  }
+  omp_set_num_threads(1);
+  for (size_t r = 1; r < runs.size(); ++r) {
+    EXPECT_EQ(runs[r].x, runs[0].x) << r + 1 << " threads";
+    EXPECT_EQ(runs[r].v, runs[0].v) << r + 1 << " threads";
+    EXPECT_EQ(runs[r].omega, runs[0].omega) << r + 1 << " threads";
+  }
+}
