@@ -26,6 +26,7 @@ Engine::Engine(ContactModel model, double shear_rate, double skin, System& s, Re
 }
 
 void Engine::begin_segment(int64_t nsteps) {
+  settle();  // the setup evaluation below replaces the forces the pending kick needs
   seg_begin_ = s_.step;
   seg_end_ = s_.step + nsteps;
   tilt_start_ = s_.cell.xz;
@@ -146,7 +147,7 @@ void Engine::prepare_integration() {
     }
 }
 
-void Engine::kick_drift(int nt, bool drift) {
+void Engine::kick_drift(int nt, bool drift, bool twice) {
   double* __restrict v = s_.v.data();
   double* __restrict x = s_.x.data();
   double* __restrict w = s_.omega.data();
@@ -157,24 +158,38 @@ void Engine::kick_drift(int nt, bool drift) {
   const double dtv = model_.dt;
   const bool rot = model_.friction();
   // One loop, one barrier: v, x and omega of a component are independent of the others.
+  // Twice: v += a; v += a, each rounded as two separate kicks are.
 #pragma omp parallel num_threads(nt)
   {
     const auto [g0, g1] = grains_of(omp_get_thread_num(), nt);
     if (rot) {
 #pragma omp simd
       for (size_t k = 3 * g0; k < 3 * g1; ++k) {
-        v[k] += dtfm[k] * f[k];
-        if (drift) x[k] += dtv * v[k];
-        w[k] += dtir[k] * tq[k];
+        double vk = v[k] + dtfm[k] * f[k], wk = w[k] + dtir[k] * tq[k];
+        if (twice) {
+          vk += dtfm[k] * f[k];
+          wk += dtir[k] * tq[k];
+        }
+        v[k] = vk;
+        w[k] = wk;
+        if (drift) x[k] += dtv * vk;
       }
     } else {
 #pragma omp simd
       for (size_t k = 3 * g0; k < 3 * g1; ++k) {
-        v[k] += dtfm[k] * f[k];
-        if (drift) x[k] += dtv * v[k];
+        double vk = v[k] + dtfm[k] * f[k];
+        if (twice) vk += dtfm[k] * f[k];
+        v[k] = vk;
+        if (drift) x[k] += dtv * vk;
       }
     }
   }
+}
+
+void Engine::settle() {
+  if (!kick_pending_) return;
+  kick_drift(thread_count(s_.n), false, false);
+  kick_pending_ = false;
 }
 
 void Engine::flip() {
@@ -188,12 +203,13 @@ void Engine::flip() {
   rebuild();
 }
 
-void Engine::step(ContactTally* tally) {
+void Engine::step(ContactTally* tally, bool settle) {
   if (dtfm_.size() != 3 * s_.n) prepare_integration();
   ++s_.step;
   s_.time = static_cast<double>(s_.step) * model_.dt;
   const int nt = thread_count(s_.n);
-  kick_drift(nt, true);
+  kick_drift(nt, true, kick_pending_);
+  kick_pending_ = false;
   if (method_ == ShearMethod::lees_edwards) lees_edwards_offset();
   if (flip_pending_) {
     flip();
@@ -208,7 +224,10 @@ void Engine::step(ContactTally* tally) {
     }
   }
   compute_forces(model_, s_, pairs_, scratch_, true, tally);
-  kick_drift(nt, false);
+  if (settle)
+    kick_drift(nt, false, false);
+  else
+    kick_pending_ = true;
   if (method_ == ShearMethod::deform) end_of_step();
   if (nonaffine_) integrate_nonaffine_end();
 }

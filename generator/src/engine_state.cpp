@@ -2,6 +2,7 @@
 // checkpoint is for resuming on the same kind of machine, not for archiving).
 #include <algorithm>
 #include <cstring>
+#include <stdexcept>
 
 #include "grantraj/error.hpp"
 #include "grantraj/generator/engine.hpp"
@@ -115,6 +116,7 @@ void Engine::fields(Self& e, Archive& a) {
 }
 
 std::vector<char> Engine::save_state() const {
+  if (kick_pending_) throw std::logic_error("Engine::save_state with a half kick pending: settle() first");
   std::vector<char> b(kMagic, kMagic + 8);
   Writer w(b);
   w.pod<uint64_t>(s_.n);

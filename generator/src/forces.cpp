@@ -231,13 +231,21 @@ void finish_block(const ContactModel& m, System& s, PairList& pl, ContactScratch
   double* __restrict tq = s.torque.data();
   std::fill(f + 3 * g0, f + 3 * g1, 0.0);
   if constexpr (Friction) std::fill(tq + 3 * g0, tq + 3 * g1, 0.0);
+  // Room for every contact in every list, then raw pointers: push_back would reload the
+  // vectors' ends after each store.
+  ContactScratch::Partner* end[ContactScratch::kMaxThreads];
+  for (size_t t = 0; t < w.to.size(); ++t) {
+    ContactScratch::Partners& list = w.to[t];
+    if (list.buf.size() < list.used + count) list.buf.resize(2 * (list.used + count));
+    end[t] = list.buf.data() + list.used;
+  }
   for (size_t k = 0; k < count; ++k) {
     const uint32_t p = wp[k], i = pi[p], j = pj[p];
     const double fx = a[FX * cap + k], fy = a[FY * cap + k], fz = a[FZ * cap + k];
     f[3 * i] += fx;
     f[3 * i + 1] += fy;
     f[3 * i + 2] += fz;
-    ContactScratch::Partner& e = w.to[owner[j]].emplace_back();
+    ContactScratch::Partner& e = *end[owner[j]]++;
     e.j = j;
     e.f[0] = fx;
     e.f[1] = fy;
@@ -276,6 +284,7 @@ void finish_block(const ContactModel& m, System& s, PairList& pl, ContactScratch
       t.max_overlap = std::max(t.max_overlap, overlap / rs);
     }
   }
+  for (size_t t = 0; t < w.to.size(); ++t) w.to[t].used = static_cast<size_t>(end[t] - w.to[t].buf.data());
 }
 
 // Pass 4, after the barrier: the partners' shares onto the grains of thread `me`, list by
@@ -286,7 +295,8 @@ void add_partner_forces(System& s, const std::vector<ContactScratch::Thread>& th
   double* __restrict f = s.f.data();
   double* __restrict tq = s.torque.data();
   for (const ContactScratch::Thread& from : threads)
-    for (const ContactScratch::Partner& e : from.to[me]) {
+    for (size_t k = 0; k < from.to[me].used; ++k) {
+      const ContactScratch::Partner& e = from.to[me].buf[k];
       const uint32_t j = e.j;
       f[3 * j] -= e.f[0];
       f[3 * j + 1] -= e.f[1];
@@ -311,7 +321,7 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
       th.a.assign(NCOL * ContactScratch::kBlock, 0.0);
     }
     th.to.resize(static_cast<size_t>(nt));
-    for (std::vector<ContactScratch::Partner>& list : th.to) list.clear();
+    for (ContactScratch::Partners& list : th.to) list.used = 0;
   }
   w.tallies.assign(tally ? nblocks : 0, ContactTally{});
   w.partition(nt, pl);
@@ -364,21 +374,25 @@ void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, 
 }  // namespace
 
 void ContactScratch::partition(int nt, const PairList& pl) {
-  constexpr int kWindow = 64;  // evaluations between re-balances
+  // Re-balanced from the work times of a window of evaluations, a quarter of the way to
+  // equal times and by at most 0.02 at once: a VM's pauses make single windows noisy.
+  constexpr int kWindow = 256;
   const auto m = static_cast<size_t>(nt);
   if (share.size() != m) {
     share.assign(m, 1.0 / nt);
     calls = 0;
     for (Thread& th : threads) th.busy = 0;
   } else if (nt > 1 && ++calls == kWindow) {
-    // Each thread's speed in blocks per second; the next shares in proportion, half way.
     double total = 0;
-    std::vector<double> speed(m);
+    std::vector<double> speed(m);  // blocks per second
     for (size_t t = 0; t < m; ++t) total += speed[t] = share[t] / std::max(threads[t].busy, 1e-9);
+    double sum = 0;
     for (size_t t = 0; t < m; ++t) {
-      share[t] = 0.5 * share[t] + 0.5 * speed[t] / total;
+      share[t] += std::clamp(0.25 * (speed[t] / total - share[t]), -0.02, 0.02);
+      sum += share[t];
       threads[t].busy = 0;
     }
+    for (double& f : share) f = std::max(f / sum, 0.02 / nt);  // a share of 0 could never recover
     calls = 0;
   }
   const size_t nb = pl.block.size() - 1, n = pl.block.back();
@@ -397,7 +411,9 @@ void ContactScratch::partition(int nt, const PairList& pl) {
                                            owner.begin() + static_cast<std::ptrdiff_t>(grains[t + 1]), static_cast<uint8_t>(t));
 }
 
-int thread_count(size_t n) { return std::clamp(static_cast<int>(n / 2048), 1, omp_get_max_threads()); }
+int thread_count(size_t n) {
+  return std::clamp(static_cast<int>(n / 2048), 1, std::min(omp_get_max_threads(), ContactScratch::kMaxThreads));
+}
 
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, ContactScratch& w, bool update_history,
                     ContactTally* tally) {

@@ -771,6 +771,7 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
   } temp_guard(to_file ? std::string() : part);
 
   const auto checkpoint = [&] {
+    e.settle();
     Checkpoint c;
     c.engine = e.save_state();
     c.grains = s.n;
@@ -843,7 +844,8 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
       const bool frame = seg.record && next % every == 0;
       const bool check = frame || next % kCheckEvery == 0;
       ContactTally t;
-      e.step(check ? &t : nullptr);
+      // Unobserved steps leave their last half kick to the next one (Engine::step).
+      e.step(check ? &t : nullptr, check || static_cast<bool>(opt.after_step));
       ++steps_run;
       if (opt.after_step) opt.after_step(s);
       if (check)
@@ -879,6 +881,7 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
       }
     }
   }
+  e.settle();
   progress.finish();
   rep.stepping_seconds = std::chrono::duration<double>(clock::now() - t_loop).count();
   pf->close();

@@ -43,7 +43,13 @@ class Engine {
   //! forces are re-evaluated (without history update) from the current state.
   void begin_segment(int64_t nsteps);
   //! One step; with a tally, the contact sums of this step's force evaluation.
-  void step(ContactTally* tally = nullptr);
+  //! settle = false leaves the step's final half kick of v and omega pending, to be done
+  //! in one pass with the next step's first (the same arithmetic: bit for bit the same
+  //! trajectory, one pass over the arrays fewer); v and omega are then half a step
+  //! behind until settle().
+  void step(ContactTally* tally = nullptr, bool settle = true);
+  //! The pending half kick, if any: v and omega at the end of the last step.
+  void settle();
 
   int64_t rebuilds() const { return rebuilds_; }  //!< binned (outer) list builds
   int64_t refilters() const { return refilters_; }  //!< inner list filterings
@@ -76,7 +82,7 @@ class Engine {
   bool schedule_flip(double tilt);  // a tilt beyond +-Lx/2: sets the pending flip, true
   void flip();                 // apply the pending flip: new tilt, image_flip, remap, rebuild
   void prepare_integration();
-  void kick_drift(int threads, bool drift);
+  void kick_drift(int threads, bool drift, bool twice);  // twice: a pending half kick first
   //! Thread t's grains (of nt): those it takes in the force evaluation.
   std::pair<size_t, size_t> grains_of(int t, int nt) const;
   void integrate_nonaffine_end();
@@ -91,6 +97,7 @@ class Engine {
   System& s_;
   PairList pairs_, spare_;
   ContactScratch scratch_;
+  bool kick_pending_ = false;  // the last step's final half kick (step with settle = false)
   std::vector<double> xhold_, xhold_inner_;
   double xz_hold_inner_ = 0;
   double inner_skin_ = 0;

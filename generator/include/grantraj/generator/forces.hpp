@@ -42,15 +42,20 @@ int thread_count(size_t n);
 //! depends on the split, so the results are the same bits for any split and thread count.
 struct ContactScratch {
   static constexpr size_t kBlock = 512;  //!< most pairs in a block
+  static constexpr int kMaxThreads = 64;
   //! A contact's force and torque term, for its partner j (added after the barrier).
   struct Partner {
     uint32_t j;
     double f[3], t[3];
   };
+  struct Partners {
+    std::vector<Partner> buf;
+    size_t used = 0;
+  };
   struct Thread {
-    std::vector<uint32_t> pair;            // touching pairs of the block, compacted
-    std::vector<double> a;                 // per touching pair: geometry, velocities, results
-    std::vector<std::vector<Partner>> to;  // [thread owning j]: in pair order
+    std::vector<uint32_t> pair;  // touching pairs of the block, compacted
+    std::vector<double> a;       // per touching pair: geometry, velocities, results
+    std::vector<Partners> to;    // [thread owning j]: in pair order
     double busy = 0;                       // seconds of work since the last re-balance
   };
   std::vector<Thread> threads;
