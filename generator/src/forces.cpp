@@ -16,6 +16,9 @@ namespace grantraj::gen {
 namespace {
 
 // Per touching pair of a block, columns of ContactScratch::Thread::a (stride kBlock).
+// Columns kStride apart: 4 KiB apart they would alias in the load/store unit's 4 KiB
+// disambiguation, every load of one column waiting on the stores to another.
+constexpr size_t kStride = ContactScratch::kBlock + 8;
 enum Col { DX, DY, DZ, RSQ, VR1, VR2, VR3, WS1, WS2, WS3, RS, MEFF, S1, S2, S3, SL, FX, FY, FZ, T1, T2, T3, NCOL };
 
 struct ShiftTable {
@@ -36,7 +39,7 @@ struct ShiftTable {
 template <bool Friction, bool Uniform>
 size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1,
                       ContactScratch::Thread& w) {
-  constexpr size_t cap = ContactScratch::kBlock;
+  constexpr size_t cap = kStride;
   // Raw restrict pointers: through std::vector members the compiler would reload every
   // base pointer after each store.
   const double* __restrict x = s.x.data();
@@ -125,7 +128,7 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
 // multiply-adds, so every lane rounds as the SSE2 code (and LAMMPS) does.
 template <bool Friction, bool Damping, bool Uniform, bool Update>
 GRANTRAJ_VECTOR_CLONES void contact_law(const ContactModel& m, const PairList& pl, double* __restrict a, size_t k1) {
-  constexpr size_t cap = ContactScratch::kBlock;
+  constexpr size_t cap = kStride;
   const double rs0 = pl.radsum0, meff0 = pl.meff0;
   const double kn = m.kn, kt = m.kt, gamman = m.gamma_n, xmu = m.mu, dt = m.dt;
   double* __restrict dxa = a + DX * cap;
@@ -220,7 +223,7 @@ GRANTRAJ_VECTOR_CLONES void contact_law(const ContactModel& m, const PairList& p
 template <bool Friction, bool Uniform, bool Tally>
 void finish_block(const ContactModel& m, System& s, PairList& pl, ContactScratch::Thread& w, const uint8_t* owner,
                   size_t g0, size_t g1, size_t count, ContactTally* tally) {
-  constexpr size_t cap = ContactScratch::kBlock;
+  constexpr size_t cap = kStride;
   const double* __restrict a = w.a.data();
   const uint32_t* __restrict wp = w.pair.data();
   const uint32_t* __restrict pi = pl.i.data();
@@ -318,7 +321,7 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
   for (ContactScratch::Thread& th : w.threads) {
     if (th.pair.size() < ContactScratch::kBlock) {
       th.pair.resize(ContactScratch::kBlock);
-      th.a.assign(NCOL * ContactScratch::kBlock, 0.0);
+      th.a.assign(NCOL * kStride, 0.0);
     }
     th.to.resize(static_cast<size_t>(nt));
     for (ContactScratch::Partners& list : th.to) list.used = 0;
