@@ -1,5 +1,7 @@
 #include "grantraj/generator/contacts.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -60,37 +62,55 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
     for (size_t i = 0; i < n; ++i) members[fill[bin_of[i]]++] = static_cast<uint32_t>(i);
   }
 
+  // Each thread lists the pairs of a contiguous range of grains; the lists, joined in
+  // thread order, are the serial list (the same for any thread count).
+  const int nt = thread_count(n);
+  std::vector<std::vector<uint32_t>> part_j(static_cast<size_t>(nt));
+  std::vector<std::vector<int8_t>> part_shift(static_cast<size_t>(nt));
   out.offset.assign(n + 1, 0);
-  out.j.clear();
-  out.shift.clear();
-  for (size_t i = 0; i < n; ++i) {
-    const int b = bin_of[i];
-    const int bx = b % nb[0], by = (b / nb[0]) % nb[1], bz = b / (nb[0] * nb[1]);
-    const double* xi = &s.x[3 * i];
-    const double ri = s.radius[i];
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int cx = bx + dx, cy = by + dy, cz = bz + dz;
-          const int sx = floor_div(cx, nb[0]), sy = floor_div(cy, nb[1]), sz = floor_div(cz, nb[2]);
-          const int nbin = ((cz - sz * nb[2]) * nb[1] + (cy - sy * nb[1])) * nb[0] + (cx - sx * nb[0]);
-          const double shx = sx * c.L[0] + sz * c.xz, shy = sy * c.L[1], shz = sz * c.L[2];
-          for (uint32_t m = start[nbin]; m < start[nbin + 1]; ++m) {
-            const uint32_t j = members[m];
-            if (j <= i) continue;
-            const double ddx = xi[0] - (s.x[3 * j] + shx);
-            const double ddy = xi[1] - (s.x[3 * j + 1] + shy);
-            const double ddz = xi[2] - (s.x[3 * j + 2] + shz);
-            const double cut = ri + s.radius[j] + skin;
-            if (ddx * ddx + ddy * ddy + ddz * ddz <= cut * cut) {
-              out.j.push_back(j);
-              out.shift.push_back(static_cast<int8_t>(sx));
-              out.shift.push_back(static_cast<int8_t>(sy));
-              out.shift.push_back(static_cast<int8_t>(sz));
+#pragma omp parallel num_threads(nt)
+  {
+    const auto t = static_cast<size_t>(omp_get_thread_num());
+    std::vector<uint32_t>& pj = part_j[t];
+    std::vector<int8_t>& ps = part_shift[t];
+    const size_t i0 = n * t / static_cast<size_t>(nt), i1 = n * (t + 1) / static_cast<size_t>(nt);
+    for (size_t i = i0; i < i1; ++i) {
+      const size_t before = pj.size();
+      const int b = bin_of[i];
+      const int bx = b % nb[0], by = (b / nb[0]) % nb[1], bz = b / (nb[0] * nb[1]);
+      const double* xi = &s.x[3 * i];
+      const double ri = s.radius[i];
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int cx = bx + dx, cy = by + dy, cz = bz + dz;
+            const int sx = floor_div(cx, nb[0]), sy = floor_div(cy, nb[1]), sz = floor_div(cz, nb[2]);
+            const int nbin = ((cz - sz * nb[2]) * nb[1] + (cy - sy * nb[1])) * nb[0] + (cx - sx * nb[0]);
+            const double shx = sx * c.L[0] + sz * c.xz, shy = sy * c.L[1], shz = sz * c.L[2];
+            for (uint32_t m = start[nbin]; m < start[nbin + 1]; ++m) {
+              const uint32_t j = members[m];
+              if (j <= i) continue;
+              const double ddx = xi[0] - (s.x[3 * j] + shx);
+              const double ddy = xi[1] - (s.x[3 * j + 1] + shy);
+              const double ddz = xi[2] - (s.x[3 * j + 2] + shz);
+              const double cut = ri + s.radius[j] + skin;
+              if (ddx * ddx + ddy * ddy + ddz * ddz <= cut * cut) {
+                pj.push_back(j);
+                ps.push_back(static_cast<int8_t>(sx));
+                ps.push_back(static_cast<int8_t>(sy));
+                ps.push_back(static_cast<int8_t>(sz));
+              }
             }
           }
-        }
-    out.offset[i + 1] = static_cast<uint32_t>(out.j.size());
+      out.offset[i + 1] = static_cast<uint32_t>(pj.size() - before);
+    }
+  }
+  for (size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
+  out.j.clear();
+  out.shift.clear();
+  for (size_t t = 0; t < part_j.size(); ++t) {
+    out.j.insert(out.j.end(), part_j[t].begin(), part_j[t].end());
+    out.shift.insert(out.shift.end(), part_shift[t].begin(), part_shift[t].end());
   }
 
   const size_t np = out.j.size();
@@ -174,7 +194,9 @@ void derive_pair_data(const System& s, PairList& pl) {
   pl.code.resize(np);
   pl.radsum.resize(np);
   pl.meff.resize(np);
-  for (size_t i = 0; i + 1 < pl.offset.size(); ++i)
+  const size_t n = pl.offset.empty() ? 0 : pl.offset.size() - 1;
+#pragma omp parallel for num_threads(thread_count(n)) schedule(static)
+  for (size_t i = 0; i < n; ++i)
     for (uint32_t p = pl.offset[i]; p < pl.offset[i + 1]; ++p) {
       const uint32_t j = pl.j[p];
       pl.i[p] = static_cast<uint32_t>(i);

@@ -101,7 +101,10 @@ bool Engine::bound_exceeded(const std::vector<double>& hold, double xz_hold, dou
 #pragma omp parallel num_threads(nt) reduction(max : u2)
   {
     const auto [g0, g1] = grains_of(omp_get_thread_num(), nt);
-    for (size_t i = 3 * g0; i < 3 * g1; i += 3) {
+    // Several maxima at once: one would chain every grain's max on the last (its latency).
+#pragma omp simd reduction(max : u2)
+    for (size_t g = g0; g < g1; ++g) {
+      const size_t i = 3 * g;
       const double dx = x[i] - h[i] - e * (h[i + 2] - zlo), dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
       u2 = std::max(u2, dx * dx + dy * dy + dz * dz);
     }
