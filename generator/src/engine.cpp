@@ -91,26 +91,37 @@ void Engine::refilter() {
   ++refilters_;
 }
 
-bool Engine::bound_exceeded(const std::vector<double>& hold, double xz_hold, double skin) const {
+double Engine::displacement2(const std::vector<double>& hold, double xz_hold, size_t g0, size_t g1) const {
   const double* x = s_.x.data();
   const double* h = hold.data();
   const double e = (s_.cell.xz - xz_hold) / s_.cell.L[2];
   const double zlo = s_.cell.lo[2];
+  double u2 = 0;
+  // Several maxima at once: one would chain every grain's max on the last (its latency).
+#pragma omp simd reduction(max : u2)
+  for (size_t g = g0; g < g1; ++g) {
+    const size_t i = 3 * g;
+    const double dx = x[i] - h[i] - e * (h[i + 2] - zlo), dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
+    u2 = std::max(u2, dx * dx + dy * dy + dz * dz);
+  }
+  return u2;
+}
+
+bool Engine::exceeds(double u2, double xz_hold, double skin) const {
+  const double e = (s_.cell.xz - xz_hold) / s_.cell.L[2];
+  const double u = std::sqrt(u2);
+  return 2 * u + std::fabs(e) * (2 * r_max_ + skin + 2 * u) >= skin;
+}
+
+bool Engine::bound_exceeded(const std::vector<double>& hold, double xz_hold, double skin) const {
   const int nt = thread_count(s_.n);
   double u2 = 0;
 #pragma omp parallel num_threads(nt) reduction(max : u2)
   {
     const auto [g0, g1] = grains_of(omp_get_thread_num(), nt);
-    // Several maxima at once: one would chain every grain's max on the last (its latency).
-#pragma omp simd reduction(max : u2)
-    for (size_t g = g0; g < g1; ++g) {
-      const size_t i = 3 * g;
-      const double dx = x[i] - h[i] - e * (h[i + 2] - zlo), dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
-      u2 = std::max(u2, dx * dx + dy * dy + dz * dz);
-    }
+    u2 = displacement2(hold, xz_hold, g0, g1);
   }
-  const double u = std::sqrt(u2);
-  return 2 * u + std::fabs(e) * (2 * r_max_ + skin + 2 * u) >= skin;
+  return exceeds(u2, xz_hold, skin);
 }
 
 std::pair<size_t, size_t> Engine::grains_of(int t, int nt) const {
@@ -150,7 +161,7 @@ void Engine::prepare_integration() {
     }
 }
 
-void Engine::kick_drift(int nt, bool drift, bool twice) {
+double Engine::kick_drift(int nt, bool drift, bool twice, const std::vector<double>* hold, double xz_hold) {
   double* __restrict v = s_.v.data();
   double* __restrict x = s_.x.data();
   double* __restrict w = s_.omega.data();
@@ -162,7 +173,8 @@ void Engine::kick_drift(int nt, bool drift, bool twice) {
   const bool rot = model_.friction();
   // One loop, one barrier: v, x and omega of a component are independent of the others.
   // Twice: v += a; v += a, each rounded as two separate kicks are.
-#pragma omp parallel num_threads(nt)
+  double u2 = 0;
+#pragma omp parallel num_threads(nt) reduction(max : u2)
   {
     const auto [g0, g1] = grains_of(omp_get_thread_num(), nt);
     if (rot) {
@@ -186,12 +198,15 @@ void Engine::kick_drift(int nt, bool drift, bool twice) {
         if (drift) x[k] += dtv * vk;
       }
     }
+    // In the same region: these x are in this thread's cache now.
+    if (hold) u2 = displacement2(*hold, xz_hold, g0, g1);
   }
+  return u2;
 }
 
 void Engine::settle() {
   if (!kick_pending_) return;
-  kick_drift(thread_count(s_.n), false, false);
+  kick_drift(thread_count(s_.n), false, false, nullptr, 0);
   kick_pending_ = false;
 }
 
@@ -211,15 +226,18 @@ void Engine::step(ContactTally* tally, bool settle) {
   ++s_.step;
   s_.time = static_cast<double>(s_.step) * model_.dt;
   const int nt = thread_count(s_.n);
-  kick_drift(nt, true, kick_pending_);
-  kick_pending_ = false;
+  // The cell first (the kick does not use it), so that the inner-list bound, taken with
+  // the kick, sees this step's tilt.
   if (method_ == ShearMethod::lees_edwards) lees_edwards_offset();
+  const bool sheared = rule_ == RebuildRule::sheared;
+  const double u2 = kick_drift(nt, true, kick_pending_, sheared ? &xhold_inner_ : nullptr, xz_hold_inner_);
+  kick_pending_ = false;
   if (flip_pending_) {
     flip();
-  } else if (rule_ == RebuildRule::lammps ? must_rebuild() : bound_exceeded(xhold_inner_, xz_hold_inner_, inner_skin_)) {
+  } else if (sheared ? exceeds(u2, xz_hold_inner_, inner_skin_) : must_rebuild()) {
     // The inner list may be refiltered only while the outer one still holds every pair
     // that could touch.
-    if (rule_ == RebuildRule::sheared && !bound_exceeded(xhold_, xz_hold_, skin_)) {
+    if (sheared && !bound_exceeded(xhold_, xz_hold_, skin_)) {
       refilter();
     } else {
       wrap_all(false);
@@ -228,7 +246,7 @@ void Engine::step(ContactTally* tally, bool settle) {
   }
   compute_forces(model_, s_, pairs_, scratch_, true, tally);
   if (settle)
-    kick_drift(nt, false, false);
+    kick_drift(nt, false, false, nullptr, 0);
   else
     kick_pending_ = true;
   if (method_ == ShearMethod::deform) end_of_step();

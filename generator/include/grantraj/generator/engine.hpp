@@ -74,6 +74,10 @@ class Engine {
   bool must_rebuild() const;
   //! 2U + e (2 r_max + skin + 2U) >= skin, measured from `hold` and its tilt.
   bool bound_exceeded(const std::vector<double>& hold, double xz_hold, double skin) const;
+  //! The largest squared non-affine move of grains [g0, g1) since `hold` (at tilt xz_hold).
+  double displacement2(const std::vector<double>& hold, double xz_hold, size_t g0, size_t g1) const;
+  //! Whether a move sqrt(u2), with the tilt change since xz_hold, may have eaten the skin.
+  bool exceeds(double u2, double xz_hold, double skin) const;
   void refilter();
   template <class Self, class Archive>
   static void fields(Self& e, Archive& a);  // engine_state.cpp: what a checkpoint holds
@@ -82,7 +86,9 @@ class Engine {
   bool schedule_flip(double tilt);  // a tilt beyond +-Lx/2: sets the pending flip, true
   void flip();                 // apply the pending flip: new tilt, image_flip, remap, rebuild
   void prepare_integration();
-  void kick_drift(int threads, bool drift, bool twice);  // twice: a pending half kick first
+  //! Half kick (twice: a pending one first) and drift; with `hold`, returns
+  //! displacement2(*hold, xz_hold) over all grains, taken in the same pass.
+  double kick_drift(int threads, bool drift, bool twice, const std::vector<double>* hold, double xz_hold);
   //! Thread t's grains (of nt): those it takes in the force evaluation.
   std::pair<size_t, size_t> grains_of(int t, int nt) const;
   void integrate_nonaffine_end();
