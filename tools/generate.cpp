@@ -83,8 +83,8 @@ Output (docs/file-format.md): /particles/all (position, image, velocity, ...; th
 exact per-step non-affine displacement as nonaffine_displacement_exact if recorded),
 per-frame /observables/generator (pressure tensors, energies, coordination, ...),
 /parameters/scene (canonical TOML, hash, every field). Units: d (diameter), m (mass
-of a grain of diameter 1), tau = sqrt(m/k_n). Same scene + seed + thread count give
-the same bytes.
+of a grain of diameter 1), tau = sqrt(m/k_n). Same scene + seed give the same bytes,
+with any number of threads (each grain sums its contact forces in one fixed order).
 
 With -o FILE the trajectory grows in FILE.part (readable after a crash, every frame
 flushed) and checkpoints go to FILE.ckpt every run.checkpoint_every steps and on

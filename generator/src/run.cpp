@@ -211,7 +211,6 @@ struct RunFacts {
   size_t grains = 0;
   double mean_diameter = 0;
   PackingReport packing;
-  int threads = 1;
 };
 
 void write_parameters(hid_t file, const Scene& sc, const RunFacts& facts, const Plan& plan) {
@@ -305,7 +304,6 @@ void write_parameters(hid_t file, const Scene& sc, const RunFacts& facts, const 
   std::vector<int64_t> begins;
   for (const Segment& s : plan.segments) begins.push_back(s.begin);
   h5::write_dataset(r, "segment_begin", begins, {begins.size()}, "steps");
-  h5::write_scalar<int64_t>(r, "threads", facts.threads, "1");
   h5::write_scalar<double>(r, "blow_up_speed_bound", kBlowUpSpeed * sc.shear_rate * sc.L, "d/tau");
   h5::write_scalar<double>(r, "blow_up_overlap_bound", kBlowUpOverlap * facts.mean_diameter, "d");
 }
@@ -683,16 +681,12 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
   rep.prep_steps = plan.prep_steps;
   Observables obs(sc);
   RunFacts facts;
-  facts.threads = opt.threads;
   System s;
   size_t frames = 0;
   int64_t last_frame_step = -1;
   Checkpoint loaded;
   if (resume) {
     loaded = read_checkpoint(ckpt, sc, obs);
-    if (loaded.threads != opt.threads)
-      warn("the run started with " + std::to_string(loaded.threads) + " thread(s), it continues with " +
-           std::to_string(opt.threads) + ": the result will not be byte-identical to an uninterrupted run");
     s.n = loaded.grains;
     facts.packing = loaded.packing;
     frames = loaded.frames;

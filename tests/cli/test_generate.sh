@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Process-level tests of `grantraj generate` and `grantraj lammps-deck`: a small scene
 # (tests/data/scene_generate.toml, 225 grains, 12000 steps, two flips) generated and read
-# back (show, export, h5py), determinism, kill -9 / SIGTERM / SIGINT + --resume giving the
+# back (show, export, h5py), determinism (also across thread counts), kill -9 / SIGTERM / SIGINT + --resume giving the
 # same bytes as an uninterrupted run, bad scenes and command lines, and the LAMMPS deck run
 # with `mpirun -np 2 lmp` and imported.
 # usage: test_generate.sh GRANTRAJ SOURCE_DIR
@@ -98,6 +98,15 @@ mkdir -p "$T/c"
 (cd "$T/b" && "$G" generate -q "$S" -o run.h5)
 (cd "$T/c" && "$G" generate -q "$S" -o run.h5)
 if cmp -s "$T/b/run.h5" "$T/c/run.h5"; then ok; else bad "two runs differ"; fi
+# Any number of threads: the same bytes (4260 grains, enough for 2 threads to share the
+# steps; every grain sums its contact forces in one order whichever thread computes them).
+sed -e 's/^L = .*/L = 16.0/' -e 's/^prep_strain = .*/prep_strain = 0.02/' -e 's/^prod_strain = .*/prod_strain = 0.06/' \
+  -e 's/^force = .*/force = true/' "$S" >"$T/big.toml"
+mkdir -p "$T/t1" "$T/t2"
+(cd "$T/t1" && OMP_NUM_THREADS=1 "$G" generate -q ../big.toml -o run.h5)
+(cd "$T/t2" && OMP_NUM_THREADS=2 "$G" generate -q ../big.toml -o run.h5)
+if "$G" show "$T/t2/run.h5" | grep -q "trajectory: 4260 particles, 8 frames"; then ok; else bad "the 4260-grain run"; fi
+if cmp -s "$T/t1/run.h5" "$T/t2/run.h5"; then ok; else bad "1 and 2 threads give different bytes"; fi
 # To stdout, through a pipe; the temporary in-progress file is removed.
 before=$(ls "${TMPDIR:-/tmp}" | grep -c '^grantraj-generate-')
 if "$G" generate -q "$S" | "$G" show - | grep -q "trajectory: 225 particles, $FRAMES frames"; then ok; else bad "generate | show"; fi
