@@ -174,9 +174,12 @@ double Engine::kick_drift(int nt, bool drift, bool twice, const std::vector<doub
   // One loop, one barrier: v, x and omega of a component are independent of the others.
   // Twice: v += a; v += a, each rounded as two separate kicks are.
   double u2 = 0;
+  const bool timed = scratch_.threads.size() == static_cast<size_t>(nt);
 #pragma omp parallel num_threads(nt) reduction(max : u2)
   {
-    const auto [g0, g1] = grains_of(omp_get_thread_num(), nt);
+    const int t = omp_get_thread_num();
+    const double start = omp_get_wtime();
+    const auto [g0, g1] = grains_of(t, nt);
     if (rot) {
 #pragma omp simd
       for (size_t k = 3 * g0; k < 3 * g1; ++k) {
@@ -200,6 +203,9 @@ double Engine::kick_drift(int nt, bool drift, bool twice, const std::vector<doub
     }
     // In the same region: these x are in this thread's cache now.
     if (hold) u2 = displacement2(*hold, xz_hold, g0, g1);
+    // Counted with the force evaluation's work: the split that balances both (a slow
+    // core can be slower still at this store-heavy loop).
+    if (timed) scratch_.threads[static_cast<size_t>(t)].busy += omp_get_wtime() - start;
   }
   return u2;
 }

@@ -17,7 +17,7 @@ using namespace grantraj::gen;
 namespace {
 
 // Dense, polydisperse, spinning and overlapping: about 7400 grains, enough for 3 threads
-// (thread_count gives one per 2048 grains), with some 1.6 contacts per grain.
+// (thread_count gives one per 2048 grains), with some 2.7 contacts per grain.
 System make_dense_state() {
   Scene sc;
   sc.L = 19;
