@@ -66,4 +66,4 @@ target_link_libraries(test_force_split PRIVATE grantraj::generator OpenMP::OpenM
 grantraj_unit_test(test_generator_lammps LABELS "generator;lammps")
 target_link_libraries(test_generator_lammps PRIVATE grantraj::generator)
 grantraj_unit_test(test_generator_run LABELS generator)
-target_link_libraries(test_generator_run PRIVATE grantraj::generator)
+target_link_libraries(test_generator_run PRIVATE grantraj::generator OpenMP::OpenMP_CXX)

@@ -1,8 +1,9 @@
 // The run driver (run.hpp): blow-up checks stop the run naming the step and the grain and
 // keep the good frames in a readable OUT.part; a stop request writes a checkpoint that a
-// resume continues to the same bytes as an uninterrupted run; a checkpoint of another
-// scene is refused.
+// resume continues to the same bytes as an uninterrupted run, also on another thread count;
+// a checkpoint of another scene is refused.
 #include <gtest/gtest.h>
+#include <omp.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -159,3 +160,39 @@ TEST(GeneratorRun, StopCheckpointResumeGivesTheSameBytes) {
       << "a resumed run differs from an uninterrupted one";
   fs::remove_all(dir);
 }
+
+TEST(GeneratorRun, ResumeWithAnotherThreadCountGivesTheSameBytes) {
+  // 4260 grains, enough for two threads to share the steps: a run on two threads, stopped
+  // and resumed on one, ends in the bytes of an uninterrupted two-thread run (every grain
+  // sums its forces in one order whatever the split).
+  const fs::path dir = temp_dir("threads");
+  Scene sc = small_scene();
+  sc.L = 16;
+  sc.phi = 0.55;
+  sc.shear_rate = 0.01;
+  sc.prod_strain = 0.08;
+  sc.snapshot_every = 100;
+  RunOptions plain;
+  plain.output = (dir / "plain.h5").string();
+  omp_set_num_threads(2);
+  const RunReport full = run_scene(sc, plain);
+  EXPECT_EQ(full.frames, 5u);
+
+  volatile std::sig_atomic_t stop = 0;
+  RunOptions opt;
+  opt.output = (dir / "run.h5").string();
+  opt.stop = &stop;
+  opt.after_step = [&](System& s) {
+    if (s.step == 250) stop = SIGTERM;
+  };
+  EXPECT_EQ(run_scene(sc, opt).last_step, 250);
+  omp_set_num_threads(1);
+  stop = 0;
+  opt.after_step = nullptr;
+  opt.resume = true;
+  EXPECT_TRUE(run_scene(sc, opt).resumed);
+  EXPECT_TRUE(slurp(dir / "run.h5") == slurp(dir / "plain.h5"))
+      << "a run resumed on one thread differs from an uninterrupted one on two";
+  fs::remove_all(dir);
+}
+
