@@ -1,5 +1,4 @@
 // grantraj generate: runs a scene (TOML) with the reference DEM generator -> H5MD trajectory.
-#include <omp.h>
 #include <signal.h>
 
 #include <csignal>
@@ -112,7 +111,6 @@ Examples:
     opt.output = common_.output;
     opt.resume = resume_;
     opt.source = source;
-    opt.threads = omp_get_max_threads();
     opt.stop = &g_stop;
     opt.commit = [&](io::OutputDocument& out) {
       if (common_.provenance) {

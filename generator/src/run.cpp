@@ -410,7 +410,6 @@ struct Checkpoint {
   size_t frames = 0;
   int64_t last_frame_step = -1;
   PackingReport packing;
-  int threads = 1;
 };
 
 void write_checkpoint(const std::string& path, const Scene& sc, const Checkpoint& c, const Observables& obs) {
@@ -432,7 +431,6 @@ void write_checkpoint(const std::string& path, const Scene& sc, const Checkpoint
     h5::write_scalar<int64_t>(f, "step", c.step);
     h5::write_scalar<int64_t>(f, "frames", static_cast<int64_t>(c.frames));
     h5::write_scalar<int64_t>(f, "last_frame_step", c.last_frame_step);
-    h5::write_scalar<int64_t>(f, "threads", c.threads);
     h5::write_scalar<double>(f, "packing_phi", c.packing.phi);
     h5::write_scalar<double>(f, "packing_min_gap", c.packing.min_gap);
     h5::write_scalar<int64_t>(f, "packing_stages", c.packing.stages);
@@ -477,7 +475,6 @@ Checkpoint read_checkpoint(const std::string& path, const Scene& sc, Observables
   c.step = i64("step");
   c.frames = static_cast<size_t>(i64("frames"));
   c.last_frame_step = i64("last_frame_step");
-  c.threads = static_cast<int>(i64("threads"));
   c.packing.phi = h5::read_dataset<double>(f, "packing_phi").at(0);
   c.packing.min_gap = h5::read_dataset<double>(f, "packing_min_gap").at(0);
   c.packing.stages = static_cast<int>(i64("packing_stages"));
@@ -773,7 +770,6 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
     c.frames = frames;
     c.last_frame_step = last_frame_step;
     c.packing = facts.packing;
-    c.threads = opt.threads;
     write_checkpoint(ckpt, sc, c, obs);
     ++rep.checkpoints;
   };

@@ -28,7 +28,6 @@ struct RunOptions {
   std::string output = "-";  //!< the finished document: a path, or "-" for stdout
   bool resume = false;       //!< continue from OUT.ckpt (from step 0 if there is none)
   std::string source;        //!< the scene's file name, for messages and provenance
-  int threads = 1;           //!< recorded in checkpoints (results do not depend on it)
   //! Set (to the signal number) by a SIGINT/SIGTERM handler: the run finishes the current
   //! step, writes a checkpoint (file outputs) and returns with stopped_by_signal set.
   const volatile std::sig_atomic_t* stop = nullptr;
