@@ -132,20 +132,13 @@ std::pair<size_t, size_t> Engine::grains_of(int t, int nt) const {
   return {s_.n * u / m, s_.n * (u + 1) / m};
 }
 
-bool Engine::must_rebuild() const {
-  const double* x = s_.x.data();
-  const double* h = xhold_.data();
+bool Engine::must_rebuild(double u2) const {
   // Neighbor::check_distance for a changing triclinic box: the two largest corner moves
   // eat into the skin. Only the four corners at the top of the cell move under xz.
   const double corner = std::fabs(s_.cell.xz - xz_hold_);
   double delta = 0.5 * (skin_ - 2 * corner);
   delta = std::max(delta, 0.0);
-  const double deltasq = delta * delta;
-  for (size_t i = 0; i < 3 * s_.n; i += 3) {
-    const double dx = x[i] - h[i], dy = x[i + 1] - h[i + 1], dz = x[i + 2] - h[i + 2];
-    if (dx * dx + dy * dy + dz * dz > deltasq) return true;
-  }
-  return false;
+  return u2 > delta * delta;
 }
 
 void Engine::prepare_integration() {
@@ -235,12 +228,15 @@ void Engine::step(ContactTally* tally, bool settle) {
   // The cell first (the kick does not use it), so that the inner-list bound, taken with
   // the kick, sees this step's tilt.
   if (method_ == ShearMethod::lees_edwards) lees_edwards_offset();
+  // The move since the list's reference: non-affine for the sheared rule's inner list;
+  // plain for LAMMPS's rule (a zero tilt change).
   const bool sheared = rule_ == RebuildRule::sheared;
-  const double u2 = kick_drift(nt, true, kick_pending_, sheared ? &xhold_inner_ : nullptr, xz_hold_inner_);
+  const double u2 = sheared ? kick_drift(nt, true, kick_pending_, &xhold_inner_, xz_hold_inner_)
+                            : kick_drift(nt, true, kick_pending_, &xhold_, s_.cell.xz);
   kick_pending_ = false;
   if (flip_pending_) {
     flip();
-  } else if (sheared ? exceeds(u2, xz_hold_inner_, inner_skin_) : must_rebuild()) {
+  } else if (sheared ? exceeds(u2, xz_hold_inner_, inner_skin_) : must_rebuild(u2)) {
     // The inner list may be refiltered only while the outer one still holds every pair
     // that could touch.
     if (sheared && !bound_exceeded(xhold_, xz_hold_, skin_)) {

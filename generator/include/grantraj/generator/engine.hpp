@@ -71,7 +71,7 @@ class Engine {
  private:
   void wrap_all(bool image_flip);  // Domain::pbc with remap v, in fractional coordinates
   void rebuild();
-  bool must_rebuild() const;
+  bool must_rebuild(double u2) const;  // LAMMPS's check, for the largest squared move u2 since xhold_
   //! 2U + e (2 r_max + skin + 2U) >= skin, measured from `hold` and its tilt.
   bool bound_exceeded(const std::vector<double>& hold, double xz_hold, double skin) const;
   //! The largest squared non-affine move of grains [g0, g1) since `hold` (at tilt xz_hold).
