@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "grantraj/generator/cell_math.hpp"
 #include "grantraj/generator/forces.hpp"  // thread_count, ContactScratch::kBlock
@@ -182,7 +183,8 @@ void make_blocks(PairList& pl) {
   pl.block.assign(1, 0);
   for (size_t g = 0; g < n; ++g) {
     if (pl.offset[g + 1] - pl.offset[g] > ContactScratch::kBlock)
-      throw std::runtime_error("a grain has more than 512 neighbours: the skin is far too large");
+      throw std::runtime_error("a grain has more than " + std::to_string(ContactScratch::kBlock) +
+                               " neighbours: the skin is far too large");
     if (pl.offset[g + 1] - pl.offset[pl.block.back()] > ContactScratch::kBlock) pl.block.push_back(static_cast<uint32_t>(g));
   }
   if (n > 0) pl.block.push_back(static_cast<uint32_t>(n));

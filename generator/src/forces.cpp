@@ -15,8 +15,7 @@
 namespace grantraj::gen {
 namespace {
 
-// Per touching pair of a block, columns of ContactScratch::Thread::a (stride kBlock).
-// Columns kStride apart: 4 KiB apart they would alias in the load/store unit's 4 KiB
+// Per touching pair of a block, columns of ContactScratch::Thread::a, kStride apart: 4 KiB apart they would alias in the load/store unit's 4 KiB
 // disambiguation, every load of one column waiting on the stores to another.
 constexpr size_t kStride = ContactScratch::kBlock + 8;
 enum Col { DX, DY, DZ, RSQ, VR1, VR2, VR3, WS1, WS2, WS3, RS, MEFF, S1, S2, S3, SL, FX, FY, FZ, T1, T2, T3, NCOL };

@@ -21,7 +21,7 @@ struct PairList {
   std::vector<double> meff;      //!< [P]: m_i m_j / (m_i + m_j)
   std::vector<double> history;   //!< [P][3]: tangential displacement s (length); empty without friction
   std::vector<uint8_t> touching; //!< [P]: in contact at the last force evaluation
-  std::vector<uint32_t> block;     //!< [B+1]: block b is grains block[b] .. block[b+1], at most 512 pairs
+  std::vector<uint32_t> block;   //!< [B+1]: block b is grains block[b] .. block[b+1] (ContactScratch::kBlock pairs at most)
   bool uniform = false;          //!< all grains alike: radsum0 and meff0 hold for every pair
   double radsum0 = 0, meff0 = 0;
   size_t size() const { return j.size(); }
@@ -40,9 +40,9 @@ void filter_pairs(const System& s, const PairList& outer, double delta, const Pa
 //! Fills code, radsum, meff and the uniform-size fields from j, shift and the grains
 //! (build_pairs does it; a restored checkpoint needs it).
 void derive_pair_data(const System& s, PairList& pl);
-
 //! Fills block from offset (derive_pair_data and filter_pairs do it).
 void make_blocks(PairList& pl);
+
 //! Grains i, j closer than r_i + r_j by brute force over 27 images (tests only).
 size_t count_contacts_brute_force(const System& s);
 

@@ -56,7 +56,7 @@ struct ContactScratch {
     std::vector<uint32_t> pair;  // touching pairs of the block, compacted
     std::vector<double> a;       // per touching pair: geometry, velocities, results
     std::vector<Partners> to;    // [thread owning j]: in pair order
-    double busy = 0;                       // seconds of work since the last re-balance
+    double busy = 0;             // seconds of work since the last re-balance
   };
   std::vector<Thread> threads;
   std::vector<ContactTally> tallies;  // one per block, summed in block order
