@@ -398,16 +398,19 @@ void ContactScratch::partition(int nt, const PairList& pl) {
     calls = 0;
   }
   const size_t nb = pl.block.size() - 1, n = pl.block.back();
-  blocks.assign(m + 1, nb);
-  grains.assign(m + 1, pl.block.back());
+  bool same = grains.size() == m + 1 && owner.size() == n;
+  blocks.resize(m + 1);
+  grains.resize(m + 1);
   double cumulative = 0;
-  blocks[0] = 0;
-  grains[0] = 0;
-  for (size_t t = 1; t < m; ++t) {
-    cumulative += share[t - 1];
-    blocks[t] = std::clamp(static_cast<size_t>(std::lround(cumulative * static_cast<double>(nb))), blocks[t - 1], nb);
-    grains[t] = pl.block[blocks[t]];
+  for (size_t t = 0; t <= m; ++t) {
+    if (t > 0) cumulative += share[t - 1];
+    const size_t b = t == 0 ? 0 : t == m ? nb
+                   : std::clamp(static_cast<size_t>(std::lround(cumulative * static_cast<double>(nb))), blocks[t - 1], nb);
+    same = same && grains[t] == pl.block[b];
+    blocks[t] = b;
+    grains[t] = pl.block[b];
   }
+  if (same) return;  // most steps: the owners are as they were
   owner.resize(n);
   for (size_t t = 0; t < m; ++t) std::fill(owner.begin() + static_cast<std::ptrdiff_t>(grains[t]),
                                            owner.begin() + static_cast<std::ptrdiff_t>(grains[t + 1]), static_cast<uint8_t>(t));
