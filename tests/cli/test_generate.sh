@@ -2,8 +2,8 @@
 # Process-level tests of `grantraj generate` and `grantraj lammps-deck`: a small scene
 # (tests/data/scene_generate.toml, 225 grains, 12000 steps, two flips) generated and read
 # back (show, export, h5py), determinism (also across thread counts), kill -9 / SIGTERM /
-# SIGINT + --resume giving the same bytes as an uninterrupted run, bad scenes and command lines, and the LAMMPS deck run
-# with `mpirun -np 2 lmp` and imported.
+# SIGINT + --resume giving the same bytes as an uninterrupted run, bad scenes and command
+# lines, and the LAMMPS deck run with `mpirun -np 2 lmp` and imported.
 # usage: test_generate.sh GRANTRAJ SOURCE_DIR
 set -u
 source "$(dirname "$0")/harness.sh"
