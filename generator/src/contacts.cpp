@@ -16,18 +16,31 @@ namespace {
 int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
 // The contact state of pairs that touched in `old`; partner lists are short (~5).
-void carry_contacts(const PairList& old, bool with_history, PairList& out) {
+// may_swap: `old` may list a pair under its other grain (build_pairs' rule turns when a
+// grain crosses the z boundary); then s_ij = -s_ji, as LAMMPS's history flips sign.
+void carry_contacts(const PairList& old, bool with_history, bool may_swap, PairList& out) {
   const size_t n = out.offset.size() - 1;
   if (old.offset.size() != n + 1) return;
 #pragma omp parallel for num_threads(thread_count(n)) schedule(static)
   for (size_t i = 0; i < n; ++i)
     for (uint32_t p = out.offset[i]; p < out.offset[i + 1]; ++p) {
       const uint32_t j = out.j[p];
+      bool listed = false;
       for (uint32_t q = old.offset[i]; q < old.offset[i + 1]; ++q)
-        if (old.j[q] == j && old.touching[q]) {
+        if (old.j[q] == j) {
+          listed = true;
+          if (!old.touching[q]) continue;
           out.touching[p] = 1;
           if (with_history)
             for (int k = 0; k < 3; ++k) out.history[3 * p + k] = old.history[3 * q + k];
+          break;
+        }
+      if (listed || !may_swap) continue;
+      for (uint32_t q = old.offset[j]; q < old.offset[j + 1]; ++q)
+        if (old.j[q] == i && old.touching[q]) {
+          out.touching[p] = 1;
+          if (with_history)
+            for (int k = 0; k < 3; ++k) out.history[3 * p + k] = -old.history[3 * q + k];
           break;
         }
     }
@@ -90,7 +103,12 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
             const double shx = sx * c.L[0] + sz * c.xz, shy = sy * c.L[1], shz = sz * c.L[2];
             for (uint32_t m = start[nbin]; m < start[nbin + 1]; ++m) {
               const uint32_t j = members[m];
-              if (j <= i) continue;
+              // Each pair once: under the smaller index, but under the larger one
+              // through the z boundary. Grains are numbered roughly by height, so a
+              // thread's run of grains is a slab and each slab lists the pairs with only
+              // one neighbouring slab (the lowest, not both): the cross-thread pairs,
+              // costly on VMs, fall evenly on the threads.
+              if (j == i || (sz == 0) != (j > i)) continue;
               const double ddx = xi[0] - (s.x[3 * j] + shx);
               const double ddy = xi[1] - (s.x[3 * j + 1] + shy);
               const double ddz = xi[2] - (s.x[3 * j + 2] + shz);
@@ -118,7 +136,7 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
   derive_pair_data(s, out);
   out.touching.assign(np, 0);
   out.history.assign(with_history ? 3 * np : 0, 0.0);
-  carry_contacts(old, with_history, out);
+  carry_contacts(old, with_history, true, out);
 }
 
 void filter_pairs(const System& s, const PairList& outer, double delta, const PairList& old, PairList& out) {
@@ -172,7 +190,7 @@ void filter_pairs(const System& s, const PairList& outer, double delta, const Pa
   out.meff0 = outer.meff0;
   out.touching.assign(np, 0);
   out.history.assign(old.history.empty() ? 0 : 3 * np, 0.0);
-  carry_contacts(old, !old.history.empty(), out);
+  carry_contacts(old, !old.history.empty(), true, out);  // `old` may come from an outer list of before the last rebuild
   make_blocks(out);
 }
 
