@@ -170,7 +170,6 @@ void filter_pairs(const System& s, const PairList& outer, double delta, const Pa
   out.shift.resize(3 * np);
   out.code.resize(np);
   out.radsum.resize(np);
-  out.meff.resize(np);
 #pragma omp parallel for num_threads(nt) schedule(static)
   for (size_t i = 0; i < n; ++i) {
     uint32_t q = out.offset[i];
@@ -181,7 +180,6 @@ void filter_pairs(const System& s, const PairList& outer, double delta, const Pa
       for (int k = 0; k < 3; ++k) out.shift[3 * q + k] = outer.shift[3 * p + k];
       out.code[q] = outer.code[p];
       out.radsum[q] = outer.radsum[p];
-      out.meff[q] = outer.meff[p];
       ++q;
     }
   }
@@ -213,7 +211,6 @@ void derive_pair_data(const System& s, PairList& pl) {
   pl.i.resize(np);
   pl.code.resize(np);
   pl.radsum.resize(np);
-  pl.meff.resize(np);
   const size_t n = pl.offset.empty() ? 0 : pl.offset.size() - 1;
 #pragma omp parallel for num_threads(thread_count(n)) schedule(static)
   for (size_t i = 0; i < n; ++i)
@@ -222,8 +219,6 @@ void derive_pair_data(const System& s, PairList& pl) {
       pl.i[p] = static_cast<uint32_t>(i);
       pl.code[p] = static_cast<uint8_t>((pl.shift[3 * p] + 1) + 3 * (pl.shift[3 * p + 1] + 1) + 9 * (pl.shift[3 * p + 2] + 1));
       pl.radsum[p] = s.radius[i] + s.radius[j];
-      const double mi = s.mass[i], mj = s.mass[j];
-      pl.meff[p] = mi * mj / (mi + mj);
     }
   pl.uniform = s.n > 0 && std::all_of(s.radius.begin(), s.radius.end(), [&](double r) { return r == s.radius[0]; }) &&
                std::all_of(s.mass.begin(), s.mass.end(), [&](double m) { return m == s.mass[0]; });

@@ -45,7 +45,6 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
   const uint32_t* __restrict pj = pl.j.data();
   const uint8_t* __restrict code = pl.code.data();
   const double* __restrict radsum = pl.radsum.data();
-  const double* __restrict meff = pl.meff.data();
   uint8_t* __restrict touching = pl.touching.data();
   double* __restrict hist = pl.history.data();
   uint32_t* __restrict wp = w.pair.data();
@@ -84,6 +83,7 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
   const double* __restrict v = s.v.data();
   const double* __restrict om = s.omega.data();
   const double* __restrict rad = s.radius.data();
+  const double* __restrict mass = s.mass.data();
   double* __restrict avr1 = a + VR1 * cap;
   double* __restrict avr2 = a + VR2 * cap;
   double* __restrict avr3 = a + VR3 * cap;
@@ -102,7 +102,9 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
     avr3[k] = v[3 * i + 2] - v[3 * j + 2];
     if constexpr (!Uniform) {
       ars[k] = radsum[p];
-      ameff[k] = meff[p];
+      // m_eff formed here, not listed per pair: needed for contacts only.
+      const double mi = mass[i], mj = mass[j];
+      ameff[k] = mi * mj / (mi + mj);
     }
     if constexpr (Friction) {
       const double ri = rad[i], rj = rad[j];

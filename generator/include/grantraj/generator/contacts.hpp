@@ -1,4 +1,5 @@
-// The half neighbour list (pairs within r_i + r_j + skin, each once, with the periodic
+// The half neighbour list (pairs within r_i + r_j + skin, each once: under the smaller
+// index, or the larger through the z boundary; the periodic
 // image of j fixed at build time) and the tangential contact history it carries.
 // Like LAMMPS's size-based half lists + fix NEIGH_HISTORY: history follows the pair of
 // grains across rebuilds, keyed by their indices, and flips sign when i and j swap.
@@ -18,7 +19,6 @@ struct PairList {
   std::vector<int8_t> shift;     //!< [P][3]: j's image is x_j + sx a + sy b + sz c
   std::vector<uint8_t> code;     //!< [P]: (sx+1) + 3 (sy+1) + 9 (sz+1), an index into the step's shift table
   std::vector<double> radsum;    //!< [P]: r_i + r_j
-  std::vector<double> meff;      //!< [P]: m_i m_j / (m_i + m_j)
   std::vector<double> history;   //!< [P][3]: tangential displacement s (length); empty without friction
   std::vector<uint8_t> touching; //!< [P]: in contact at the last force evaluation
   std::vector<uint32_t> block;   //!< [B+1]: block b is grains block[b] .. block[b+1] (ContactScratch::kBlock pairs at most)
@@ -37,7 +37,7 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
 //! contact state of `old` as build_pairs does.
 void filter_pairs(const System& s, const PairList& outer, double delta, const PairList& old, PairList& out);
 
-//! Fills code, radsum, meff and the uniform-size fields from j, shift and the grains
+//! Fills i, code, radsum and the uniform-size fields from j, shift and the grains
 //! (build_pairs does it; a restored checkpoint needs it).
 void derive_pair_data(const System& s, PairList& pl);
 //! Fills block from offset (derive_pair_data and filter_pairs do it).
