@@ -8,6 +8,8 @@
 // gcc clones templates for several instruction sets; clang (the fuzzing build) cannot.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define GRANTRAJ_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#define GRANTRAJ_AVX512_DISTANCES 1
+#include <immintrin.h>
 #else
 #define GRANTRAJ_VECTOR_CLONES
 #endif
@@ -33,11 +35,70 @@ struct ShiftTable {
   }
 };
 
+#ifdef GRANTRAJ_AVX512_DISTANCES
+bool has_avx512() {
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq");
+  return yes;
+}
+
+// Masked with a zero source: gcc 12's plain gather leaves its source "uninitialized".
+__attribute__((target("avx512f"), always_inline)) inline __m512d gather(__m256i idx, const double* base) {
+  return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx, base, 8);
+}
+
+// Pass 1's loop (below) for 8 candidates at once: gathers, one compare, and the touching
+// ones compressed into the columns (in a register, then a full store: the columns have
+// 8 spare slots). The same operations in the same order: the same bits. Returns the
+// touching count; advances p past the last whole group of 8.
+template <bool Friction, bool Uniform>
+__attribute__((target("avx512f,avx512vl,avx512bw,avx512dq"))) size_t distances_avx512(
+    const double* __restrict x, const uint32_t* __restrict pi, const uint32_t* __restrict pj,
+    const uint8_t* __restrict code, const double* __restrict radsum, double rs0, uint8_t* __restrict touching,
+    double* __restrict hist, const ShiftTable& t, size_t& p, size_t p1, uint32_t* __restrict wp,
+    double* __restrict adx, double* __restrict ady, double* __restrict adz, double* __restrict arsq) {
+  size_t nt = 0;
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (; p + 8 <= p1; p += 8) {
+    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pi + p));
+    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pj + p));
+    const __m256i i3 = _mm256_add_epi32(_mm256_add_epi32(vi, vi), vi);
+    const __m256i j3 = _mm256_add_epi32(_mm256_add_epi32(vj, vj), vj);
+    const __m256i c = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(code + p)));
+    const __m512d dx = _mm512_sub_pd(gather(i3, x),
+                                     _mm512_add_pd(gather(j3, x), gather(c, t.x)));
+    const __m512d dy = _mm512_sub_pd(gather(i3, x + 1),
+                                     _mm512_add_pd(gather(j3, x + 1), gather(c, t.y)));
+    const __m512d dz = _mm512_sub_pd(gather(i3, x + 2),
+                                     _mm512_add_pd(gather(j3, x + 2), gather(c, t.z)));
+    const __m512d rsq = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    const __m512d rs = Uniform ? _mm512_set1_pd(rs0) : _mm512_loadu_pd(radsum + p);
+    const __mmask8 touch = _mm512_cmp_pd_mask(rsq, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
+    if constexpr (Friction) {
+      const __m128i before = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(touching + p));
+      for (unsigned sep = _mm_test_epi8_mask(before, before) & 0xFFu & ~unsigned{touch}; sep != 0; sep &= sep - 1) {
+        double* h = hist + 3 * (p + static_cast<size_t>(__builtin_ctz(sep)));
+        h[0] = h[1] = h[2] = 0.0;
+      }
+    }
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(touching + p), _mm_maskz_set1_epi8(touch, 1));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(wp + nt),
+                        _mm256_maskz_compress_epi32(touch, _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(p)), lane)));
+    _mm512_storeu_pd(adx + nt, _mm512_maskz_compress_pd(touch, dx));
+    _mm512_storeu_pd(ady + nt, _mm512_maskz_compress_pd(touch, dy));
+    _mm512_storeu_pd(adz + nt, _mm512_maskz_compress_pd(touch, dz));
+    _mm512_storeu_pd(arsq + nt, _mm512_maskz_compress_pd(touch, rsq));
+    nt += static_cast<size_t>(__builtin_popcount(touch));
+  }
+  return nt;
+}
+#endif
+
 // Pass 1: the distance test over the candidate pairs [p0, p1), compacting the touching
 // ones (branch-free) with their geometry and velocities into w. Returns how many touch.
 template <bool Friction, bool Uniform>
 size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1,
-                      ContactScratch::Thread& w) {
+                      ContactScratch::Thread& w, bool simd) {
   constexpr size_t cap = kStride;
   // Raw restrict pointers: through std::vector members the compiler would reload every
   // base pointer after each store.
@@ -55,9 +116,13 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
   double* __restrict arsq = a + RSQ * cap;
   const double rs0 = pl.radsum0;
   const uint32_t* __restrict pi = pl.i.data();
-  size_t nt = 0;
+  size_t nt = 0, p = p0;
+#ifdef GRANTRAJ_AVX512_DISTANCES
+  if (simd && has_avx512())
+    nt = distances_avx512<Friction, Uniform>(x, pi, pj, code, radsum, rs0, touching, hist, t, p, p1, wp, adx, ady, adz, arsq);
+#endif
   // One flat loop over the pairs: no inner loop of 0-6 trips to mispredict.
-  for (size_t p = p0; p < p1; ++p) {
+  for (; p < p1; ++p) {
     const uint32_t i = pi[p], j = pj[p];
     const unsigned c = code[p];
     const double dx = x[3 * i] - (x[3 * j] + t.x[c]);
@@ -96,12 +161,12 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
   double* __restrict as2 = a + S2 * cap;
   double* __restrict as3 = a + S3 * cap;
   for (size_t k = 0; k < nt; ++k) {
-    const uint32_t p = wp[k], i = pi[p], j = pj[p];
-    avr1[k] = v[3 * i] - (v[3 * j] + t.vx[code[p]]);
+    const uint32_t q = wp[k], i = pi[q], j = pj[q];
+    avr1[k] = v[3 * i] - (v[3 * j] + t.vx[code[q]]);
     avr2[k] = v[3 * i + 1] - v[3 * j + 1];
     avr3[k] = v[3 * i + 2] - v[3 * j + 2];
     if constexpr (!Uniform) {
-      ars[k] = radsum[p];
+      ars[k] = radsum[q];
       // m_eff formed here, not listed per pair: needed for contacts only.
       const double mi = mass[i], mj = mass[j];
       ameff[k] = mi * mj / (mi + mj);
@@ -111,9 +176,9 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
       aw1[k] = ri * om[3 * i] + rj * om[3 * j];
       aw2[k] = ri * om[3 * i + 1] + rj * om[3 * j + 1];
       aw3[k] = ri * om[3 * i + 2] + rj * om[3 * j + 2];
-      as1[k] = hist[3 * p];
-      as2[k] = hist[3 * p + 1];
-      as3[k] = hist[3 * p + 2];
+      as1[k] = hist[3 * q];
+      as2[k] = hist[3 * q + 1];
+      as3[k] = hist[3 * q + 2];
     }
   }
   return nt;
@@ -320,8 +385,8 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
   const int nt = thread_count(s.n);
   w.threads.resize(static_cast<size_t>(nt));
   for (ContactScratch::Thread& th : w.threads) {
-    if (th.pair.size() < ContactScratch::kBlock) {
-      th.pair.resize(ContactScratch::kBlock);
+    if (th.pair.size() < kStride) {
+      th.pair.resize(kStride);  // the vector pass stores 8 lanes past the last contact
       th.a.assign(NCOL * kStride, 0.0);
     }
     th.to.resize(static_cast<size_t>(nt));
@@ -337,7 +402,7 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
     const double start = omp_get_wtime();
     for (size_t b = w.blocks[t]; b < w.blocks[t + 1]; ++b) {
       const size_t g0 = pl.block[b], g1 = pl.block[b + 1];
-      const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, pl.offset[g0], pl.offset[g1], th);
+      const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, pl.offset[g0], pl.offset[g1], th, w.simd);
       if (update)
         contact_law<Friction, Damping, Uniform, true>(m, pl, th.a.data(), count);
       else
@@ -416,6 +481,14 @@ void ContactScratch::partition(int nt, const PairList& pl) {
   owner.resize(n);
   for (size_t t = 0; t < m; ++t) std::fill(owner.begin() + static_cast<std::ptrdiff_t>(grains[t]),
                                            owner.begin() + static_cast<std::ptrdiff_t>(grains[t + 1]), static_cast<uint8_t>(t));
+}
+
+bool avx512_distances() {
+#ifdef GRANTRAJ_AVX512_DISTANCES
+  return has_avx512();
+#else
+  return false;
+#endif
 }
 
 int thread_count(size_t n) {

@@ -87,6 +87,46 @@ TEST(ForceSplit, SameBitsForAnyThreadCountAndSplit) {
   omp_set_num_threads(1);
 }
 
+TEST(ForceSplit, VectorDistancePassGivesTheSameBitsAsTheScalarLoop) {
+  // The AVX-512 pass 1 against the scalar loop, over evaluations with the grains moved
+  // in between, so that contacts form and break (the history of those that break is
+  // zeroed in the pass).
+  if (!avx512_distances()) GTEST_SKIP() << "this CPU has no AVX-512: only the scalar loop runs";
+  const System& s0 = dense_state();
+  PairList pl0, none;
+  build_pairs(s0, 0.1, true, none, pl0);
+  ContactModel m;
+  m.gamma_n = 0.3;
+  omp_set_num_threads(1);
+  std::vector<Forces> got;
+  size_t broke = 0;
+  for (bool simd : {false, true}) {
+    System s = s0;
+    PairList pl = pl0;
+    ContactScratch w;
+    w.simd = simd;
+    Random rng(5);
+    Forces out;
+    for (int k = 0; k < 4; ++k) {
+      const std::vector<uint8_t> before = pl.touching;
+      compute_forces(m, s, pl, w, true, &out.tally);
+      for (size_t p = 0; p < pl.size() && k > 0; ++p) broke += before[p] && !pl.touching[p];
+      for (double& x : s.x) x += 0.01 * rng.normal();
+    }
+    out.f = s.f;
+    out.torque = s.torque;
+    out.history = pl.history;
+    got.push_back(out);
+  }
+  std::printf("%zu contacts broke between evaluations\n", broke / 2);
+  ASSERT_GT(broke, 100u);
+  EXPECT_EQ(got[1].f, got[0].f);
+  EXPECT_EQ(got[1].torque, got[0].torque);
+  EXPECT_EQ(got[1].history, got[0].history);
+  EXPECT_EQ(got[1].tally.virial, got[0].tally.virial);
+  EXPECT_EQ(got[1].tally.contacts, got[0].tally.contacts);
+}
+
 TEST(ForceSplit, ShearedTrajectoryIsTheSameForOneTwoAndThreeThreads) {
   // 400 steps at a shear rate of 0.01 with history, damping and re-balancing splits
   // (every 64 evaluations): positions, velocities and spins bit for bit.

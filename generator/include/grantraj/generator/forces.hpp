@@ -65,9 +65,13 @@ struct ContactScratch {
   std::vector<size_t> grains;         // and so grains grains[t] .. grains[t+1]
   std::vector<uint8_t> owner;         // [N]: the thread that takes each grain
   int calls = 0;                      // evaluations since the last re-balance
+  bool simd = true;                   // the AVX-512 distance pass where the CPU has it (false: the scalar loop; tests)
   //! Sets blocks, grains and owner for nt threads, re-balancing the shares now and then.
   void partition(int nt, const PairList& pl);
 };
+
+//! Whether this CPU runs the AVX-512 distance pass (ContactScratch::simd).
+bool avx512_distances();
 
 //! f and torque := contact forces at the current x, v, omega and cell. update_history =
 //! false is LAMMPS's setup evaluation (shearupdate = 0). tally may be null. Every
