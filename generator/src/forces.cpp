@@ -23,7 +23,7 @@ constexpr size_t kStride = ContactScratch::kBlock + 8;
 enum Col { DX, DY, DZ, RSQ, VR1, VR2, VR3, WS1, WS2, WS3, RS, MEFF, S1, S2, S3, SL, FX, FY, FZ, T1, T2, T3, NCOL };
 
 struct ShiftTable {
-  double x[27], y[27], z[27], vx[27];
+  double x[32] = {}, y[32] = {}, z[32] = {}, vx[32] = {};  // 27 used: 32 fill whole vectors
   explicit ShiftTable(const Cell& c) {
     for (int code = 0; code < 27; ++code) {
       const int sx = code % 3 - 1, sy = (code / 3) % 3 - 1, sz = code / 9 - 1;
@@ -47,6 +47,16 @@ __attribute__((target("avx512f"), always_inline)) inline __m512d gather(__m256i 
   return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx, base, 8);
 }
 
+// table[c] for 8 codes c < 32 from four registers: 3 shuffles instead of a gather.
+struct Lookup32 {
+  __m512d t0, t1, t2, t3;
+  __attribute__((target("avx512f"), always_inline)) explicit Lookup32(const double* t)
+      : t0(_mm512_loadu_pd(t)), t1(_mm512_loadu_pd(t + 8)), t2(_mm512_loadu_pd(t + 16)), t3(_mm512_loadu_pd(t + 24)) {}
+  __attribute__((target("avx512f"), always_inline)) __m512d operator()(__m512i c, __mmask8 high) const {
+    return _mm512_mask_blend_pd(high, _mm512_permutex2var_pd(t0, c, t1), _mm512_permutex2var_pd(t2, c, t3));
+  }
+};
+
 // Pass 1's loop (below) for 8 candidates at once: gathers, one compare, and the touching
 // ones compressed into the columns (in a register, then a full store: the columns have
 // 8 spare slots). The same operations in the same order: the same bits. Returns the
@@ -59,18 +69,17 @@ __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq"))) size_t distances_a
     double* __restrict adx, double* __restrict ady, double* __restrict adz, double* __restrict arsq) {
   size_t nt = 0;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const Lookup32 tx(t.x), ty(t.y), tz(t.z);
   for (; p + 8 <= p1; p += 8) {
     const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pi + p));
     const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pj + p));
     const __m256i i3 = _mm256_add_epi32(_mm256_add_epi32(vi, vi), vi);
     const __m256i j3 = _mm256_add_epi32(_mm256_add_epi32(vj, vj), vj);
-    const __m256i c = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(code + p)));
-    const __m512d dx = _mm512_sub_pd(gather(i3, x),
-                                     _mm512_add_pd(gather(j3, x), gather(c, t.x)));
-    const __m512d dy = _mm512_sub_pd(gather(i3, x + 1),
-                                     _mm512_add_pd(gather(j3, x + 1), gather(c, t.y)));
-    const __m512d dz = _mm512_sub_pd(gather(i3, x + 2),
-                                     _mm512_add_pd(gather(j3, x + 2), gather(c, t.z)));
+    const __m512i c = _mm512_maskz_cvtepu8_epi64(0xFF, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(code + p)));
+    const __mmask8 high = _mm512_cmpge_epu64_mask(c, _mm512_set1_epi64(16));
+    const __m512d dx = _mm512_sub_pd(gather(i3, x), _mm512_add_pd(gather(j3, x), tx(c, high)));
+    const __m512d dy = _mm512_sub_pd(gather(i3, x + 1), _mm512_add_pd(gather(j3, x + 1), ty(c, high)));
+    const __m512d dz = _mm512_sub_pd(gather(i3, x + 2), _mm512_add_pd(gather(j3, x + 2), tz(c, high)));
     const __m512d rsq = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
     const __m512d rs = Uniform ? _mm512_set1_pd(rs0) : _mm512_loadu_pd(radsum + p);
     const __mmask8 touch = _mm512_cmp_pd_mask(rsq, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
