@@ -4,6 +4,7 @@ add_library(grantraj_generator STATIC
   src/scene.cpp
   src/contacts.cpp
   src/forces.cpp
+  src/forces_avx512.cpp
   src/engine.cpp
   src/initial_state.cpp
   src/plan.cpp
@@ -26,6 +27,10 @@ target_compile_features(grantraj_generator PUBLIC cxx_std_20)
 # LAMMPS and from the SSE2 path (test_contact_law checks every lane).
 target_compile_options(grantraj_generator PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
 set_target_properties(grantraj_generator PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The AVX-512 passes, called only on CPUs that have it (contact_columns.hpp).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set_source_files_properties(src/forces_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq")
+endif()
 
 # The contact kernels gain ~1.3x from the host's vector units (performance.md); off by
 # default so that binaries run on any x86-64.

@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "contact_columns.hpp"
+
 // gcc clones templates for several instruction sets; clang (the fuzzing build) cannot.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define GRANTRAJ_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#define GRANTRAJ_AVX512_DISTANCES 1
-#include <immintrin.h>
 #else
 #define GRANTRAJ_VECTOR_CLONES
 #endif
@@ -17,101 +17,17 @@
 namespace grantraj::gen {
 namespace {
 
-// Per touching pair of a block, columns of ContactScratch::Thread::a, kStride apart: 4 KiB apart they would alias in the load/store unit's 4 KiB
-// disambiguation, every load of one column waiting on the stores to another.
-constexpr size_t kStride = ContactScratch::kBlock + 8;
-enum Col { DX, DY, DZ, RSQ, VR1, VR2, VR3, WS1, WS2, WS3, RS, MEFF, S1, S2, S3, SL, FX, FY, FZ, T1, T2, T3, NCOL };
-
-struct ShiftTable {
-  double x[32] = {}, y[32] = {}, z[32] = {}, vx[32] = {};  // 27 used: 32 fill whole vectors
-  explicit ShiftTable(const Cell& c) {
-    for (int code = 0; code < 27; ++code) {
-      const int sx = code % 3 - 1, sy = (code / 3) % 3 - 1, sz = code / 9 - 1;
-      x[code] = sx * c.L[0] + sz * c.xz;
-      y[code] = sy * c.L[1];
-      z[code] = sz * c.L[2];
-      vx[code] = sz * c.tilt_rate;  // j's image streams faster by sz * rate * Lz (remap v ghosts)
-    }
-  }
-};
-
-#ifdef GRANTRAJ_AVX512_DISTANCES
-bool has_avx512() {
-  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq");
-  return yes;
-}
-
-// Masked with a zero source: gcc 12's plain gather leaves its source "uninitialized".
-__attribute__((target("avx512f"), always_inline)) inline __m512d gather(__m256i idx, const double* base) {
-  return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx, base, 8);
-}
-
-// table[c] for 8 codes c < 32 from four registers: 3 shuffles instead of a gather.
-struct Lookup32 {
-  __m512d t0, t1, t2, t3;
-  __attribute__((target("avx512f"), always_inline)) explicit Lookup32(const double* t)
-      : t0(_mm512_loadu_pd(t)), t1(_mm512_loadu_pd(t + 8)), t2(_mm512_loadu_pd(t + 16)), t3(_mm512_loadu_pd(t + 24)) {}
-  __attribute__((target("avx512f"), always_inline)) __m512d operator()(__m512i c, __mmask8 high) const {
-    return _mm512_mask_blend_pd(high, _mm512_permutex2var_pd(t0, c, t1), _mm512_permutex2var_pd(t2, c, t3));
-  }
-};
-
-// Pass 1's loop (below) for 8 candidates at once: gathers, one compare, and the touching
-// ones compressed into the columns (in a register, then a full store: the columns have
-// 8 spare slots). The same operations in the same order: the same bits. Returns the
-// touching count; advances p past the last whole group of 8.
-template <bool Friction, bool Uniform>
-__attribute__((target("avx512f,avx512vl,avx512bw,avx512dq"))) size_t distances_avx512(
-    const double* __restrict x, const uint32_t* __restrict pi, const uint32_t* __restrict pj,
-    const uint8_t* __restrict code, const double* __restrict radsum, double rs0, uint8_t* __restrict touching,
-    double* __restrict hist, const ShiftTable& t, size_t& p, size_t p1, uint32_t* __restrict wp,
-    double* __restrict adx, double* __restrict ady, double* __restrict adz, double* __restrict arsq) {
-  size_t nt = 0;
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const Lookup32 tx(t.x), ty(t.y), tz(t.z);
-  for (; p + 8 <= p1; p += 8) {
-    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pi + p));
-    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pj + p));
-    const __m256i i3 = _mm256_add_epi32(_mm256_add_epi32(vi, vi), vi);
-    const __m256i j3 = _mm256_add_epi32(_mm256_add_epi32(vj, vj), vj);
-    const __m512i c = _mm512_maskz_cvtepu8_epi64(0xFF, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(code + p)));
-    const __mmask8 high = _mm512_cmpge_epu64_mask(c, _mm512_set1_epi64(16));
-    const __m512d dx = _mm512_sub_pd(gather(i3, x), _mm512_add_pd(gather(j3, x), tx(c, high)));
-    const __m512d dy = _mm512_sub_pd(gather(i3, x + 1), _mm512_add_pd(gather(j3, x + 1), ty(c, high)));
-    const __m512d dz = _mm512_sub_pd(gather(i3, x + 2), _mm512_add_pd(gather(j3, x + 2), tz(c, high)));
-    const __m512d rsq = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
-    const __m512d rs = Uniform ? _mm512_set1_pd(rs0) : _mm512_loadu_pd(radsum + p);
-    const __mmask8 touch = _mm512_cmp_pd_mask(rsq, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
-    if constexpr (Friction) {
-      const __m128i before = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(touching + p));
-      for (unsigned sep = _mm_test_epi8_mask(before, before) & 0xFFu & ~unsigned{touch}; sep != 0; sep &= sep - 1) {
-        double* h = hist + 3 * (p + static_cast<size_t>(__builtin_ctz(sep)));
-        h[0] = h[1] = h[2] = 0.0;
-      }
-    }
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(touching + p), _mm_maskz_set1_epi8(touch, 1));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(wp + nt),
-                        _mm256_maskz_compress_epi32(touch, _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(p)), lane)));
-    _mm512_storeu_pd(adx + nt, _mm512_maskz_compress_pd(touch, dx));
-    _mm512_storeu_pd(ady + nt, _mm512_maskz_compress_pd(touch, dy));
-    _mm512_storeu_pd(adz + nt, _mm512_maskz_compress_pd(touch, dz));
-    _mm512_storeu_pd(arsq + nt, _mm512_maskz_compress_pd(touch, rsq));
-    nt += static_cast<size_t>(__builtin_popcount(touch));
-  }
-  return nt;
-}
-#endif
+using namespace detail;
 
 // Pass 1: the distance test over the candidate pairs [p0, p1), compacting the touching
-// ones (branch-free) with their geometry and velocities into w. Returns how many touch.
+// ones (branch-free) with their geometry into w. Returns how many touch.
 template <bool Friction, bool Uniform>
-size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1,
-                      ContactScratch::Thread& w, bool simd) {
+size_t distances(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1, ContactScratch::Thread& w) {
   constexpr size_t cap = kStride;
   // Raw restrict pointers: through std::vector members the compiler would reload every
   // base pointer after each store.
   const double* __restrict x = s.x.data();
+  const uint32_t* __restrict pi = pl.i.data();
   const uint32_t* __restrict pj = pl.j.data();
   const uint8_t* __restrict code = pl.code.data();
   const double* __restrict radsum = pl.radsum.data();
@@ -124,14 +40,9 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
   double* __restrict adz = a + DZ * cap;
   double* __restrict arsq = a + RSQ * cap;
   const double rs0 = pl.radsum0;
-  const uint32_t* __restrict pi = pl.i.data();
-  size_t nt = 0, p = p0;
-#ifdef GRANTRAJ_AVX512_DISTANCES
-  if (simd && has_avx512())
-    nt = distances_avx512<Friction, Uniform>(x, pi, pj, code, radsum, rs0, touching, hist, t, p, p1, wp, adx, ady, adz, arsq);
-#endif
+  size_t nt = 0;
   // One flat loop over the pairs: no inner loop of 0-6 trips to mispredict.
-  for (; p < p1; ++p) {
+  for (size_t p = p0; p < p1; ++p) {
     const uint32_t i = pi[p], j = pj[p];
     const unsigned c = code[p];
     const double dx = x[3 * i] - (x[3 * j] + t.x[c]);
@@ -153,6 +64,29 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
     arsq[nt] = rsq;
     nt += touch;
   }
+  return nt;
+}
+
+// Pass 1 (on AVX-512 where the CPU has it), then what the contact law needs of the
+// touching pairs gathered into contiguous columns. Returns how many touch.
+template <bool Friction, bool Uniform>
+size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1,
+                      ContactScratch::Thread& w, bool simd) {
+#ifdef GRANTRAJ_AVX512_PASSES
+  const size_t nt = simd && has_avx512() ? distances_avx512<Friction, Uniform>(s, pl, t, p0, p1, w)
+                                         : distances<Friction, Uniform>(s, pl, t, p0, p1, w);
+#else
+  (void)simd;
+  const size_t nt = distances<Friction, Uniform>(s, pl, t, p0, p1, w);
+#endif
+  constexpr size_t cap = kStride;
+  const uint32_t* __restrict pi = pl.i.data();
+  const uint32_t* __restrict pj = pl.j.data();
+  const uint8_t* __restrict code = pl.code.data();
+  const double* __restrict radsum = pl.radsum.data();
+  const double* __restrict hist = pl.history.data();
+  const uint32_t* __restrict wp = w.pair.data();
+  double* __restrict a = w.a.data();
   // Gather what the contact law needs into contiguous columns.
   const double* __restrict v = s.v.data();
   const double* __restrict om = s.omega.data();
@@ -395,7 +329,7 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
   w.threads.resize(static_cast<size_t>(nt));
   for (ContactScratch::Thread& th : w.threads) {
     if (th.pair.size() < kStride) {
-      th.pair.resize(kStride);  // the vector pass stores 8 lanes past the last contact
+      th.pair.resize(kStride);  // vector stores run 8 past the last contact
       th.a.assign(NCOL * kStride, 0.0);
     }
     th.to.resize(static_cast<size_t>(nt));
@@ -492,8 +426,16 @@ void ContactScratch::partition(int nt, const PairList& pl) {
                                            owner.begin() + static_cast<std::ptrdiff_t>(grains[t + 1]), static_cast<uint8_t>(t));
 }
 
+#ifdef GRANTRAJ_AVX512_PASSES
+bool detail::has_avx512() {
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq");
+  return yes;
+}
+#endif
+
 bool avx512_distances() {
-#ifdef GRANTRAJ_AVX512_DISTANCES
+#ifdef GRANTRAJ_AVX512_PASSES
   return has_avx512();
 #else
   return false;

@@ -1,0 +1,45 @@
+// The force loop's working layout, shared by its scalar passes (forces.cpp) and its
+// AVX-512 passes (forces_avx512.cpp): the scratch columns of a block's touching pairs
+// and the step's table of periodic image shifts.
+#pragma once
+#include <cstddef>
+
+#include "grantraj/generator/forces.hpp"
+
+// The AVX-512 passes are built with gcc's target attributes; clang (the fuzzing build)
+// and other CPUs run the scalar ones.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define GRANTRAJ_AVX512_PASSES 1
+#endif
+
+namespace grantraj::gen::detail {
+
+// Per touching pair of a block, columns of ContactScratch::Thread::a, kStride apart: 4 KiB
+// apart they would alias in the load/store unit's 4 KiB disambiguation, every load of one
+// column waiting on the stores to another. The 8 spare slots take a vector's full store.
+constexpr size_t kStride = ContactScratch::kBlock + 8;
+enum Col { DX, DY, DZ, RSQ, VR1, VR2, VR3, WS1, WS2, WS3, RS, MEFF, S1, S2, S3, SL, FX, FY, FZ, T1, T2, T3, NCOL };
+
+struct ShiftTable {
+  double x[32] = {}, y[32] = {}, z[32] = {}, vx[32] = {};  // 27 used: 32 fill whole vectors
+  explicit ShiftTable(const Cell& c) {
+    for (int code = 0; code < 27; ++code) {
+      const int sx = code % 3 - 1, sy = (code / 3) % 3 - 1, sz = code / 9 - 1;
+      x[code] = sx * c.L[0] + sz * c.xz;
+      y[code] = sy * c.L[1];
+      z[code] = sz * c.L[2];
+      vx[code] = sz * c.tilt_rate;  // j's image streams faster by sz * rate * Lz (remap v ghosts)
+    }
+  }
+};
+
+#ifdef GRANTRAJ_AVX512_PASSES
+//! The CPU has AVX-512 F, VL, BW and DQ.
+bool has_avx512();
+//! The distance test of touching_pairs (forces.cpp) 8 pairs at once, filling the pair,
+//! DX, DY, DZ and RSQ columns of w; the same bits. Returns how many touch.
+template <bool Friction, bool Uniform>
+size_t distances_avx512(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1, ContactScratch::Thread& w);
+#endif
+
+}  // namespace grantraj::gen::detail
