@@ -231,7 +231,7 @@ GRANTRAJ_VECTOR_CLONES void contact_law(const ContactModel& m, const PairList& p
 // the history back to the pairs; the block's sums when asked for.
 template <bool Friction, bool Uniform, bool Tally>
 void finish_block(const ContactModel& m, System& s, PairList& pl, ContactScratch::Thread& w, const uint8_t* owner,
-                  size_t g0, size_t g1, size_t count, ContactTally* tally) {
+                  unsigned me, size_t g0, size_t g1, size_t count, ContactTally* tally) {
   constexpr size_t cap = kStride;
   const double* __restrict a = w.a.data();
   const uint32_t* __restrict wp = w.pair.data();
@@ -251,13 +251,17 @@ void finish_block(const ContactModel& m, System& s, PairList& pl, ContactScratch
     if (list.buf.size() < list.used + count) list.buf.resize(2 * (list.used + count));
     end[t] = list.buf.data() + list.used;
   }
+  ContactScratch::Partner* mine = end[me];
   for (size_t k = 0; k < count; ++k) {
     const uint32_t p = wp[k], i = pi[p], j = pj[p];
     const double fx = a[FX * cap + k], fy = a[FY * cap + k], fz = a[FZ * cap + k];
     f[3 * i] += fx;
     f[3 * i + 1] += fy;
     f[3 * i + 2] += fz;
-    ContactScratch::Partner& e = *end[owner[j]]++;
+    // This thread's own list through a register: through end[] every contact would wait
+    // on the last one's store of the pointer.
+    const unsigned to = owner[j];
+    ContactScratch::Partner& e = to == me ? *mine++ : *end[to]++;
     e.j = j;
     e.f[0] = fx;
     e.f[1] = fy;
@@ -296,6 +300,7 @@ void finish_block(const ContactModel& m, System& s, PairList& pl, ContactScratch
       t.max_overlap = std::max(t.max_overlap, overlap / rs);
     }
   }
+  end[me] = mine;
   for (size_t t = 0; t < w.to.size(); ++t) w.to[t].used = static_cast<size_t>(end[t] - w.to[t].buf.data());
 }
 
@@ -351,9 +356,10 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
       else
         contact_law<Friction, Damping, Uniform, false>(m, pl, th.a.data(), count);
       if (tally)
-        finish_block<Friction, Uniform, true>(m, s, pl, th, w.owner.data(), g0, g1, count, &w.tallies[b]);
+        finish_block<Friction, Uniform, true>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count,
+                                             &w.tallies[b]);
       else
-        finish_block<Friction, Uniform, false>(m, s, pl, th, w.owner.data(), g0, g1, count, nullptr);
+        finish_block<Friction, Uniform, false>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count, nullptr);
     }
     double busy = omp_get_wtime() - start;
     if (nt > 1) {
