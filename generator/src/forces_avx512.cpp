@@ -32,6 +32,31 @@ struct Lookup32 {
   }
 };
 
+// x, y and z of the grains i of 8 pairs: a pair's grain is that of the one before or
+// the next one (pairs are listed by i), so the 8 usually lie within 8 grains: three
+// loads and shuffles then, instead of three gathers.
+struct Grains3 {
+  __m512d x, y, z;
+};
+inline Grains3 grains_i(const double* x, size_t n, __m256i vi, __m256i i3, uint32_t lo, uint32_t hi, __mmask8 m) {
+  if (hi - lo < 8) {
+    const double* base = x + 3 * static_cast<size_t>(lo);
+    const size_t room = 3 * (n - lo);  // doubles from base to the end of x
+    const auto load = [&](size_t o) {
+      return _mm512_maskz_loadu_pd(room >= o + 8 ? __mmask8{0xFF} : room > o ? static_cast<__mmask8>((1u << (room - o)) - 1) : __mmask8{0}, base + o);
+    };
+    const __m512d a = load(0), b = load(8), c = load(16);
+    const __m512i r = _mm512_maskz_cvtepu32_epi64(0xFF, times3(_mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(lo)))));
+    const auto pick = [&](__m512i k) {
+      return _mm512_mask_blend_pd(_mm512_cmpge_epu64_mask(k, _mm512_set1_epi64(16)), _mm512_permutex2var_pd(a, k, b),
+                                  _mm512_maskz_permutexvar_pd(0xFF, k, c));
+    };
+    const __m512i one = _mm512_set1_epi64(1);
+    return {pick(r), pick(_mm512_add_epi64(r, one)), pick(_mm512_add_epi64(r, _mm512_add_epi64(one, one)))};
+  }
+  return {gather(m, i3, x), gather(m, i3, x + 1), gather(m, i3, x + 2)};
+}
+
 inline __mmask8 first(size_t left) {
   return left >= 8 ? __mmask8{0xFF} : static_cast<__mmask8>((1u << left) - 1);
 }
@@ -59,9 +84,10 @@ size_t distances_avx512(const System& s, PairList& pl, const ShiftTable& t, size
     const __m256i vi = _mm256_maskz_loadu_epi32(m, pi + p), vj = _mm256_maskz_loadu_epi32(m, pj + p);
     const __m256i c = _mm256_maskz_cvtepu8_epi32(0xFF, _mm_maskz_loadu_epi8(m, code + p));
     const __m256i i3 = times3(vi), j3 = times3(vj);
-    const __m512d dx = _mm512_sub_pd(gather(m, i3, x), _mm512_add_pd(gather(m, j3, x), tx(c)));
-    const __m512d dy = _mm512_sub_pd(gather(m, i3, x + 1), _mm512_add_pd(gather(m, j3, x + 1), ty(c)));
-    const __m512d dz = _mm512_sub_pd(gather(m, i3, x + 2), _mm512_add_pd(gather(m, j3, x + 2), tz(c)));
+    const Grains3 xi = grains_i(x, s.n, vi, i3, pi[p], pi[p + static_cast<size_t>(31 - __builtin_clz(m))], m);
+    const __m512d dx = _mm512_sub_pd(xi.x, _mm512_add_pd(gather(m, j3, x), tx(c)));
+    const __m512d dy = _mm512_sub_pd(xi.y, _mm512_add_pd(gather(m, j3, x + 1), ty(c)));
+    const __m512d dz = _mm512_sub_pd(xi.z, _mm512_add_pd(gather(m, j3, x + 2), tz(c)));
     const __m512d rsq = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
     const __m512d rs = Uniform ? rs0 : _mm512_maskz_loadu_pd(m, radsum + p);
     const __mmask8 touch = _mm512_mask_cmp_pd_mask(m, rsq, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
