@@ -53,7 +53,7 @@ class Engine {
 
   int64_t rebuilds() const { return rebuilds_; }  //!< binned (outer) list builds
   int64_t refilters() const { return refilters_; }  //!< inner list filterings
-  //! The inner skin of the `sheared` rule (default: 0.01 of the largest radius).
+  //! The inner skin of the `sheared` rule (default: 0.015 of the largest radius).
   void set_inner_skin(double skin) { inner_skin_ = skin; }
   const PairList& pairs() const { return pairs_; }
   System& system() { return s_; }
