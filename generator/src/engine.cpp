@@ -19,7 +19,7 @@ Engine::Engine(ContactModel model, double shear_rate, double skin, System& s, Re
     : model_(model), rate_(shear_rate), skin_(skin), rule_(rule), method_(method), s_(s) {
   le_base_ = s_.offset - rate_ * s_.cell.L[2] * s_.time;
   for (double r : s_.radius) r_max_ = std::max(r_max_, r);
-  // Measured (bench/README.md 6): 0.0065-0.0105 d alike, 0.0055 d 3.6 % slower.
+  // Measured (bench/README.md 6): 0.0065-0.0105 d alike, 0.0055 d 0-4 % slower.
   inner_skin_ = std::min(skin_, 0.015 * r_max_);
   s_.f.assign(3 * s_.n, 0.0);
   s_.torque.assign(3 * s_.n, 0.0);
