@@ -6,8 +6,9 @@
 
 #include "grantraj/generator/forces.hpp"
 
-// The AVX-512 passes are built with gcc's target attributes; clang (the fuzzing build)
-// and other CPUs run the scalar ones.
+// The AVX-512 pass is built by gcc for x86-64 (forces_avx512.cpp, compiled for AVX-512)
+// and called only where has_avx512(); clang (the fuzzing build) and other CPUs run the
+// scalar loop.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define GRANTRAJ_AVX512_PASSES 1
 #endif
@@ -36,8 +37,8 @@ struct ShiftTable {
 #ifdef GRANTRAJ_AVX512_PASSES
 //! The CPU has AVX-512 F, VL, BW and DQ.
 bool has_avx512();
-//! The distance test of touching_pairs (forces.cpp) 8 pairs at once, filling the pair,
-//! DX, DY, DZ and RSQ columns of w; the same bits. Returns how many touch.
+//! distances (forces.cpp) 8 pairs at once, filling the pair, DX, DY, DZ and RSQ columns
+//! of w; the same bits. Returns how many touch.
 template <bool Friction, bool Uniform>
 size_t distances_avx512(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1, ContactScratch::Thread& w);
 #endif

@@ -139,7 +139,8 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
   carry_contacts(old, with_history, true, out);
 }
 
-void filter_pairs(const System& s, const PairList& outer, double delta, const PairList& old, PairList& out) {
+void filter_pairs(const System& s, const PairList& outer, double delta, const PairList& old, PairList& out,
+                  bool outer_rebuilt) {
   const size_t n = s.n;
   const Cell& c = s.cell;
   const double* x = s.x.data();
@@ -188,7 +189,9 @@ void filter_pairs(const System& s, const PairList& outer, double delta, const Pa
   out.meff0 = outer.meff0;
   out.touching.assign(np, 0);
   out.history.assign(old.history.empty() ? 0 : 3 * np, 0.0);
-  carry_contacts(old, !old.history.empty(), true, out);  // `old` may come from an outer list of before the last rebuild
+  // From one outer list, a pair keeps its grain: the search under the other one is
+  // needed only across a rebuild.
+  carry_contacts(old, !old.history.empty(), outer_rebuilt, out);
   make_blocks(out);
 }
 

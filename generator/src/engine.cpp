@@ -76,15 +76,15 @@ void Engine::rebuild() {
     std::swap(pairs_, spare_);
   } else {
     build_pairs(s_, skin_, false, PairList{}, outer_);
-    refilter();
+    refilter(true);
   }
   xhold_ = s_.x;
   xz_hold_ = s_.cell.xz;
   ++rebuilds_;
 }
 
-void Engine::refilter() {
-  filter_pairs(s_, outer_, inner_skin_, pairs_, spare_);
+void Engine::refilter(bool outer_rebuilt) {
+  filter_pairs(s_, outer_, inner_skin_, pairs_, spare_, outer_rebuilt);
   if (model_.friction() && spare_.history.size() != 3 * spare_.size()) spare_.history.assign(3 * spare_.size(), 0.0);
   std::swap(pairs_, spare_);
   xhold_inner_ = s_.x;
@@ -241,7 +241,7 @@ void Engine::step(ContactTally* tally, bool settle) {
     // The inner list may be refiltered only while the outer one still holds every pair
     // that could touch.
     if (sheared && !bound_exceeded(xhold_, xz_hold_, skin_)) {
-      refilter();
+      refilter(false);
     } else {
       wrap_all(false);
       rebuild();

@@ -1,10 +1,11 @@
 // The force loop's distance test on AVX-512 (contact_columns.hpp): 8 candidate pairs at
 // once, the touching ones compressed into the columns (in a register, then a full store
-// into the spare slots). The arithmetic is touching_pairs' (forces.cpp), operation by
+// into the spare slots). The arithmetic is that of distances (forces.cpp), operation by
 // operation without fused multiply-adds, so the results are the same bits
 // (test_force_split). Gathering the contacts' velocities, spins and history 8 at a time
-// too was 15 % slower than touching_pairs' scalar loop, so that stays scalar. This file alone is compiled for AVX-512 (generator/CMakeLists.txt);
-// forces.cpp calls into it only where has_avx512().
+// too was 15 % slower than touching_pairs' scalar loop, so that stays scalar. This file
+// alone is compiled for AVX-512 (generator/CMakeLists.txt); forces.cpp calls into it
+// only where has_avx512().
 #include "contact_columns.hpp"
 
 #ifdef GRANTRAJ_AVX512_PASSES
@@ -32,9 +33,9 @@ struct Lookup32 {
   }
 };
 
-// x, y and z of the grains i of 8 pairs: a pair's grain is that of the one before or
-// the next one (pairs are listed by i), so the 8 usually lie within 8 grains: three
-// loads and shuffles then, instead of three gathers.
+// x, y and z of the grains i of 8 consecutive pairs. Pairs are listed by i, so the 8
+// usually belong to fewer than 8 consecutive grains: three loads and shuffles then,
+// three gathers otherwise.
 struct Grains3 {
   __m512d x, y, z;
 };

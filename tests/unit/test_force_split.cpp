@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <vector>
 
@@ -90,41 +91,64 @@ TEST(ForceSplit, SameBitsForAnyThreadCountAndSplit) {
 TEST(ForceSplit, VectorDistancePassGivesTheSameBitsAsTheScalarLoop) {
   // The AVX-512 pass 1 against the scalar loop, over evaluations with the grains moved
   // in between, so that contacts form and break (the history of those that break is
-  // zeroed in the pass).
+  // zeroed in the pass). On the dense list and on one that keeps the pairs of every
+  // third grain only, where 8 consecutive pairs often belong to grains 8 or more apart,
+  // so that the pass's gathers run as well as its loads and shuffles.
   if (!avx512_distances()) GTEST_SKIP() << "this CPU has no AVX-512: only the scalar loop runs";
   const System& s0 = dense_state();
-  PairList pl0, none;
-  build_pairs(s0, 0.1, true, none, pl0);
+  PairList dense, sparse, none;
+  build_pairs(s0, 0.1, true, none, dense);
+  sparse.offset.assign(1, 0);
+  for (size_t i = 0; i < s0.n; ++i) {
+    for (uint32_t p = dense.offset[i]; p < dense.offset[i + 1] && i % 3 == 0; ++p) {
+      sparse.j.push_back(dense.j[p]);
+      sparse.shift.insert(sparse.shift.end(), &dense.shift[3 * p], &dense.shift[3 * p] + 3);
+    }
+    sparse.offset.push_back(static_cast<uint32_t>(sparse.j.size()));
+  }
+  derive_pair_data(s0, sparse);
+  sparse.touching.assign(sparse.size(), 0);
+  sparse.history.assign(3 * sparse.size(), 0.0);
   ContactModel m;
   m.gamma_n = 0.3;
   omp_set_num_threads(1);
-  std::vector<Forces> got;
-  size_t broke = 0;
-  for (bool simd : {false, true}) {
-    System s = s0;
-    PairList pl = pl0;
-    ContactScratch w;
-    w.simd = simd;
-    Random rng(5);
-    Forces out;
-    for (int k = 0; k < 4; ++k) {
-      const std::vector<uint8_t> before = pl.touching;
-      compute_forces(m, s, pl, w, true, &out.tally);
-      for (size_t p = 0; p < pl.size() && k > 0; ++p) broke += before[p] && !pl.touching[p];
-      for (double& x : s.x) x += 0.01 * rng.normal();
+  for (const PairList* pl0 : {&dense, &sparse}) {
+    size_t wide = 0;  // groups of 8 pairs (as the pass takes them, block by block) over 8+ grains
+    for (size_t b = 0; b + 1 < pl0->block.size(); ++b)
+      for (size_t p = pl0->offset[pl0->block[b]], p1 = pl0->offset[pl0->block[b + 1]]; p < p1; p += 8)
+        wide += pl0->i[std::min(p + 7, p1 - 1)] - pl0->i[p] >= 8;
+    std::vector<Forces> got;
+    size_t broke = 0;
+    for (bool simd : {false, true}) {
+      System s = s0;
+      PairList pl = *pl0;
+      ContactScratch w;
+      w.simd = simd;
+      Random rng(5);
+      Forces out;
+      for (int k = 0; k < 4; ++k) {
+        const std::vector<uint8_t> before = pl.touching;
+        compute_forces(m, s, pl, w, true, &out.tally);
+        for (size_t p = 0; p < pl.size() && k > 0; ++p) broke += before[p] && !pl.touching[p];
+        for (double& x : s.x) x += 0.01 * rng.normal();
+      }
+      out.f = s.f;
+      out.torque = s.torque;
+      out.history = pl.history;
+      got.push_back(out);
     }
-    out.f = s.f;
-    out.torque = s.torque;
-    out.history = pl.history;
-    got.push_back(out);
+    std::printf("%zu pairs, %zu groups of 8 over 8 or more grains, %zu contacts broke between evaluations\n",
+                pl0->size(), wide, broke / 2);
+    ASSERT_GT(broke, 100u);
+    if (pl0 == &sparse) {
+      ASSERT_GT(wide, 100u);
+    }
+    EXPECT_EQ(got[1].f, got[0].f);
+    EXPECT_EQ(got[1].torque, got[0].torque);
+    EXPECT_EQ(got[1].history, got[0].history);
+    EXPECT_EQ(got[1].tally.virial, got[0].tally.virial);
+    EXPECT_EQ(got[1].tally.contacts, got[0].tally.contacts);
   }
-  std::printf("%zu contacts broke between evaluations\n", broke / 2);
-  ASSERT_GT(broke, 100u);
-  EXPECT_EQ(got[1].f, got[0].f);
-  EXPECT_EQ(got[1].torque, got[0].torque);
-  EXPECT_EQ(got[1].history, got[0].history);
-  EXPECT_EQ(got[1].tally.virial, got[0].tally.virial);
-  EXPECT_EQ(got[1].tally.contacts, got[0].tally.contacts);
 }
 
 TEST(ForceSplit, ShearedTrajectoryIsTheSameForOneTwoAndThreeThreads) {

@@ -34,8 +34,10 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
 
 //! The pairs of `outer` closer than r_i + r_j + delta at the current positions and cell
 //! (an inner list, rebuilt far more often than the binned outer one), carrying the
-//! contact state of `old` as build_pairs does.
-void filter_pairs(const System& s, const PairList& outer, double delta, const PairList& old, PairList& out);
+//! contact state of `old` as build_pairs does. outer_rebuilt: `old` was filtered from an
+//! outer list before `outer`, which may list a pair under its other grain.
+void filter_pairs(const System& s, const PairList& outer, double delta, const PairList& old, PairList& out,
+                  bool outer_rebuilt);
 
 //! Fills i, code, radsum and the uniform-size fields from j, shift and the grains
 //! (build_pairs does it; a restored checkpoint needs it).

@@ -78,7 +78,7 @@ class Engine {
   double displacement2(const std::vector<double>& hold, double xz_hold, size_t g0, size_t g1) const;
   //! Whether a move sqrt(u2), with the tilt change since xz_hold, may have eaten the skin.
   bool exceeds(double u2, double xz_hold, double skin) const;
-  void refilter();
+  void refilter(bool outer_rebuilt);  // the inner list from outer_ (just rebuilt, or as before)
   template <class Self, class Archive>
   static void fields(Self& e, Archive& a);  // engine_state.cpp: what a checkpoint holds
   void end_of_step();
