@@ -134,7 +134,9 @@ if start_run "$T/k9"; then
   if [[ -e $T/k9/run.h5.part && ! -e $T/k9/run.h5 ]]; then ok; else bad "kill -9: no .part, or an output"; fi
   n=$("$G" show "$T/k9/run.h5.part" | sed -n 's/^trajectory: 225 particles, \([0-9]*\) frames$/\1/p')
   if [[ -n $n && $n -ge 43 && $n -lt $FRAMES ]]; then ok; else bad "the .part after kill -9 is readable with the frames before the kill: '$n'"; fi
-  if "$PY" -c "import h5py, sys; f = h5py.File(sys.argv[1], 'r'); assert f['/particles/all/velocity/value'].shape[0] == f['/observables/generator/step'].shape[0] == $n" "$T/k9/run.h5.part"; then ok; else bad "h5py reads the .part"; fi
+  # h5py: the count of whole frames, and at least that many rows in the per-frame datasets
+  # (more where the kill cut a frame short).
+  if "$PY" -c "import h5py, sys; f = h5py.File(sys.argv[1], 'r'); n = int(sys.argv[2]); assert f['/particles/all'].attrs['grantraj_complete_frames'] == n; assert f['/particles/all/velocity/value'].shape[0] >= n and f['/observables/generator/step'].shape[0] >= n" "$T/k9/run.h5.part" "${n:-0}"; then ok; else bad "h5py reads the .part"; fi
   expect 1 'checkpoint of an interrupted run.*--resume' "a fresh run refuses to overwrite a checkpoint" -- \
     bash -c "cd '$T/k9' && '$G' generate '$S' -o run.h5"
   if (cd "$T/k9" && "$G" generate "$S" -o run.h5 --resume 2>err); then ok; else bad "resume after kill -9: $(cat "$T/k9/err")"; fi

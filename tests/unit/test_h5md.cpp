@@ -184,6 +184,53 @@ TEST(H5mdIncremental, FileIsCompleteAfterEveryFlush) {
   fs::remove_all(dir);
 }
 
+// A kill between flushes: HDF5 may already have written some datasets' new extent (the
+// next frame's) but not others'. The frame count written after each flush hides them.
+TEST(H5mdIncremental, TornFrameAfterTheLastFlushIsNotRead) {
+  const fs::path dir = temp_dir();
+  const size_t n = 5, t = 3;
+  const fs::path part = dir / "run.h5.part";
+  {
+    h5::Handle file(H5Fcreate(part.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+    io::TrajectoryWriter w(file, props(n), Fields{});
+    w.write_incrementally(ShearHistory{});
+    for (size_t k = 0; k < t; ++k) {
+      w.append(frame(n, k), io::ShearSample{});
+      w.flush();
+    }
+  }
+  // Frame t torn: position, its step and the lees_edwards offset extended, the rest not.
+  auto extend = [&](const fs::path& path, const char* dataset, hsize_t rows) {
+    h5::Handle f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+    h5::Handle d = h5::open_dataset(f, dataset);
+    std::vector<hsize_t> dims = h5::shape(d);
+    dims[0] = rows;
+    ASSERT_GE(H5Dset_extent(d, dims.data()), 0);
+  };
+  for (const char* d : {"/particles/all/position/value", "/particles/all/position/step",
+                        "/particles/all/lees_edwards/offset/value"})
+    extend(part, d, t + 1);
+  {
+    auto in = io::InputDocument::open(part.string());
+    io::TrajectoryReader r(in.file(), in.name());
+    ASSERT_EQ(r.frames(), t);
+    EXPECT_EQ(r.step().size(), t);
+    EXPECT_EQ(r.shear().offset.size(), t);
+    EXPECT_EQ(r.frame(t - 1).position, frame(n, t - 1).position);
+    EXPECT_THROW(r.frame(t), DataError);
+  }
+  // Without the count (a finished file) the same lengths are an error.
+  {
+    h5::Handle f(H5Fopen(part.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+    ASSERT_GE(H5Adelete_by_name(f, "/particles/all", "grantraj_complete_frames", H5P_DEFAULT), 0);
+  }
+  {
+    auto in = io::InputDocument::open(part.string());
+    EXPECT_THROW(io::TrajectoryReader(in.file(), in.name()), DataError);
+  }
+  fs::remove_all(dir);
+}
+
 TEST(OutputDocument, DiscardedUnlessCommitted) {
   const fs::path dir = temp_dir();
   {

@@ -205,6 +205,24 @@ double read_attr_double(hid_t loc, const std::string& name) {
   return v;
 }
 
+int64_t read_attr_int64(hid_t loc, const std::string& name) {
+  if (!has_attr(loc, name)) throw DataError("missing attribute " + name, path_of(loc));
+  Handle a(H5Aopen(loc, name.c_str(), H5P_DEFAULT));
+  Handle t(H5Aget_type(a));
+  Handle space(H5Aget_space(a));
+  if (H5Tget_class(t) != H5T_INTEGER || H5Sget_simple_extent_npoints(space) != 1)
+    throw DataError("attribute " + name + " is not a scalar integer", path_of(loc));
+  int64_t v = 0;
+  check(H5Aread(a, H5T_NATIVE_INT64, &v), "cannot read attribute " + name, loc);
+  return v;
+}
+
+void overwrite_attr(hid_t loc, const std::string& name, int64_t value) {
+  if (!has_attr(loc, name)) throw std::logic_error("overwrite_attr: no attribute " + name);
+  Handle a(H5Aopen(loc, name.c_str(), H5P_DEFAULT));
+  check(H5Awrite(a, H5T_NATIVE_INT64, &value), "cannot write attribute " + name, loc);
+}
+
 template <class T>
 void write_dataset(hid_t loc, const std::string& name, const std::vector<T>& data,
                    const std::vector<hsize_t>& dims, const std::string& unit) {

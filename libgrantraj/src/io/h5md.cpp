@@ -9,6 +9,10 @@ namespace grantraj::io {
 
 namespace {
 constexpr const char* kRoot = "/particles/all";
+// Crash-safe files: the frames whose every dataset was on disk at the last flush. HDF5
+// may write metadata (a dataset's new extent) at any time, so after a kill the per-frame
+// datasets can differ in length; readers take this many frames.
+constexpr const char* kCompleteFrames = "grantraj_complete_frames";
 
 std::string element_path(const std::string& name) { return std::string(kRoot) + "/" + name; }
 }  // namespace
@@ -185,6 +189,7 @@ void TrajectoryWriter::write_incrementally(const ShearHistory& shear) {
   if (incremental_ || !steps_.empty())
     throw std::logic_error("write_incrementally: call it once, before appending");
   incremental_ = true;
+  h5::write_attr(h5::open_group(file_, kRoot), kCompleteFrames, int64_t{0});
   h5::Handle pos = h5::open_group(file_, element_path("position"));
   series_.emplace_back(pos, "step", H5T_NATIVE_INT64, std::vector<hsize_t>{}, "");
   series_.emplace_back(pos, "time", H5T_NATIVE_DOUBLE, std::vector<hsize_t>{}, units_.time);
@@ -214,7 +219,15 @@ void TrajectoryWriter::append(const Frame& f, const ShearSample& sh) {
 }
 
 void TrajectoryWriter::flush() {
-  if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw DataError("cannot flush", h5::path_of(file_));
+  const auto flush_file = [&] {
+    if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw DataError("cannot flush", h5::path_of(file_));
+  };
+  flush_file();
+  if (!incremental_) return;
+  // Counted only once the frames are on disk, and made durable by a second flush: the
+  // count on disk never exceeds the frames written whole.
+  h5::overwrite_attr(h5::open_group(file_, kRoot), kCompleteFrames, static_cast<int64_t>(frames_));
+  flush_file();
 }
 
 void TrajectoryWriter::append(const Frame& f) {
@@ -288,6 +301,18 @@ TrajectoryReader::TrajectoryReader(hid_t file, std::string where) : file_(file),
     throw DataError("position/value must have shape [T][N][3]", where_ + ":" + element_path("position/value"));
   frames_ = dims[0];
   n_ = dims[1];
+  {
+    h5::Handle root = h5::open_group(file_, kRoot);
+    if (h5::has_attr(root, kCompleteFrames)) {
+      const int64_t complete = h5::read_attr_int64(root, kCompleteFrames);
+      if (complete < 0 || static_cast<hsize_t>(complete) > frames_)
+        throw DataError(std::string(kCompleteFrames) + " = " + std::to_string(complete) + ", but position holds " +
+                            std::to_string(frames_) + " frames",
+                        where_ + ":" + kRoot);
+      counted_ = true;
+      frames_ = static_cast<size_t>(complete);
+    }
+  }
   auto need = [&](const std::string& p) {
     if (!h5::exists(file_, p)) throw DataError("missing dataset " + p, where_);
   };
@@ -296,11 +321,16 @@ TrajectoryReader::TrajectoryReader(hid_t file, std::string where) : file_(file),
   time_ = h5::read_dataset<double>(file_, element_path("position/time"));
   std::vector<hsize_t> ed;
   const auto edges = h5::read_dataset<double>(file_, element_path("box/edges/value"), &ed);
-  if (step_.size() != frames_ || time_.size() != frames_ || ed.size() != 3 || ed[0] != frames_)
+  if (!rows_match(step_.size()) || !rows_match(time_.size()) || ed.size() != 3 || !rows_match(ed[0]))
     throw DataError("step/time/box lengths differ from the number of frames", where_);
+  step_.resize(frames_);
+  time_.resize(frames_);
   std::vector<double> origins(frames_ * 3, 0.0);
-  if (h5::exists(file_, element_path("box/origin/value")))
+  if (h5::exists(file_, element_path("box/origin/value"))) {
     origins = h5::read_dataset<double>(file_, element_path("box/origin/value"));
+    if (origins.size() < frames_ * 3)
+      throw DataError("box/origin length differs from the number of frames", where_);
+  }
   boxes_.resize(frames_);
   for (size_t k = 0; k < frames_; ++k) {
     for (int r = 0; r < 3; ++r)
@@ -327,6 +357,12 @@ TrajectoryReader::TrajectoryReader(hid_t file, std::string where) : file_(file),
     shear_.strain = h5::read_dataset<double>(file_, le + "/strain/value");
     shear_.rate = h5::read_dataset<double>(file_, le + "/shear_rate/value");
     shear_.flips = h5::read_dataset<int64_t>(file_, le + "/flips/value");
+    for (size_t len : {shear_.offset.size(), shear_.strain.size(), shear_.rate.size(), shear_.flips.size()})
+      if (!rows_match(len)) throw DataError("lees_edwards lengths differ from the number of frames", where_ + ":" + le);
+    shear_.offset.resize(frames_);
+    shear_.strain.resize(frames_);
+    shear_.rate.resize(frames_);
+    shear_.flips.resize(frames_);
   }
 }
 
@@ -351,7 +387,7 @@ hid_t TrajectoryReader::open_value(const std::string& field) const {
   if (id < 0) throw DataError("cannot open dataset", where_ + ":" + element_path(field + "/value"));
   h5::Handle d(id);
   const auto dims = h5::shape(d);
-  if (dims.size() != 3 || dims[0] != frames_ || dims[1] != n_ || dims[2] != 3)
+  if (dims.size() != 3 || !rows_match(dims[0]) || dims[1] != n_ || dims[2] != 3)
     throw DataError(field + " is not a [T][N][3] element of this trajectory", where_ + ":" + element_path(field));
   return open_.emplace(field, std::move(d)).first->second.get();
 }

@@ -83,7 +83,9 @@ class TrajectoryWriter {
   //! is killed before finish(). Call before the first append; finish() then only flushes.
   void write_incrementally(const ShearHistory& shear);
   void append(const Frame& frame, const ShearSample& sample);  //!< incremental mode only
-  //! H5Fflush: everything appended so far (and anything else written to the file) is on disk.
+  //! H5Fflush: everything appended so far (and anything else written to the file) is on
+  //! disk; in incremental mode the attribute /particles/all@grantraj_complete_frames then
+  //! counts these frames (a second flush), so that a reader after a kill takes only whole frames.
   void flush();
 
  private:
@@ -111,6 +113,8 @@ class TrajectoryWriter {
 class TrajectoryReader {
  public:
   //! Opens /particles/all of `file`; `where` names the document in messages.
+  //! A crash-safe file (the generator's .part) is read up to the frames its attribute
+  //! grantraj_complete_frames counts; anything after them was cut off by a crash.
   TrajectoryReader(hid_t file, std::string where);
   size_t frames() const { return frames_; }
   size_t particles() const { return n_; }
@@ -132,10 +136,14 @@ class TrajectoryReader {
 
  private:
   hid_t open_value(const std::string& field) const;
+  //! A per-frame dataset's length fits: equal to the frames, or (a crash-safe file, whose
+  //! count says how many are whole) at least as long.
+  bool rows_match(size_t rows) const { return counted_ ? rows >= frames_ : rows == frames_; }
   mutable std::map<std::string, h5::Handle> open_;  //!< datasets kept open between reads
   hid_t file_;
   std::string where_;
   size_t frames_ = 0, n_ = 0;
+  bool counted_ = false;  //!< /particles/all has grantraj_complete_frames
   std::vector<int64_t> step_;
   std::vector<double> time_;
   std::vector<Box> boxes_;
