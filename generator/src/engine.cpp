@@ -156,6 +156,20 @@ void Engine::prepare_integration() {
 }
 
 double Engine::kick_drift(int nt, bool drift, bool twice, const std::vector<double>* hold, double xz_hold) {
+  double u2[ContactScratch::kMaxThreads] = {};
+  // A team of one still pays libgomp's barrier wake-up (a system call): called directly.
+  if (nt == 1) {
+    kick_grains(0, 1, drift, twice, hold, xz_hold, u2);
+  } else {
+#pragma omp parallel num_threads(nt)
+    kick_grains(omp_get_thread_num(), nt, drift, twice, hold, xz_hold, u2);
+  }
+  return *std::max_element(u2, u2 + nt);
+}
+
+void Engine::kick_grains(int t, int nt, bool drift, bool twice, const std::vector<double>* hold, double xz_hold,
+                         double* u2) {
+  const double start = omp_get_wtime();
   double* __restrict v = s_.v.data();
   double* __restrict x = s_.x.data();
   double* __restrict w = s_.omega.data();
@@ -164,44 +178,35 @@ double Engine::kick_drift(int nt, bool drift, bool twice, const std::vector<doub
   const double* __restrict dtfm = dtfm_.data();
   const double* __restrict dtir = dtirotate_.data();
   const double dtv = model_.dt;
-  const bool rot = model_.friction();
-  // One loop, one barrier: v, x and omega of a component are independent of the others.
+  const auto [g0, g1] = grains_of(t, nt);
+  // One loop: v, x and omega of a component are independent of the others.
   // Twice: v += a; v += a, each rounded as two separate kicks are.
-  double u2 = 0;
-  const bool timed = scratch_.threads.size() == static_cast<size_t>(nt);
-#pragma omp parallel num_threads(nt) reduction(max : u2)
-  {
-    const int t = omp_get_thread_num();
-    const double start = omp_get_wtime();
-    const auto [g0, g1] = grains_of(t, nt);
-    if (rot) {
+  if (model_.friction()) {
 #pragma omp simd
-      for (size_t k = 3 * g0; k < 3 * g1; ++k) {
-        double vk = v[k] + dtfm[k] * f[k], wk = w[k] + dtir[k] * tq[k];
-        if (twice) {
-          vk += dtfm[k] * f[k];
-          wk += dtir[k] * tq[k];
-        }
-        v[k] = vk;
-        w[k] = wk;
-        if (drift) x[k] += dtv * vk;
+    for (size_t k = 3 * g0; k < 3 * g1; ++k) {
+      double vk = v[k] + dtfm[k] * f[k], wk = w[k] + dtir[k] * tq[k];
+      if (twice) {
+        vk += dtfm[k] * f[k];
+        wk += dtir[k] * tq[k];
       }
-    } else {
-#pragma omp simd
-      for (size_t k = 3 * g0; k < 3 * g1; ++k) {
-        double vk = v[k] + dtfm[k] * f[k];
-        if (twice) vk += dtfm[k] * f[k];
-        v[k] = vk;
-        if (drift) x[k] += dtv * vk;
-      }
+      v[k] = vk;
+      w[k] = wk;
+      if (drift) x[k] += dtv * vk;
     }
-    // In the same region: these x are in this thread's cache now.
-    if (hold) u2 = displacement2(*hold, xz_hold, g0, g1);
-    // Counted with the force evaluation's work: the split that balances both (a slow
-    // core can be slower still at this store-heavy loop).
-    if (timed) scratch_.threads[static_cast<size_t>(t)].busy += omp_get_wtime() - start;
+  } else {
+#pragma omp simd
+    for (size_t k = 3 * g0; k < 3 * g1; ++k) {
+      double vk = v[k] + dtfm[k] * f[k];
+      if (twice) vk += dtfm[k] * f[k];
+      v[k] = vk;
+      if (drift) x[k] += dtv * vk;
+    }
   }
-  return u2;
+  // In the same pass: these x are in this thread's cache now.
+  if (hold) u2[t] = displacement2(*hold, xz_hold, g0, g1);
+  // Counted with the force evaluation's work: the split that balances both (a slow
+  // core can be slower still at this store-heavy loop).
+  if (scratch_.threads.size() == static_cast<size_t>(nt)) scratch_.threads[static_cast<size_t>(t)].busy += omp_get_wtime() - start;
 }
 
 void Engine::settle() {

@@ -327,6 +327,34 @@ void add_partner_forces(System& s, const std::vector<ContactScratch::Thread>& th
     }
 }
 
+// One thread's part of evaluate(): its blocks, the barrier, its partners' shares.
+template <bool Friction, bool Damping, bool Uniform>
+void evaluate_thread(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, const ShiftTable& table,
+                     bool update, ContactTally* tally, size_t t, int nt) {
+  ContactScratch::Thread& th = w.threads[t];
+  const double start = omp_get_wtime();
+  for (size_t b = w.blocks[t]; b < w.blocks[t + 1]; ++b) {
+    const size_t g0 = pl.block[b], g1 = pl.block[b + 1];
+    const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, pl.offset[g0], pl.offset[g1], th, w.simd);
+    if (update)
+      contact_law<Friction, Damping, Uniform, true>(m, pl, th.a.data(), count);
+    else
+      contact_law<Friction, Damping, Uniform, false>(m, pl, th.a.data(), count);
+    if (tally)
+      finish_block<Friction, Uniform, true>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count,
+                                           &w.tallies[b]);
+    else
+      finish_block<Friction, Uniform, false>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count, nullptr);
+  }
+  double busy = omp_get_wtime() - start;
+  if (nt > 1) {
+#pragma omp barrier
+  }
+  const double resume = omp_get_wtime();
+  add_partner_forces<Friction>(s, w.threads, t);
+  th.busy += busy + (omp_get_wtime() - resume);
+}
+
 template <bool Friction, bool Damping, bool Uniform>
 void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally) {
   const size_t nblocks = pl.block.size() - 1;
@@ -343,31 +371,13 @@ void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w,
   w.tallies.assign(tally ? nblocks : 0, ContactTally{});
   w.partition(nt, pl);
   const ShiftTable table(s.cell);
+  // A team of one still pays libgomp's barrier wake-up (a system call): called directly.
+  if (nt == 1) {
+    evaluate_thread<Friction, Damping, Uniform>(m, s, pl, w, table, update, tally, 0, 1);
+  } else {
 #pragma omp parallel num_threads(nt)
-  {
-    const auto t = static_cast<size_t>(omp_get_thread_num());
-    ContactScratch::Thread& th = w.threads[t];
-    const double start = omp_get_wtime();
-    for (size_t b = w.blocks[t]; b < w.blocks[t + 1]; ++b) {
-      const size_t g0 = pl.block[b], g1 = pl.block[b + 1];
-      const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, pl.offset[g0], pl.offset[g1], th, w.simd);
-      if (update)
-        contact_law<Friction, Damping, Uniform, true>(m, pl, th.a.data(), count);
-      else
-        contact_law<Friction, Damping, Uniform, false>(m, pl, th.a.data(), count);
-      if (tally)
-        finish_block<Friction, Uniform, true>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count,
-                                             &w.tallies[b]);
-      else
-        finish_block<Friction, Uniform, false>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count, nullptr);
-    }
-    double busy = omp_get_wtime() - start;
-    if (nt > 1) {
-#pragma omp barrier
-    }
-    const double resume = omp_get_wtime();
-    add_partner_forces<Friction>(s, w.threads, t);
-    th.busy += busy + (omp_get_wtime() - resume);
+    evaluate_thread<Friction, Damping, Uniform>(m, s, pl, w, table, update, tally,
+                                                static_cast<size_t>(omp_get_thread_num()), nt);
   }
   if (tally) {
     *tally = {};

@@ -89,6 +89,8 @@ class Engine {
   //! Half kick (twice: a pending one first) and drift; with `hold`, returns
   //! displacement2(*hold, xz_hold) over all grains, taken in the same pass.
   double kick_drift(int threads, bool drift, bool twice, const std::vector<double>* hold, double xz_hold);
+  //! Thread t's part of kick_drift: its grains, and its largest move into u2[t].
+  void kick_grains(int t, int nt, bool drift, bool twice, const std::vector<double>* hold, double xz_hold, double* u2);
   //! Thread t's grains (of nt): those it takes in the force evaluation.
   std::pair<size_t, size_t> grains_of(int t, int nt) const;
   void integrate_nonaffine_end();
