@@ -237,28 +237,58 @@ void Engine::step(ContactTally* tally, bool settle) {
   // The move since the list's reference: non-affine for the sheared rule's inner list;
   // plain for LAMMPS's rule (a zero tilt change).
   const bool sheared = rule_ == RebuildRule::sheared;
-  const double u2 = sheared ? kick_drift(nt, true, kick_pending_, &xhold_inner_, xz_hold_inner_)
-                            : kick_drift(nt, true, kick_pending_, &xhold_, s_.cell.xz);
+  const std::vector<double>& hold = sheared ? xhold_inner_ : xhold_;
+  const double xz_hold = sheared ? xz_hold_inner_ : s_.cell.xz;
+  const auto stale = [&](double u2) { return sheared ? exceeds(u2, xz_hold, inner_skin_) : must_rebuild(u2); };
+  const bool twice = kick_pending_;
   kick_pending_ = false;
-  if (flip_pending_) {
-    flip();
-  } else if (sheared ? exceeds(u2, xz_hold_inner_, inner_skin_) : must_rebuild(u2)) {
-    // The inner list may be refiltered only while the outer one still holds every pair
-    // that could touch.
-    if (sheared && !bound_exceeded(xhold_, xz_hold_, skin_)) {
-      refilter(false);
-    } else {
-      wrap_all(false);
-      rebuild();
+  if (nt > 1 && !flip_pending_) {
+    // Most steps: the kick and the forces in one region, joined by a spinning barrier
+    // (each fork and join of a region costs a futex call). Each thread kicks the grains
+    // it then takes in the force evaluation.
+    forces_begin(s_, pairs_, scratch_, tally);
+    double u2[ContactScratch::kMaxThreads] = {};
+    bool list_stale = false;
+#pragma omp parallel num_threads(nt)
+    {
+      const int t = omp_get_thread_num();
+      kick_grains(t, nt, true, twice, &hold, xz_hold, u2);
+      scratch_.barrier.wait(static_cast<unsigned>(nt));
+      const bool st = stale(*std::max_element(u2, u2 + nt));  // the same on every thread
+      if (!st) forces_thread(model_, s_, pairs_, scratch_, true, tally, t);
+      if (t == 0) list_stale = st;
     }
+    if (!list_stale) {
+      forces_end(scratch_, tally);
+    } else {
+      update_lists();
+      compute_forces(model_, s_, pairs_, scratch_, true, tally);
+    }
+  } else {
+    const double u2 = kick_drift(nt, true, twice, &hold, xz_hold);
+    if (flip_pending_)
+      flip();
+    else if (stale(u2))
+      update_lists();
+    compute_forces(model_, s_, pairs_, scratch_, true, tally);
   }
-  compute_forces(model_, s_, pairs_, scratch_, true, tally);
   if (settle)
     kick_drift(nt, false, false, nullptr, 0);
   else
     kick_pending_ = true;
   if (method_ == ShearMethod::deform) end_of_step();
   if (nonaffine_) integrate_nonaffine_end();
+}
+
+void Engine::update_lists() {
+  // The inner list may be refiltered only while the outer one still holds every pair
+  // that could touch.
+  if (rule_ == RebuildRule::sheared && !bound_exceeded(xhold_, xz_hold_, skin_)) {
+    refilter(false);
+  } else {
+    wrap_all(false);
+    rebuild();
+  }
 }
 
 void Engine::lees_edwards_offset() {

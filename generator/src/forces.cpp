@@ -329,8 +329,9 @@ void add_partner_forces(System& s, const std::vector<ContactScratch::Thread>& th
 
 // One thread's part of evaluate(): its blocks, the barrier, its partners' shares.
 template <bool Friction, bool Damping, bool Uniform>
-void evaluate_thread(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, const ShiftTable& table,
-                     bool update, ContactTally* tally, size_t t, int nt) {
+void evaluate_thread(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update,
+                     ContactTally* tally, size_t t, int nt) {
+  const ShiftTable table(s.cell);
   ContactScratch::Thread& th = w.threads[t];
   const double start = omp_get_wtime();
   for (size_t b = w.blocks[t]; b < w.blocks[t + 1]; ++b) {
@@ -347,56 +348,20 @@ void evaluate_thread(const ContactModel& m, System& s, PairList& pl, ContactScra
       finish_block<Friction, Uniform, false>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count, nullptr);
   }
   double busy = omp_get_wtime() - start;
-  if (nt > 1) {
-#pragma omp barrier
-  }
+  if (nt > 1) w.barrier.wait(static_cast<unsigned>(nt));
   const double resume = omp_get_wtime();
   add_partner_forces<Friction>(s, w.threads, t);
   th.busy += busy + (omp_get_wtime() - resume);
 }
 
-template <bool Friction, bool Damping, bool Uniform>
-void evaluate(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally) {
-  const size_t nblocks = pl.block.size() - 1;
-  const int nt = thread_count(s.n);
-  w.threads.resize(static_cast<size_t>(nt));
-  for (ContactScratch::Thread& th : w.threads) {
-    if (th.pair.size() < kStride) {
-      th.pair.resize(kStride);  // vector stores run 8 past the last contact
-      th.a.assign(NCOL * kStride, 0.0);
-    }
-    th.to.resize(static_cast<size_t>(nt));
-    for (ContactScratch::Partners& list : th.to) list.used = 0;
-  }
-  w.tallies.assign(tally ? nblocks : 0, ContactTally{});
-  w.partition(nt, pl);
-  const ShiftTable table(s.cell);
-  // A team of one still pays libgomp's barrier wake-up (a system call): called directly.
-  if (nt == 1) {
-    evaluate_thread<Friction, Damping, Uniform>(m, s, pl, w, table, update, tally, 0, 1);
-  } else {
-#pragma omp parallel num_threads(nt)
-    evaluate_thread<Friction, Damping, Uniform>(m, s, pl, w, table, update, tally,
-                                                static_cast<size_t>(omp_get_thread_num()), nt);
-  }
-  if (tally) {
-    *tally = {};
-    for (const ContactTally& t : w.tallies) {
-      for (int c = 0; c < 6; ++c) tally->virial[c] += t.virial[c];
-      tally->elastic_energy += t.elastic_energy;
-      tally->contacts += t.contacts;
-      tally->sliding += t.sliding;
-      tally->max_overlap = std::max(tally->max_overlap, t.max_overlap);
-    }
-  }
-}
-
+// Only the physics the scene needs is compiled into the loop it runs.
 template <bool Friction, bool Damping>
-void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally) {
+void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally,
+             size_t t, int nt) {
   if (pl.uniform)
-    evaluate<Friction, Damping, true>(m, s, pl, w, update, tally);
+    evaluate_thread<Friction, Damping, true>(m, s, pl, w, update, tally, t, nt);
   else
-    evaluate<Friction, Damping, false>(m, s, pl, w, update, tally);
+    evaluate_thread<Friction, Damping, false>(m, s, pl, w, update, tally, t, nt);
 }
 
 }  // namespace
@@ -462,17 +427,59 @@ int thread_count(size_t n) {
   return std::clamp(static_cast<int>(n / 2048), 1, std::min(omp_get_max_threads(), ContactScratch::kMaxThreads));
 }
 
+void forces_begin(System& s, PairList& pl, ContactScratch& w, ContactTally* tally) {
+  const int nt = thread_count(s.n);
+  w.threads.resize(static_cast<size_t>(nt));
+  for (ContactScratch::Thread& th : w.threads) {
+    if (th.pair.size() < kStride) {
+      th.pair.resize(kStride);  // vector stores run 8 past the last contact
+      th.a.assign(NCOL * kStride, 0.0);
+    }
+    th.to.resize(static_cast<size_t>(nt));
+    for (ContactScratch::Partners& list : th.to) list.used = 0;
+  }
+  w.tallies.assign(tally ? pl.block.size() - 1 : 0, ContactTally{});
+  w.partition(nt, pl);
+}
+
+void forces_thread(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update_history,
+                   ContactTally* tally, int t) {
+  const int nt = static_cast<int>(w.threads.size());
+  const auto u = static_cast<size_t>(t);
+  if (m.friction() && m.damping())
+    by_size<true, true>(m, s, pl, w, update_history, tally, u, nt);
+  else if (m.friction())
+    by_size<true, false>(m, s, pl, w, update_history, tally, u, nt);
+  else if (m.damping())
+    by_size<false, true>(m, s, pl, w, update_history, tally, u, nt);
+  else
+    by_size<false, false>(m, s, pl, w, update_history, tally, u, nt);
+}
+
+void forces_end(const ContactScratch& w, ContactTally* tally) {
+  if (!tally) return;
+  *tally = {};
+  for (const ContactTally& t : w.tallies) {
+    for (int c = 0; c < 6; ++c) tally->virial[c] += t.virial[c];
+    tally->elastic_energy += t.elastic_energy;
+    tally->contacts += t.contacts;
+    tally->sliding += t.sliding;
+    tally->max_overlap = std::max(tally->max_overlap, t.max_overlap);
+  }
+}
+
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, ContactScratch& w, bool update_history,
                     ContactTally* tally) {
-  // Only the physics the scene needs is compiled into the loop it runs.
-  if (m.friction() && m.damping())
-    by_size<true, true>(m, s, pairs, w, update_history, tally);
-  else if (m.friction())
-    by_size<true, false>(m, s, pairs, w, update_history, tally);
-  else if (m.damping())
-    by_size<false, true>(m, s, pairs, w, update_history, tally);
-  else
-    by_size<false, false>(m, s, pairs, w, update_history, tally);
+  forces_begin(s, pairs, w, tally);
+  const int nt = static_cast<int>(w.threads.size());
+  // A team of one still pays libgomp's barrier wake-up (a system call): called directly.
+  if (nt == 1) {
+    forces_thread(m, s, pairs, w, update_history, tally, 0);
+  } else {
+#pragma omp parallel num_threads(nt)
+    forces_thread(m, s, pairs, w, update_history, tally, omp_get_thread_num());
+  }
+  forces_end(w, tally);
 }
 
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, bool update_history, ContactTally* tally) {

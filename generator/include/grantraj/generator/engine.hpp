@@ -86,6 +86,7 @@ class Engine {
   bool schedule_flip(double tilt);  // a tilt beyond +-Lx/2: sets the pending flip, true
   void flip();                 // apply the pending flip: new tilt, image_flip, remap, rebuild
   void prepare_integration();
+  void update_lists();  // the moves since the lists' reference ate the inner skin: refilter or rebuild
   //! Half kick (twice: a pending one first) and drift; with `hold`, returns
   //! displacement2(*hold, xz_hold) over all grains, taken in the same pass.
   double kick_drift(int threads, bool drift, bool twice, const std::vector<double>* hold, double xz_hold);

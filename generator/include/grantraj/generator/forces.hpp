@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "grantraj/generator/contacts.hpp"
+#include "grantraj/generator/spin_barrier.hpp"
 #include "grantraj/generator/system.hpp"
 
 namespace grantraj::gen {
@@ -66,6 +67,7 @@ struct ContactScratch {
   std::vector<uint8_t> owner;         // [N]: the thread that takes each grain
   int calls = 0;                      // evaluations since the last re-balance
   bool simd = true;                   // the AVX-512 distance pass where the CPU has it (false: the scalar loop; tests)
+  SpinBarrier barrier;                // between the threads' passes and the partners' shares
   //! Sets blocks, grains and owner for nt threads, re-balancing the shares now and then.
   void partition(int nt, const PairList& pl);
 };
@@ -79,6 +81,14 @@ bool avx512_distances();
 //! whichever thread computes what, so results are the same bits for any thread count.
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, ContactScratch& scratch,
                     bool update_history, ContactTally* tally);
+//! compute_forces in three parts, for a caller's own OpenMP region (the engine's step
+//! runs its kick in the same one): forces_begin serially (it fixes the split), then
+//! forces_thread(t) on each of the scratch's threads (t = 0 .. thread_count(s.n) - 1,
+//! all of them, as it holds a barrier), then forces_end serially (the tally's sums).
+void forces_begin(System& s, PairList& pairs, ContactScratch& scratch, ContactTally* tally);
+void forces_thread(const ContactModel& m, System& s, PairList& pairs, ContactScratch& scratch, bool update_history,
+                   ContactTally* tally, int t);
+void forces_end(const ContactScratch& scratch, ContactTally* tally);
 //! The same with a scratch of its own (tests).
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, bool update_history, ContactTally* tally);
 
