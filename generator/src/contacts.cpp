@@ -21,26 +21,36 @@ int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 void carry_contacts(const PairList& old, bool with_history, bool may_swap, PairList& out) {
   const size_t n = out.offset.size() - 1;
   if (old.offset.size() != n + 1) return;
+  // Raw restrict pointers: every store of a byte (touching) could alias the vectors'
+  // own pointers, which would then be reloaded after each one.
+  const uint32_t* __restrict ooff = out.offset.data();
+  const uint32_t* __restrict oj = out.j.data();
+  uint8_t* __restrict otouch = out.touching.data();
+  double* __restrict ohist = out.history.data();
+  const uint32_t* __restrict poff = old.offset.data();
+  const uint32_t* __restrict pj = old.j.data();
+  const uint8_t* __restrict ptouch = old.touching.data();
+  const double* __restrict phist = old.history.data();
 #pragma omp parallel for num_threads(thread_count(n)) schedule(static)
   for (size_t i = 0; i < n; ++i)
-    for (uint32_t p = out.offset[i]; p < out.offset[i + 1]; ++p) {
-      const uint32_t j = out.j[p];
+    for (uint32_t p = ooff[i]; p < ooff[i + 1]; ++p) {
+      const uint32_t j = oj[p];
       bool listed = false;
-      for (uint32_t q = old.offset[i]; q < old.offset[i + 1]; ++q)
-        if (old.j[q] == j) {
+      for (uint32_t q = poff[i]; q < poff[i + 1]; ++q)
+        if (pj[q] == j) {
           listed = true;
-          if (!old.touching[q]) continue;
-          out.touching[p] = 1;
+          if (!ptouch[q]) continue;
+          otouch[p] = 1;
           if (with_history)
-            for (int k = 0; k < 3; ++k) out.history[3 * p + k] = old.history[3 * q + k];
+            for (int k = 0; k < 3; ++k) ohist[3 * p + k] = phist[3 * q + k];
           break;
         }
       if (listed || !may_swap) continue;
-      for (uint32_t q = old.offset[j]; q < old.offset[j + 1]; ++q)
-        if (old.j[q] == i && old.touching[q]) {
-          out.touching[p] = 1;
+      for (uint32_t q = poff[j]; q < poff[j + 1]; ++q)
+        if (pj[q] == i && ptouch[q]) {
+          otouch[p] = 1;
           if (with_history)
-            for (int k = 0; k < 3; ++k) out.history[3 * p + k] = -old.history[3 * q + k];
+            for (int k = 0; k < 3; ++k) ohist[3 * p + k] = -phist[3 * q + k];
           break;
         }
     }
@@ -142,56 +152,77 @@ void build_pairs(const System& s, double skin, bool with_history, const PairList
 void filter_pairs(const System& s, const PairList& outer, double delta, const PairList& old, PairList& out,
                   bool outer_rebuilt) {
   const size_t n = s.n;
-  const Cell& c = s.cell;
-  const double* x = s.x.data();
+  const double* __restrict x = s.x.data();
+  const double lx = s.cell.L[0], ly = s.cell.L[1], lz = s.cell.L[2], xz = s.cell.xz;
   const int nt = thread_count(n);
+  const uint32_t* __restrict ooff = outer.offset.data();
+  const uint32_t* __restrict oj = outer.j.data();
+  const int8_t* __restrict oshift = outer.shift.data();
+  const uint8_t* __restrict ocode = outer.code.data();
+  const double* __restrict orad = outer.radsum.data();
   // Two parallel passes (count, then fill at the prefix sums): the same list as a
-  // serial filter, for any thread count.
-  std::vector<uint8_t> keep(outer.size());
+  // serial filter, for any thread count. Raw restrict pointers throughout: each byte
+  // store (keep, shift, code) could otherwise alias every vector's own pointers.
+  std::vector<uint8_t> kept(outer.size());
+  uint8_t* __restrict keep = kept.data();
   out.offset.assign(n + 1, 0);
+  uint32_t* __restrict off = out.offset.data();
 #pragma omp parallel for num_threads(nt) schedule(static)
   for (size_t i = 0; i < n; ++i) {
     uint32_t count = 0;
-    for (uint32_t p = outer.offset[i]; p < outer.offset[i + 1]; ++p) {
-      const uint32_t j = outer.j[p];
-      const int sx = outer.shift[3 * p], sy = outer.shift[3 * p + 1], sz = outer.shift[3 * p + 2];
-      const double dx = x[3 * i] - (x[3 * j] + (sx * c.L[0] + sz * c.xz));
-      const double dy = x[3 * i + 1] - (x[3 * j + 1] + sy * c.L[1]);
-      const double dz = x[3 * i + 2] - (x[3 * j + 2] + sz * c.L[2]);
-      const double cut = outer.radsum[p] + delta;
-      keep[p] = dx * dx + dy * dy + dz * dz <= cut * cut;
-      count += keep[p];
+    for (uint32_t p = ooff[i]; p < ooff[i + 1]; ++p) {
+      const uint32_t j = oj[p];
+      const int sx = oshift[3 * p], sy = oshift[3 * p + 1], sz = oshift[3 * p + 2];
+      const double dx = x[3 * i] - (x[3 * j] + (sx * lx + sz * xz));
+      const double dy = x[3 * i + 1] - (x[3 * j + 1] + sy * ly);
+      const double dz = x[3 * i + 2] - (x[3 * j + 2] + sz * lz);
+      const double cut = orad[p] + delta;
+      const bool k = dx * dx + dy * dy + dz * dz <= cut * cut;
+      keep[p] = k;
+      count += k;
     }
-    out.offset[i + 1] = count;
+    off[i + 1] = count;
   }
-  for (size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
-  const size_t np = out.offset[n];
+  for (size_t i = 0; i < n; ++i) off[i + 1] += off[i];
+  const size_t np = off[n];
+  const bool with_history = !old.history.empty();
   out.j.resize(np);
   out.i.resize(np);
   out.shift.resize(3 * np);
   out.code.resize(np);
   out.radsum.resize(np);
+  out.touching.resize(np);
+  out.history.resize(with_history ? 3 * np : 0);
+  uint32_t* __restrict nj = out.j.data();
+  uint32_t* __restrict ni = out.i.data();
+  int8_t* __restrict nshift = out.shift.data();
+  uint8_t* __restrict ncode = out.code.data();
+  double* __restrict nrad = out.radsum.data();
+  uint8_t* __restrict ntouch = out.touching.data();
+  double* __restrict nhist = out.history.data();
+  // The kept pairs in order, their contact state cleared (the carry below sets it).
 #pragma omp parallel for num_threads(nt) schedule(static)
   for (size_t i = 0; i < n; ++i) {
-    uint32_t q = out.offset[i];
-    for (uint32_t p = outer.offset[i]; p < outer.offset[i + 1]; ++p) {
+    uint32_t q = off[i];
+    for (uint32_t p = ooff[i]; p < ooff[i + 1]; ++p) {
       if (!keep[p]) continue;
-      out.j[q] = outer.j[p];
-      out.i[q] = static_cast<uint32_t>(i);
-      for (int k = 0; k < 3; ++k) out.shift[3 * q + k] = outer.shift[3 * p + k];
-      out.code[q] = outer.code[p];
-      out.radsum[q] = outer.radsum[p];
+      nj[q] = oj[p];
+      ni[q] = static_cast<uint32_t>(i);
+      for (int k = 0; k < 3; ++k) nshift[3 * q + k] = oshift[3 * p + k];
+      ncode[q] = ocode[p];
+      nrad[q] = orad[p];
+      ntouch[q] = 0;
+      if (with_history)
+        for (int k = 0; k < 3; ++k) nhist[3 * q + k] = 0.0;
       ++q;
     }
   }
   out.uniform = outer.uniform;
   out.radsum0 = outer.radsum0;
   out.meff0 = outer.meff0;
-  out.touching.assign(np, 0);
-  out.history.assign(old.history.empty() ? 0 : 3 * np, 0.0);
   // From one outer list, a pair keeps its grain: the search under the other one is
   // needed only across a rebuild.
-  carry_contacts(old, !old.history.empty(), outer_rebuilt, out);
+  carry_contacts(old, with_history, outer_rebuilt, out);
   make_blocks(out);
 }
 
