@@ -5,6 +5,7 @@
 #   bench_spectrum_cost         spectrum per frame (deposition + FFT + shells) against a bare FFTW r2c of the grid
 #   bench_q6_scaling            q6 (12 nearest neighbours, cell list) time against N: linear
 #   bench_cpu_stream            a load/store stream and a multiply chain, to compare CPUs (taskset)
+#   bench_sync_cost             a futex wake, OpenMP fork+join and barrier, the generator's SpinBarrier
 #   bench/import_throughput.sh  import-lammps vs cat, zcat and MDAnalysis (a script)
 #   bench/msd_throughput.sh     msd-tensor (FFT, --direct) vs MDAnalysis EinsteinMSD and plain reads (a script)
 add_executable(bench_h5md_layout h5md_layout.cpp)
@@ -17,6 +18,8 @@ add_executable(bench_q6_scaling q6_scaling.cpp)
 target_link_libraries(bench_q6_scaling PRIVATE grantraj::grantraj CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
 add_executable(bench_generator_speed generator_speed.cpp)
 target_link_libraries(bench_generator_speed PRIVATE grantraj::generator CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
+add_executable(bench_sync_cost sync_cost.cpp)
+target_link_libraries(bench_sync_cost PRIVATE grantraj::generator CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
 add_executable(bench_cpu_stream cpu_stream.cpp)
 target_link_libraries(bench_cpu_stream PRIVATE grantraj_warnings)
 add_executable(bench_spectrum_cost spectrum_cost.cpp)
