@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "grantraj/generator/engine.hpp"
@@ -153,25 +154,32 @@ TEST(ForceSplit, VectorDistancePassGivesTheSameBitsAsTheScalarLoop) {
 
 TEST(ForceSplit, ShearedTrajectoryIsTheSameForOneTwoAndThreeThreads) {
   // 400 steps at a shear rate of 0.01 with history, damping and re-balancing splits
-  // (every 64 evaluations): positions, velocities and spins bit for bit.
+  // (every 64 evaluations): positions, velocities, spins and forces bit for bit. Each
+  // thread count also runs as `generate` does, settling only every 7th step: the other
+  // steps leave their last half kick to the next one.
   const System& s0 = dense_state();
   ContactModel m;
   m.gamma_n = 0.3;
   std::vector<System> runs;
-  for (int threads : {1, 2, 3}) {
-    omp_set_num_threads(threads);
-    System s = s0;
-    for (double& r : s.radius) r /= 1.015;
-    Engine e(m, 0.01, 0.2, s);
-    e.begin_segment(400);
-    for (int k = 0; k < 400; ++k) e.step();
-    EXPECT_GT(e.refilters(), 2) << threads;
-    runs.push_back(s);
-  }
+  std::vector<std::string> names;
+  for (int threads : {1, 2, 3})
+    for (bool lazy : {false, true}) {
+      omp_set_num_threads(threads);
+      System s = s0;
+      for (double& r : s.radius) r /= 1.015;
+      Engine e(m, 0.01, 0.2, s);
+      e.begin_segment(400);
+      for (int k = 0; k < 400; ++k) e.step(nullptr, !lazy || k % 7 == 6 || k + 1 == 400);
+      EXPECT_GT(e.refilters(), 2) << threads;
+      runs.push_back(s);
+      names.push_back(std::to_string(threads) + (lazy ? " threads, settled every 7th step" : " threads"));
+    }
   omp_set_num_threads(1);
   for (size_t r = 1; r < runs.size(); ++r) {
-    EXPECT_EQ(runs[r].x, runs[0].x) << r + 1 << " threads";
-    EXPECT_EQ(runs[r].v, runs[0].v) << r + 1 << " threads";
-    EXPECT_EQ(runs[r].omega, runs[0].omega) << r + 1 << " threads";
+    EXPECT_EQ(runs[r].x, runs[0].x) << names[r];
+    EXPECT_EQ(runs[r].v, runs[0].v) << names[r];
+    EXPECT_EQ(runs[r].omega, runs[0].omega) << names[r];
+    EXPECT_EQ(runs[r].f, runs[0].f) << names[r];
+    EXPECT_EQ(runs[r].torque, runs[0].torque) << names[r];
   }
 }
