@@ -327,7 +327,7 @@ void add_partner_forces(System& s, const std::vector<ContactScratch::Thread>& th
     }
 }
 
-// One thread's part of evaluate(): its blocks, the barrier, its partners' shares.
+// One thread's part of a force evaluation: its blocks, the barrier, its partners' shares.
 template <bool Friction, bool Damping, bool Uniform>
 void evaluate_thread(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update,
                      ContactTally* tally, size_t t, int nt) {

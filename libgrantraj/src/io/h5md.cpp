@@ -327,8 +327,9 @@ TrajectoryReader::TrajectoryReader(hid_t file, std::string where) : file_(file),
   time_.resize(frames_);
   std::vector<double> origins(frames_ * 3, 0.0);
   if (h5::exists(file_, element_path("box/origin/value"))) {
-    origins = h5::read_dataset<double>(file_, element_path("box/origin/value"));
-    if (origins.size() < frames_ * 3)
+    std::vector<hsize_t> od;
+    origins = h5::read_dataset<double>(file_, element_path("box/origin/value"), &od);
+    if (od.size() != 2 || od[1] != 3 || !rows_match(od[0]))
       throw DataError("box/origin length differs from the number of frames", where_);
   }
   boxes_.resize(frames_);

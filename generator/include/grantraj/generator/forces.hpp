@@ -67,7 +67,7 @@ struct ContactScratch {
   std::vector<uint8_t> owner;         // [N]: the thread that takes each grain
   int calls = 0;                      // evaluations since the last re-balance
   bool simd = true;                   // the AVX-512 distance pass where the CPU has it (false: the scalar loop; tests)
-  SpinBarrier barrier;                // between the threads' passes and the partners' shares
+  SpinBarrier barrier;                // the evaluation's (passes, then partners' shares) and the step's (kick, then forces)
   //! Sets blocks, grains and owner for nt threads, re-balancing the shares now and then.
   void partition(int nt, const PairList& pl);
 };
