@@ -72,10 +72,10 @@ void Engine::wrap_all(bool at_flip) {
 
 void Engine::rebuild() {
   if (rule_ == RebuildRule::lammps) {
-    build_pairs(s_, skin_, model_.friction(), pairs_, spare_);
+    build_pairs(s_, skin_, model_.friction(), pairs_, spare_, list_scratch_);
     std::swap(pairs_, spare_);
   } else {
-    build_pairs(s_, skin_, false, PairList{}, outer_);
+    build_pairs(s_, skin_, false, PairList{}, outer_, list_scratch_);
     refilter(true);
   }
   xhold_ = s_.x;
@@ -84,7 +84,7 @@ void Engine::rebuild() {
 }
 
 void Engine::refilter(bool outer_rebuilt) {
-  filter_pairs(s_, outer_, inner_skin_, pairs_, spare_, outer_rebuilt);
+  filter_pairs(s_, outer_, inner_skin_, pairs_, spare_, outer_rebuilt, list_scratch_);
   if (model_.friction() && spare_.history.size() != 3 * spare_.size()) spare_.history.assign(3 * spare_.size(), 0.0);
   std::swap(pairs_, spare_);
   xhold_inner_ = s_.x;

@@ -143,6 +143,7 @@ void Engine::load_state(const std::vector<char>& b, const std::string& where) {
   if (!outer_.offset.empty()) {
     check_pairs(outer_, n, r);
     derive_pair_data(s_, outer_);
+    if (!link_to_outer(outer_, pairs_)) r.fail();
   }
   r_max_ = 0;
   dtfm_.clear();  // masses may differ: the integration factors are recomputed

@@ -111,6 +111,7 @@ class Engine {
   double xz_hold_inner_ = 0;
   double inner_skin_ = 0;
   PairList outer_;
+  ListScratch list_scratch_;
   std::vector<double> dtfm_, dtirotate_;  // per component: dt/2 / m, dt/2 / (0.4 m r^2)
   double xz_hold_ = 0;
   int64_t seg_begin_ = 0, seg_end_ = 0;
