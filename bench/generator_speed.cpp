@@ -90,7 +90,8 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
     ContactTally tally;
-    for (int64_t k = 0; k < steps; ++k) e.step(k + 1 == steps ? &tally : nullptr, k + 1 == steps);
+    e.advance(steps - 1);
+    e.step(&tally, true);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     rusage ru{};

@@ -226,14 +226,31 @@ void Engine::flip() {
   rebuild();
 }
 
-void Engine::step(ContactTally* tally, bool settle) {
+void Engine::begin_step() {
   if (dtfm_.size() != 3 * s_.n) prepare_integration();
   ++s_.step;
   s_.time = static_cast<double>(s_.step) * model_.dt;
-  const int nt = thread_count(s_.n);
   // The cell first (the kick does not use it), so that the inner-list bound, taken with
   // the kick, sees this step's tilt.
   if (method_ == ShearMethod::lees_edwards) lees_edwards_offset();
+}
+
+void Engine::end_step(bool settle) {
+  if (settle)
+    kick_drift(thread_count(s_.n), false, false, nullptr, 0);
+  else
+    kick_pending_ = true;
+  if (method_ == ShearMethod::deform) end_of_step();
+  if (nonaffine_) integrate_nonaffine_end();
+}
+
+void Engine::step(ContactTally* tally, bool settle) {
+  begin_step();
+  finish_step(tally, settle);
+}
+
+void Engine::finish_step(ContactTally* tally, bool settle) {
+  const int nt = thread_count(s_.n);
   // The move since the list's reference: non-affine for the sheared rule's inner list;
   // plain for LAMMPS's rule (a zero tilt change).
   const bool sheared = rule_ == RebuildRule::sheared;
@@ -272,12 +289,82 @@ void Engine::step(ContactTally* tally, bool settle) {
       update_lists();
     compute_forces(model_, s_, pairs_, scratch_, true, tally);
   }
-  if (settle)
-    kick_drift(nt, false, false, nullptr, 0);
-  else
-    kick_pending_ = true;
-  if (method_ == ShearMethod::deform) end_of_step();
-  if (nonaffine_) integrate_nonaffine_end();
+  end_step(settle);
+}
+
+void Engine::advance(int64_t k) {
+  const int nt = thread_count(s_.n);
+  while (k > 0) {
+    if (nt == 1 || flip_pending_ || rule_ != RebuildRule::sheared) {
+      step(nullptr, false);
+      --k;
+    } else {
+      k -= advance_in_region(k, nt);
+    }
+  }
+}
+
+int64_t Engine::advance_in_region(int64_t k, int nt) {
+  // step()'s region, kept from one step to the next: thread 0 ends a step and begins
+  // the next between two barriers. A step whose lists are stale leaves the region after
+  // its kick and is finished as step() finishes it; a flip due ends the run.
+  // The sheared rule's inner list only: its reference changes only outside the region.
+  const std::vector<double>& hold = xhold_inner_;
+  const double xz_hold = xz_hold_inner_;
+  begin_step();
+  if (flip_pending_) {  // Lees-Edwards: this step flips before its forces
+    finish_step(nullptr, false);
+    return 1;
+  }
+  bool twice = kick_pending_;
+  kick_pending_ = false;
+  forces_begin(s_, pairs_, scratch_, nullptr);
+  double u2[ContactScratch::kMaxThreads] = {};
+  int64_t done = 0;
+  bool more = true, list_stale = false, begun = false;
+  const auto n = static_cast<unsigned>(nt);
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num();
+    for (;;) {
+      kick_grains(t, nt, true, twice, &hold, xz_hold, u2);
+      scratch_.barrier.wait(n);
+      if (exceeds(*std::max_element(u2, u2 + nt), xz_hold, inner_skin_)) {  // the same on every thread
+        if (t == 0) list_stale = true;
+        break;
+      }
+      forces_thread(model_, s_, pairs_, scratch_, true, nullptr, t);
+      scratch_.barrier.wait(n);
+      if (t == 0) {
+        end_step(false);
+        ++done;
+        more = done < k && !flip_pending_;
+        if (more) {
+          begin_step();
+          if (flip_pending_) {  // Lees-Edwards: finished outside, as step() would
+            more = false;
+            begun = true;
+          } else {
+            twice = kick_pending_;
+            kick_pending_ = false;
+            forces_begin(s_, pairs_, scratch_, nullptr);
+          }
+        }
+      }
+      scratch_.barrier.wait(n);
+      if (!more) break;
+    }
+  }
+  if (list_stale) {
+    update_lists();
+    compute_forces(model_, s_, pairs_, scratch_, true, nullptr);
+    end_step(false);
+    ++done;
+  } else if (begun) {
+    finish_step(nullptr, false);
+    ++done;
+  }
+  return done;
 }
 
 void Engine::update_lists() {

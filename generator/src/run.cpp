@@ -834,9 +834,20 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
       const bool frame = seg.record && next % every == 0;
       const bool check = frame || next % kCheckEvery == 0;
       ContactTally t;
-      // Unobserved steps leave their last half kick to the next one (Engine::step).
-      e.step(check ? &t : nullptr, check || static_cast<bool>(opt.after_step));
-      ++steps_run;
+      if (check || opt.after_step) {
+        e.step(check ? &t : nullptr, true);
+        ++steps_run;
+      } else {
+        // Unobserved steps, through the next progress report or checkpoint and up to the
+        // next observed step, in one go (Engine::advance; each leaves its last half kick
+        // to the next one).
+        const auto after = [&](int64_t m) { return (s.step / m + 1) * m; };  // the next multiple of m
+        int64_t last = std::min({end, after(kCheckEvery) - 1, after(64)});
+        if (seg.record) last = std::min(last, after(every) - 1);
+        if (sc.checkpoint_every > 0) last = std::min(last, after(sc.checkpoint_every));
+        steps_run += last - s.step;
+        e.advance(last - s.step);
+      }
       if (opt.after_step) opt.after_step(s);
       if (check)
         if (auto b = check_health(e, s, t, sc, facts.mean_diameter, r_max)) blow_up(*b);

@@ -183,3 +183,59 @@ TEST(ForceSplit, ShearedTrajectoryIsTheSameForOneTwoAndThreeThreads) {
     EXPECT_EQ(runs[r].torque, runs[0].torque) << names[r];
   }
 }
+
+TEST(ForceSplit, AdvanceGivesTheBitsOfSingleStepsThroughFlipsAndRefilters) {
+  // Engine::advance keeps one OpenMP region over runs of steps; it must give the bits of
+  // step() called once a step, settled as `generate` settles (every 7th step here), for
+  // both shear methods, across box flips (the tilt starts just short of Lx/2) and the
+  // refilters and rebuilds that end its runs, with the non-affine sum tracked.
+  const System& s0 = dense_state();
+  ContactModel m;
+  m.gamma_n = 0.3;
+  // The tilt grows by 0.01 Lz dt = 2e-4 Lz a step: the flip falls within a run of
+  // advance's steps, or (half a step past 7) on the first step of one.
+  for (ShearMethod method : {ShearMethod::deform, ShearMethod::lees_edwards})
+    for (double steps_to_flip : {4.5, 7.5}) {
+      std::vector<System> runs;
+      std::vector<std::vector<double>> nonaffine;
+      std::vector<std::string> names;
+      for (int threads : {1, 2, 3})
+        for (bool advance : {false, true}) {
+          omp_set_num_threads(threads);
+          System s = s0;
+          for (double& r : s.radius) r /= 1.015;
+          s.cell.xz = 0.5 * s.cell.L[0] - steps_to_flip * 2e-4 * s.cell.L[2];
+          s.offset = s.cell.xz;
+          Engine e(m, 0.01, 0.2, s, RebuildRule::sheared, method);
+          e.set_inner_skin(0.05);  // runs of several steps between refilters
+          e.begin_segment(200);
+          e.track_nonaffine(true);
+          for (int k = 0; k < 200; k += 7) {
+            const int n = std::min(7, 200 - k);
+            if (advance)
+              e.advance(n - 1);
+            else
+              for (int q = 0; q + 1 < n; ++q) e.step(nullptr, false);
+            e.step(nullptr, true);
+          }
+          EXPECT_GT(e.refilters(), 2);
+          EXPECT_EQ(s.step, 200);
+          EXPECT_GE(s.flips, 1) << "the run must pass a flip";
+          runs.push_back(s);
+          nonaffine.push_back(e.nonaffine());
+          names.push_back(std::string(method == ShearMethod::deform ? "deform, " : "lees-edwards, ") +
+                          "flip after " + std::to_string(steps_to_flip) + " steps, " +
+                          std::to_string(threads) + (advance ? " threads, advance" : " threads, step"));
+        }
+      omp_set_num_threads(1);
+      for (size_t r = 1; r < runs.size(); ++r) {
+        EXPECT_EQ(runs[r].x, runs[0].x) << names[r];
+        EXPECT_EQ(runs[r].v, runs[0].v) << names[r];
+        EXPECT_EQ(runs[r].omega, runs[0].omega) << names[r];
+        EXPECT_EQ(runs[r].f, runs[0].f) << names[r];
+        EXPECT_EQ(runs[r].image, runs[0].image) << names[r];
+        EXPECT_EQ(runs[r].cell.xz, runs[0].cell.xz) << names[r];
+        EXPECT_EQ(nonaffine[r], nonaffine[0]) << names[r];
+      }
+    }
+}

@@ -48,6 +48,11 @@ class Engine {
   //! trajectory, one pass over the arrays fewer); v and omega are then half a step
   //! behind until settle().
   void step(ContactTally* tally = nullptr, bool settle = true);
+  //! k steps, none observed: step(nullptr, false) k times, the same bits. On several
+  //! threads, runs of them share one OpenMP region (each region's fork and join costs
+  //! a few microseconds of a step's ~100); a step that updates the lists or flips the
+  //! box ends a run.
+  void advance(int64_t k);
   //! The pending half kick, if any: v and omega at the end of the last step.
   void settle();
 
@@ -81,6 +86,10 @@ class Engine {
   void refilter(bool outer_rebuilt);  // the inner list from outer_ (just rebuilt, or as before)
   template <class Self, class Archive>
   static void fields(Self& e, Archive& a);  // engine_state.cpp: what a checkpoint holds
+  void begin_step();  // the step's clock and (Lees-Edwards) cell
+  void finish_step(ContactTally* tally, bool settle);  // step() after begin_step()
+  void end_step(bool settle);  // its last half kick or its deferral, the deform cell, the non-affine sum
+  int64_t advance_in_region(int64_t k, int nt);  // advance's runs: returns the steps done (at least 1)
   void end_of_step();
   void lees_edwards_offset();  // the offset of the current time, re-basing past +-Lx/2
   bool schedule_flip(double tilt);  // a tilt beyond +-Lx/2: sets the pending flip, true
