@@ -63,6 +63,17 @@ Forces evaluate(const System& s0, const PairList& pl0, int threads, std::vector<
   return out;
 }
 
+// A trajectory's end, bit for bit.
+void expect_same_state(const System& got, const System& ref, const std::string& name) {
+  EXPECT_EQ(got.x, ref.x) << name;
+  EXPECT_EQ(got.v, ref.v) << name;
+  EXPECT_EQ(got.omega, ref.omega) << name;
+  EXPECT_EQ(got.f, ref.f) << name;
+  EXPECT_EQ(got.torque, ref.torque) << name;
+  EXPECT_EQ(got.image, ref.image) << name;
+  EXPECT_EQ(got.cell.xz, ref.cell.xz) << name;
+}
+
 }  // namespace
 
 TEST(ForceSplit, SameBitsForAnyThreadCountAndSplit) {
@@ -175,13 +186,7 @@ TEST(ForceSplit, ShearedTrajectoryIsTheSameForOneTwoAndThreeThreads) {
       names.push_back(std::to_string(threads) + (lazy ? " threads, settled every 7th step" : " threads"));
     }
   omp_set_num_threads(1);
-  for (size_t r = 1; r < runs.size(); ++r) {
-    EXPECT_EQ(runs[r].x, runs[0].x) << names[r];
-    EXPECT_EQ(runs[r].v, runs[0].v) << names[r];
-    EXPECT_EQ(runs[r].omega, runs[0].omega) << names[r];
-    EXPECT_EQ(runs[r].f, runs[0].f) << names[r];
-    EXPECT_EQ(runs[r].torque, runs[0].torque) << names[r];
-  }
+  for (size_t r = 1; r < runs.size(); ++r) expect_same_state(runs[r], runs[0], names[r]);
 }
 
 TEST(ForceSplit, AdvanceGivesTheBitsOfSingleStepsThroughFlipsAndRefilters) {
@@ -229,12 +234,7 @@ TEST(ForceSplit, AdvanceGivesTheBitsOfSingleStepsThroughFlipsAndRefilters) {
         }
       omp_set_num_threads(1);
       for (size_t r = 1; r < runs.size(); ++r) {
-        EXPECT_EQ(runs[r].x, runs[0].x) << names[r];
-        EXPECT_EQ(runs[r].v, runs[0].v) << names[r];
-        EXPECT_EQ(runs[r].omega, runs[0].omega) << names[r];
-        EXPECT_EQ(runs[r].f, runs[0].f) << names[r];
-        EXPECT_EQ(runs[r].image, runs[0].image) << names[r];
-        EXPECT_EQ(runs[r].cell.xz, runs[0].cell.xz) << names[r];
+        expect_same_state(runs[r], runs[0], names[r]);
         EXPECT_EQ(nonaffine[r], nonaffine[0]) << names[r];
       }
     }
