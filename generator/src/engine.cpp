@@ -245,83 +245,70 @@ void Engine::end_step(bool settle) {
 }
 
 void Engine::step(ContactTally* tally, bool settle) {
-  begin_step();
-  finish_step(tally, settle);
+  const int nt = thread_count(s_.n);
+  if (nt > 1 && !flip_pending_) {
+    run_steps(1, nt, tally, settle);
+  } else {
+    begin_step();
+    finish_step(tally, settle);
+  }
 }
 
 void Engine::finish_step(ContactTally* tally, bool settle) {
+  // The kick and the forces each in a region of their own (or none, on one thread).
   const int nt = thread_count(s_.n);
+  const bool sheared = rule_ == RebuildRule::sheared;
+  const double u2 = sheared ? kick_drift(nt, true, kick_pending_, &xhold_inner_, xz_hold_inner_)
+                            : kick_drift(nt, true, kick_pending_, &xhold_, s_.cell.xz);
+  kick_pending_ = false;
+  if (flip_pending_)
+    flip();
+  else if (stale(u2, sheared ? xz_hold_inner_ : s_.cell.xz))
+    update_lists();
+  compute_forces(model_, s_, pairs_, scratch_, true, tally);
+  end_step(settle);
+}
+
+bool Engine::stale(double u2, double xz_hold) const {
   // The move since the list's reference: non-affine for the sheared rule's inner list;
   // plain for LAMMPS's rule (a zero tilt change).
-  const bool sheared = rule_ == RebuildRule::sheared;
-  const std::vector<double>& hold = sheared ? xhold_inner_ : xhold_;
-  const double xz_hold = sheared ? xz_hold_inner_ : s_.cell.xz;
-  const auto stale = [&](double u2) { return sheared ? exceeds(u2, xz_hold, inner_skin_) : must_rebuild(u2); };
-  const bool twice = kick_pending_;
-  kick_pending_ = false;
-  if (nt > 1 && !flip_pending_) {
-    // Most steps: the kick and the forces in one region, joined by a spinning barrier
-    // (each fork and join of a region costs a futex call). Each thread kicks the grains
-    // it then takes in the force evaluation.
-    forces_begin(s_, pairs_, scratch_, tally);
-    double u2[ContactScratch::kMaxThreads] = {};
-    bool list_stale = false;
-#pragma omp parallel num_threads(nt)
-    {
-      const int t = omp_get_thread_num();
-      kick_grains(t, nt, true, twice, &hold, xz_hold, u2);
-      scratch_.barrier.wait(static_cast<unsigned>(nt));
-      const bool st = stale(*std::max_element(u2, u2 + nt));  // the same on every thread
-      if (!st) forces_thread(model_, s_, pairs_, scratch_, true, tally, t);
-      if (t == 0) list_stale = st;
-    }
-    if (!list_stale) {
-      forces_end(scratch_, tally);
-    } else {
-      update_lists();
-      compute_forces(model_, s_, pairs_, scratch_, true, tally);
-    }
-  } else {
-    const double u2 = kick_drift(nt, true, twice, &hold, xz_hold);
-    if (flip_pending_)
-      flip();
-    else if (stale(u2))
-      update_lists();
-    compute_forces(model_, s_, pairs_, scratch_, true, tally);
-  }
-  end_step(settle);
+  return rule_ == RebuildRule::sheared ? exceeds(u2, xz_hold, inner_skin_) : must_rebuild(u2);
 }
 
 void Engine::advance(int64_t k) {
   const int nt = thread_count(s_.n);
   while (k > 0) {
-    if (nt == 1 || flip_pending_ || rule_ != RebuildRule::sheared) {
+    if (nt == 1 || flip_pending_) {
       step(nullptr, false);
       --k;
     } else {
-      k -= advance_in_region(k, nt);
+      k -= run_steps(k, nt, nullptr, false);
     }
   }
 }
 
-int64_t Engine::advance_in_region(int64_t k, int nt) {
-  // step()'s region, kept from one step to the next: thread 0 ends a step and begins
-  // the next between two barriers. A step whose lists are stale leaves the region after
-  // its kick and is finished as step() finishes it; a flip due ends the run.
-  // The sheared rule's inner list only: its reference changes only outside the region.
-  const std::vector<double>& hold = xhold_inner_;
-  const double xz_hold = xz_hold_inner_;
+int64_t Engine::run_steps(int64_t k, int nt, ContactTally* tally, bool settle) {
+  // One region for the kick and the forces of each step, kept from one step to the
+  // next: thread 0 ends a step and begins the next between two spinning barriers (each
+  // fork and join of a region costs a futex call). Each thread kicks the grains it then
+  // takes in the force evaluation. A step whose lists are stale leaves the region after
+  // its kick, a Lees-Edwards flip before it; either is finished outside, and ends the run,
+  // as does a deform flip due.
+  const bool sheared = rule_ == RebuildRule::sheared;
+  const std::vector<double>& hold = sheared ? xhold_inner_ : xhold_;  // the lists change only outside the region
+  int64_t done = 0;
+  const auto last = [&] { return done + 1 == k; };  // the step with the tally and the settle
   begin_step();
-  if (flip_pending_) {  // Lees-Edwards: this step flips before its forces
-    finish_step(nullptr, false);
+  if (flip_pending_) {
+    finish_step(k == 1 ? tally : nullptr, k == 1 && settle);
     return 1;
   }
+  double xz_hold = sheared ? xz_hold_inner_ : s_.cell.xz;
   bool twice = kick_pending_;
   kick_pending_ = false;
-  forces_begin(s_, pairs_, scratch_, nullptr);
+  forces_begin(s_, pairs_, scratch_, last() ? tally : nullptr);
   double u2[ContactScratch::kMaxThreads] = {};
-  int64_t done = 0;
-  bool more = true, list_stale = false, begun = false;
+  bool more = true, list_stale = false, begun = false, evaluated = false;
   const auto n = static_cast<unsigned>(nt);
 #pragma omp parallel num_threads(nt)
   {
@@ -329,25 +316,31 @@ int64_t Engine::advance_in_region(int64_t k, int nt) {
     for (;;) {
       kick_grains(t, nt, true, twice, &hold, xz_hold, u2);
       scratch_.barrier.wait(n);
-      if (exceeds(*std::max_element(u2, u2 + nt), xz_hold, inner_skin_)) {  // the same on every thread
+      if (stale(*std::max_element(u2, u2 + nt), xz_hold)) {  // the same on every thread
         if (t == 0) list_stale = true;
         break;
       }
-      forces_thread(model_, s_, pairs_, scratch_, true, nullptr, t);
+      forces_thread(model_, s_, pairs_, scratch_, true, last() ? tally : nullptr, t);
       scratch_.barrier.wait(n);
       if (t == 0) {
-        end_step(false);
-        ++done;
-        more = done < k && !flip_pending_;
-        if (more) {
-          begin_step();
-          if (flip_pending_) {  // Lees-Edwards: finished outside, as step() would
-            more = false;
-            begun = true;
-          } else {
-            twice = kick_pending_;
-            kick_pending_ = false;
-            forces_begin(s_, pairs_, scratch_, nullptr);
+        if (last()) {  // its tally and settling kick come after the region
+          evaluated = true;
+          more = false;
+        } else {
+          end_step(false);
+          ++done;
+          more = !flip_pending_;
+          if (more) {
+            begin_step();
+            if (flip_pending_) {
+              more = false;
+              begun = true;
+            } else {
+              xz_hold = sheared ? xz_hold_inner_ : s_.cell.xz;
+              twice = kick_pending_;
+              kick_pending_ = false;
+              forces_begin(s_, pairs_, scratch_, last() ? tally : nullptr);
+            }
           }
         }
       }
@@ -355,16 +348,19 @@ int64_t Engine::advance_in_region(int64_t k, int nt) {
       if (!more) break;
     }
   }
-  if (list_stale) {
+  if (evaluated) {
+    forces_end(scratch_, tally);
+  } else if (list_stale) {
     update_lists();
-    compute_forces(model_, s_, pairs_, scratch_, true, nullptr);
-    end_step(false);
-    ++done;
+    compute_forces(model_, s_, pairs_, scratch_, true, last() ? tally : nullptr);
   } else if (begun) {
-    finish_step(nullptr, false);
-    ++done;
+    finish_step(last() ? tally : nullptr, last() && settle);
+    return done + 1;
+  } else {
+    return done;  // a deform flip due: the next step flips
   }
-  return done;
+  end_step(last() && settle);
+  return done + 1;
 }
 
 void Engine::update_lists() {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grantraj/generator/engine.hpp"
@@ -192,14 +193,18 @@ TEST(ForceSplit, ShearedTrajectoryIsTheSameForOneTwoAndThreeThreads) {
 TEST(ForceSplit, AdvanceGivesTheBitsOfSingleStepsThroughFlipsAndRefilters) {
   // Engine::advance keeps one OpenMP region over runs of steps; it must give the bits of
   // step() called once a step, settled as `generate` settles (every 7th step here), for
-  // both shear methods, across box flips (the tilt starts just short of Lx/2) and the
-  // refilters and rebuilds that end its runs, with the non-affine sum tracked.
+  // both shear methods and both rebuild rules, across box flips (the tilt starts just
+  // short of Lx/2) and the refilters and rebuilds that end its runs, with the non-affine
+  // sum tracked.
   const System& s0 = dense_state();
   ContactModel m;
   m.gamma_n = 0.3;
   // The tilt grows by 0.01 Lz dt = 2e-4 Lz a step: the flip falls within a run of
   // advance's steps, or (half a step past 7) on the first step of one.
-  for (ShearMethod method : {ShearMethod::deform, ShearMethod::lees_edwards})
+  using Case = std::pair<ShearMethod, RebuildRule>;
+  for (const auto& [method, rule] : {Case{ShearMethod::deform, RebuildRule::sheared},
+                                     Case{ShearMethod::lees_edwards, RebuildRule::sheared},
+                                     Case{ShearMethod::deform, RebuildRule::lammps}})
     for (double steps_to_flip : {4.5, 7.5}) {
       std::vector<System> runs;
       std::vector<std::vector<double>> nonaffine;
@@ -211,7 +216,7 @@ TEST(ForceSplit, AdvanceGivesTheBitsOfSingleStepsThroughFlipsAndRefilters) {
           for (double& r : s.radius) r /= 1.015;
           s.cell.xz = 0.5 * s.cell.L[0] - steps_to_flip * 2e-4 * s.cell.L[2];
           s.offset = s.cell.xz;
-          Engine e(m, 0.01, 0.2, s, RebuildRule::sheared, method);
+          Engine e(m, 0.01, 0.2, s, rule, method);
           e.set_inner_skin(0.05);  // runs of several steps between refilters
           e.begin_segment(200);
           e.track_nonaffine(true);
@@ -223,12 +228,16 @@ TEST(ForceSplit, AdvanceGivesTheBitsOfSingleStepsThroughFlipsAndRefilters) {
               for (int q = 0; q + 1 < n; ++q) e.step(nullptr, false);
             e.step(nullptr, true);
           }
-          EXPECT_GT(e.refilters(), 2);
+          if (rule == RebuildRule::sheared)
+            EXPECT_GT(e.refilters(), 2);
+          else
+            EXPECT_GT(e.rebuilds(), 3);
           EXPECT_EQ(s.step, 200);
           EXPECT_GE(s.flips, 1) << "the run must pass a flip";
           runs.push_back(s);
           nonaffine.push_back(e.nonaffine());
           names.push_back(std::string(method == ShearMethod::deform ? "deform, " : "lees-edwards, ") +
+                          (rule == RebuildRule::sheared ? "" : "lammps rule, ") +
                           "flip after " + std::to_string(steps_to_flip) + " steps, " +
                           std::to_string(threads) + (advance ? " threads, advance" : " threads, step"));
         }

@@ -87,9 +87,12 @@ class Engine {
   template <class Self, class Archive>
   static void fields(Self& e, Archive& a);  // engine_state.cpp: what a checkpoint holds
   void begin_step();  // the step's clock and (Lees-Edwards) cell
-  void finish_step(ContactTally* tally, bool settle);  // step() after begin_step()
+  void finish_step(ContactTally* tally, bool settle);  // the rest of a step, without a shared region
   void end_step(bool settle);  // its last half kick or its deferral, the deform cell, the non-affine sum
-  int64_t advance_in_region(int64_t k, int nt);  // advance's runs: returns the steps done (at least 1)
+  bool stale(double u2, double xz_hold) const;  // the kick's largest move u2 calls for a list update
+  //! Up to k steps on nt > 1 threads in one region, the k-th with tally and settle;
+  //! returns the steps done (at least 1).
+  int64_t run_steps(int64_t k, int nt, ContactTally* tally, bool settle);
   void end_of_step();
   void lees_edwards_offset();  // the offset of the current time, re-basing past +-Lx/2
   bool schedule_flip(double tilt);  // a tilt beyond +-Lx/2: sets the pending flip, true
