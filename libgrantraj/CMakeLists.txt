@@ -13,6 +13,8 @@ add_library(grantraj
   src/io/lammps_dump.cpp
   src/io/table.cpp
   src/io/carry.cpp
+  src/io/analysis_input.cpp
+  src/io/links.cpp
   src/shear_flow.cpp
   src/velocity_stats.cpp
   src/kinetic_theory.cpp

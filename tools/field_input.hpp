@@ -1,6 +1,6 @@
-// Shared by `spectrum` and `integral-length` (header only): their common options, which
-// frames, the grid and whether it fits in memory, each frame's grains (position,
-// fluctuation velocity, mass) read from a trajectory, and the loop over frames.
+// Shared by `spectrum` and `integral-length` (header only): their common options, the
+// grid and whether it fits in memory, and the loop over frames (the input itself is
+// io::AnalysisInput's).
 #pragma once
 #include <unistd.h>
 
@@ -17,25 +17,13 @@
 #include <string_view>
 #include <vector>
 
+#include "frame_options.hpp"
 #include "grantraj/error.hpp"
-#include "grantraj/io/document.hpp"
-#include "grantraj/io/h5md.hpp"
-#include "grantraj/shear_flow.hpp"
+#include "grantraj/io/analysis_input.hpp"
 #include "grantraj/progress.hpp"
 #include "grantraj/spectrum.hpp"
-#include "tool.hpp"
 
 namespace grantraj::cli::field_input {
-
-inline constexpr const char* kFluctuation = "/particles/all/fluctuation_velocity/value";
-
-//! --frames "A:B" (0-based, B excluded, either may be left out) and --every K.
-inline std::vector<size_t> select_frames(const std::string& spec, size_t every, size_t total) {
-  const auto [first, last] = grantraj::cli::parse_frames(spec, total);
-  std::vector<size_t> use;
-  for (size_t k = first; k < last; k += every) use.push_back(k);
-  return use;
-}
 
 //! --grid "N" or "N1,N2,N3".
 inline std::array<size_t, 3> parse_grid(const std::string& s) {
@@ -99,106 +87,13 @@ inline void check_memory(const std::array<size_t, 3>& g, size_t particles, const
   }
 }
 
-//! Each frame's grains: position, fluctuation velocity (stored by `unshear`, else
-//! computed as `unshear` does), mass.
-class Grains {
- public:
-  Grains(const io::InputDocument& in, const io::TrajectoryReader& tr)
-      : tr_(tr), where_(in.name()), n_(tr.particles()) {
-    if (n_ == 0) throw DataError("the trajectory has no particles: there is no velocity field", in.name());
-    stored_ = h5::exists(in.file(), kFluctuation);
-    if (stored_) {
-      dv_set_ = h5::open_dataset(in.file(), kFluctuation);
-      const auto dims = h5::shape(dv_set_);
-      if (dims.size() != 3 || dims[0] != tr.frames() || dims[1] != n_ || dims[2] != 3)
-        throw DataError("fluctuation_velocity is not a [T][N][3] element of this trajectory",
-                        in.name() + ":" + kFluctuation);
-      if (h5::has_attr(dv_set_, "unit")) velocity_unit_ = h5::read_attr_string(dv_set_, "unit");
-    } else {
-      if (!tr.has("velocity"))
-        throw DataError("the trajectory has no velocities; dump vx vy vz in LAMMPS and import again",
-                        in.name() + ":/particles/all/velocity");
-      velocity_unit_ = tr.unit("velocity");
-      const ShearHistory& sh = tr.shear();
-      if (sh.strain.empty() && !std::isfinite(sh.nominal_rate))
-        warn("no shear history (/particles/all/lees_edwards): dv = v - <v> per frame");
-    }
-    if (velocity_unit_.empty()) velocity_unit_ = UnitSystem{}.velocity();
-    length_unit_ = tr.unit("position");
-    if (length_unit_.empty()) length_unit_ = UnitSystem{}.length;
-    mass_ = tr.properties().mass;
-    if (mass_.size() != n_) mass_.assign(n_, 1.0);
-    for (double m : mass_)
-      if (!(m > 0) || !std::isfinite(m))
-        throw DataError("a particle mass is not positive (" + std::to_string(m) + ")",
-                        in.name() + ":/particles/all/mass");
-    const auto& d = tr.properties().diameter;
-    mean_diameter_ = 1;
-    if (d.size() == n_) {
-      double s = 0;
-      for (double v : d) s += v;
-      mean_diameter_ = s / static_cast<double>(n_);
-    }
-    position_.resize(3 * n_);
-    dv_.resize(3 * n_);
-  }
-  //! Reads frame k into position() and dv(); refuses non-finite values (exit 1).
-  void load(size_t k) {
-    read(k);
-    for (size_t i = 0; i < 3 * n_; ++i)
-      if (!std::isfinite(position_[i]) || !std::isfinite(dv_[i]))
-        throw DataError(std::string("a ") + (std::isfinite(position_[i]) ? "velocity" : "position") +
-                            " is not finite (particle row " + std::to_string(i / 3) + ")",
-                        where_ + ", frame " + std::to_string(k));
-  }
-  size_t size() const { return n_; }
-  bool stored() const { return stored_; }
-  const std::string& source() const {
-    static const std::string s = "/particles/all/fluctuation_velocity",
-                             c = "velocity and position, dv = v - rate (z - z0) x per frame";
-    return stored_ ? s : c;
-  }
-  const double* position() const { return position_.data(); }
-  const double* dv() const { return dv_.data(); }
-  const double* mass() const { return mass_.data(); }
-  double mean_diameter() const { return mean_diameter_; }
-  const std::string& velocity_unit() const { return velocity_unit_; }
-  const std::string& length_unit() const { return length_unit_; }
-
- private:
-  void read(size_t k) {
-    tr_.read_frame("position", k, position_.data());
-    if (stored_) {
-      h5::read_slab(dv_set_.get(), {k, 0, 0}, {1, n_, 3}, dv_.data());
-      return;
-    }
-    const ShearHistory& sh = tr_.shear();
-    double rate = std::isfinite(sh.nominal_rate) ? sh.nominal_rate : 0.0;
-    if (k < sh.rate.size() && std::isfinite(sh.rate[k])) rate = sh.rate[k];
-    Frame f;
-    f.position = position_;
-    f.velocity.resize(3 * n_);
-    tr_.read_frame("velocity", k, f.velocity.data());
-    dv_ = fluctuation_velocity(f, rate, sh.flow_axis, sh.gradient_axis).velocity;
-  }
-  const io::TrajectoryReader& tr_;
-  std::string where_;
-  size_t n_;
-  bool stored_ = false;
-  h5::Handle dv_set_;
-  std::string velocity_unit_, length_unit_;
-  std::vector<double> mass_, position_, dv_;
-  double mean_diameter_ = 1;
-};
-
 //! The options both tools take: input, grid, kernel, frames.
 struct GridOptions {
   std::string input = "-";
   std::string grid;
   double cell = 0;
   std::string assignment = "cic";
-  std::string frames = ":";
-  size_t every = 1;
+  FrameOptions frames;
 
   void add(CLI::App& app, const std::string& cell_default) {
     app.add_option("INPUT", input, "trajectory document (- = stdin)")->capture_default_str();
@@ -208,10 +103,16 @@ struct GridOptions {
     app.add_option("--assignment", assignment, "deposition kernel: ngp, cic or tsc")
         ->check(CLI::IsMember({"ngp", "cic", "tsc"}))
         ->capture_default_str();
-    app.add_option("--frames", frames, "frames A:B to use (0-based, B excluded; default all)");
-    app.add_option("--every", every, "use every K-th frame of those")->check(CLI::PositiveNumber);
+    frames.add_frames(app);
+    frames.add_every(app, "use every K-th frame of those");
   }
 };
+
+//! dv's source, as the output's `source` attribute says it.
+inline std::string field_source(const io::AnalysisInput& in) {
+  return in.fluctuation_stored() ? "/particles/all/fluctuation_velocity"
+                                 : "velocity and position, dv = v - rate (z - z0) x per frame";
+}
 
 //! The input of one run of either tool, opened and checked: the command line first
 //! (exit 2 before any input is read), then frames, grains, grid and its memory.
@@ -219,17 +120,15 @@ struct FieldRun {
   FieldRun(const GridOptions& o, double cell_in_d, size_t blocks)
       : given(o.grid.empty() ? std::nullopt : std::optional(parse_grid(o.grid))),
         assignment(parse_assignment(o.assignment)),
-        in(io::InputDocument::open(o.input)),
-        tr(in.file(), in.name()),
-        use(select_frames(o.frames, o.every, tr.frames())),
-        grains(in, tr) {
-    if (use.empty())
-      throw DataError("no frames left to analyse (" + std::to_string(tr.frames()) + " frames; --frames '" + o.frames +
-                          "', --every " + std::to_string(o.every) + ")",
-                      in.name());
-    d = grains.mean_diameter();
-    grid = given ? *given : default_grid(tr.boxes()[use[0]], o.cell > 0 ? o.cell : cell_in_d * d);
-    check_memory(grid, grains.size(), in.name());
+        in(o.input),
+        use(o.frames.select(in).index) {
+    if (in.particles() == 0)
+      throw DataError("the trajectory has no particles: there is no velocity field", in.name());
+    in.open_fluctuation();
+    mass = in.masses();
+    d = in.mean_diameter();
+    grid = given ? *given : default_grid(in.reader().boxes()[use[0]], o.cell > 0 ? o.cell : cell_in_d * d);
+    check_memory(grid, in.particles(), in.name());
     if (use.size() < 2)
       warn("one frame: the error bars are undefined (NaN)");
     else if (use.size() < blocks)
@@ -242,8 +141,8 @@ struct FieldRun {
     VelocityField field(grid, assignment, threads);
     Progress progress(label);
     for (size_t i = 0; i < use.size(); ++i) {
-      grains.load(use[i]);
-      field.compute(tr.boxes()[use[i]], grains.position(), grains.dv(), grains.mass(), grains.size());
+      in.load_grains(use[i]);
+      field.compute(in.reader().boxes()[use[i]], in.position(), in.fluctuation(), mass.data(), in.particles());
       est.add(field);
       progress.update(static_cast<double>(i + 1) / static_cast<double>(use.size()), "frame " + std::to_string(use[i]));
     }
@@ -252,10 +151,9 @@ struct FieldRun {
 
   std::optional<std::array<size_t, 3>> given;
   Assignment assignment;
-  io::InputDocument in;
-  io::TrajectoryReader tr;
+  io::AnalysisInput in;
   std::vector<size_t> use;
-  Grains grains;
+  std::vector<double> mass;
   double d = 0;
   std::array<size_t, 3> grid{};
 };

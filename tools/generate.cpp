@@ -66,6 +66,7 @@ std::string without_resume(std::string cmd) {
 class Generate final : public Tool {
  public:
   std::string name() const override { return "generate"; }
+  bool carries_input() const override { return false; }
   std::string summary() const override {
     return "run a scene with the reference DEM generator -> H5MD trajectory";
   }

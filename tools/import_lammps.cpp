@@ -14,6 +14,7 @@ namespace {
 class ImportLammps final : public Tool {
  public:
   std::string name() const override { return "import-lammps"; }
+  bool carries_input() const override { return false; }
   std::string summary() const override { return "LAMMPS text dump (plain or .gz) -> H5MD trajectory"; }
   std::string description() const override {
     return R"(
@@ -68,6 +69,17 @@ Example:
     opt.progress = [&](double f, size_t frames) { progress.update(f, "frame " + std::to_string(frames)); };
 
     auto out = io::OutputDocument::create(common_.output);
+    ImportReport rep;
+    try {
+      rep = import_into(out, opt, progress);
+    } catch (const DataError& e) {
+      throw h5::as_write_error(e, out.name());  // a full disk: one line naming the output
+    }
+    report(rep);
+  }
+
+ private:
+  ImportReport import_into(io::OutputDocument& out, const ImportOptions& opt, Progress& progress) const {
     const bool read_ahead = common_.threads != 1;
     io::DumpReader reader(io::LineReader(io::open_byte_source(input_, read_ahead), input_ == "-" ? "stdin" : input_));
     const ImportReport rep = import_lammps(reader, out.file(), opt);
@@ -90,7 +102,9 @@ Example:
       h5::write_dataset(scene, "flip_velocity_defect_id_frame_step", table, {rep.flip_defects.size(), 3});
     }
     finish_output(out, input_ == "-" ? "stdin" : input_);
-
+    return rep;
+  }
+  void report(const ImportReport& rep) const {
     if (rep.image_overflow_repairs)
       warn("repaired " + std::to_string(rep.image_overflow_repairs) + " image flags that LAMMPS wrapped at +-512");
     if (!rep.flip_defects.empty()) {
@@ -103,8 +117,6 @@ Example:
       warn(os.str());
     }
   }
-
- private:
   bool shear_rate_set() const { return shear_rate_ == shear_rate_; }
   std::string input_ = "-";
   std::string positional_output_;

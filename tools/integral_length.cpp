@@ -2,16 +2,7 @@
 // integral length scales of the velocity-fluctuation field (physics.md f).
 #include "grantraj/integral_length.hpp"
 
-#include <cmath>
-#include <numbers>
-#include <optional>
-
 #include "field_input.hpp"
-#include "grantraj/error.hpp"
-#include "grantraj/io/document.hpp"
-#include "grantraj/io/h5md.hpp"
-#include "grantraj/progress.hpp"
-#include "grantraj/spectrum.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -80,28 +71,27 @@ Example:
     opt_.field.assignment = run.assignment;
     CorrelationEstimator est(opt_, run.use.size());
     run.accumulate(est, common_.threads, "integral-length");
-    const io::InputDocument& in = run.in;
-    const fi::Grains& grains = run.grains;
-    const auto& grid = run.grid;
-    const auto& use = run.use;
-    const double d = run.d;
-    const IntegralLengthResult r = est.result();
+    write(run, est.result());
+  }
 
-    auto out = derive_output(in, {"observables/integral_length"});
-    const std::string& L = grains.length_unit();
-    const std::string v2 = "(" + grains.velocity_unit() + ")^2";
+ private:
+  void write(const fi::FieldRun& run, const IntegralLengthResult& r) const {
+    const auto& grid = run.grid;
+    auto out = derive_output(run.in.document(), {"observables/integral_length"});
+    const std::string L = run.in.length_unit();
+    const std::string v2 = "(" + run.in.velocity_unit() + ")^2";
     const hsize_t R = r.r.size();
     h5::Handle g = h5::create_group(out.file(), "/observables/integral_length");
     h5::write_attr(g, "field",
                    "u = (1/rho) sum_i m_i dv_i W(x - x_i), rho = M/V (momentum over the mean density)");
-    h5::write_attr(g, "source", grains.source());
+    h5::write_attr(g, "source", fi::field_source(run.in));
     h5::write_attr(g, "assignment", std::string(to_string(opt_.field.assignment)));
     h5::write_attr(g, "deconvolved", static_cast<int64_t>(opt_.field.deconvolve));
     h5::write_attr(g, "shot_noise_subtracted", static_cast<int64_t>(opt_.field.subtract_shot_noise));
     h5::write_attr(g, "indices",
                    "correlation[j][i][a] = R_aa(r_j e_i); length[i][a]: i = direction, a = component");
-    h5::write_attr(g, "frames", io_.frames);
-    h5::write_attr(g, "every", static_cast<int64_t>(io_.every));
+    h5::write_attr(g, "frames", io_.frames.sel.range);
+    h5::write_attr(g, "every", static_cast<int64_t>(io_.frames.sel.every));
     h5::write_dataset(g, "r", r.r, {R}, L);
     h5::write_dataset(g, "correlation", r.correlation, {R, 3, 3}, v2);
     h5::write_dataset(g, "correlation_error", r.correlation_error, {R, 3, 3}, v2);
@@ -122,13 +112,11 @@ Example:
                       std::vector<int64_t>{static_cast<int64_t>(grid[0]), static_cast<int64_t>(grid[1]),
                                            static_cast<int64_t>(grid[2])},
                       {3}, "1");
-    h5::write_scalar<double>(g, "mean_diameter", d, L);
-    h5::write_scalar<int64_t>(g, "n_frames", static_cast<int64_t>(use.size()), "1");
+    h5::write_scalar<double>(g, "mean_diameter", run.d, L);
+    h5::write_scalar<int64_t>(g, "n_frames", static_cast<int64_t>(run.use.size()), "1");
     h5::write_scalar<int64_t>(g, "blocks", static_cast<int64_t>(r.blocks), "1");
-    finish_output(out, in.identity());
+    finish_output(out, run.in.document().identity());
   }
-
- private:
   fi::GridOptions io_;
   CorrelationOptions opt_;
 };

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "grantraj/error.hpp"
+#include "grantraj/io/analysis_input.hpp"
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/kinetic_theory.hpp"
@@ -236,9 +237,7 @@ Example:
   static Sourced mean_diameter(const io::InputDocument& in) {
     const auto dia = h5::read_dataset<double>(in.file(), "/particles/all/diameter");
     if (dia.empty()) throw DataError("no grains to take the diameter from: pass --diameter", in.name());
-    double sum = 0;
-    for (double v : dia) sum += v;
-    return {sum / static_cast<double>(dia.size()), "mean of /particles/all/diameter", "d"};
+    return {io::mean_diameter(dia), "mean of /particles/all/diameter", "d"};
   }
 
   Sourced solid_fraction(const io::InputDocument& in) const {

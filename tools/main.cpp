@@ -1,8 +1,10 @@
 // `grantraj TOOL [options] [INPUT...] [-o OUTPUT]`: dispatches to the registered tools.
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
 
+#include "grantraj/hdf5/h5.hpp"
 #include "grantraj/version.hpp"
 #include "tool.hpp"
 
@@ -26,6 +28,10 @@ void usage(FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  grantraj::h5::prepare_program();
+  // Past RLIMIT_FSIZE a write then fails with EFBIG, reported like a full disk, instead of
+  // the signal killing the process and leaving its temporary file.
+  std::signal(SIGXFSZ, SIG_IGN);
   if (argc < 2) {
     usage(stderr);
     return 2;

@@ -1,19 +1,15 @@
 // grantraj q6: Steinhardt bond order per frame (the crystallisation check).
-#include <charconv>
 #include <cmath>
-#include <string_view>
-#include <utility>
 
+#include "frame_options.hpp"
 #include "grantraj/error.hpp"
-#include "grantraj/io/document.hpp"
-#include "grantraj/io/h5md.hpp"
+#include "grantraj/io/analysis_input.hpp"
 #include "grantraj/progress.hpp"
 #include "grantraj/steinhardt.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
 namespace {
-
 
 class Q6 final : public Tool {
  public:
@@ -76,15 +72,15 @@ Example:
     app.add_option("--l", opt_.l, "degree l of the spherical harmonics")
         ->check(CLI::Range(1, 64))
         ->capture_default_str();
-    app.add_option("--frames", frames_, "frames A:B to use (0-based, B excluded; default all)");
-    app.add_option("--every", every_, "use every K-th frame of the selection")
-        ->check(CLI::PositiveNumber)
-        ->capture_default_str();
+    frames_.add_frames(app);
+    frames_.add_every(app, "use every K-th frame of the selection")->capture_default_str();
     app.add_flag("--per-particle", per_particle_, "also store q_l of every particle, [T][N]");
   }
   void run() override {
-    auto in = io::InputDocument::open(input_);
-    io::TrajectoryReader tr(in.file(), in.name());
+    io::AnalysisInput in(input_);
+    const io::SelectedFrames frames = frames_.select(in);
+    const std::vector<size_t>& use = frames.index;
+    const io::TrajectoryReader& tr = in.reader();
     const size_t n = tr.particles();
     const bool by_cutoff = opt_.cutoff > 0;
     if (n == 0) throw DataError("the trajectory has no particles: nothing to compute q6 of", in.name());
@@ -94,18 +90,11 @@ Example:
                           std::to_string(n) + " (lower --neighbours or use --cutoff)",
                       in.name());
     opt_.ids = tr.properties().id.size() == n ? tr.properties().id.data() : nullptr;
-    auto [first, last] = parse_frames(frames_, tr.frames());
-    std::vector<size_t> use;
-    for (size_t k = first; k < last; k += every_) use.push_back(k);
-    if (use.empty())
-      throw DataError("no frames left to analyse (" + std::to_string(tr.frames()) + " frames; --frames '" +
-                          frames_ + "', --every " + std::to_string(every_) + ")",
-                      in.name());
 
     const std::string l = std::to_string(opt_.l);
     const std::string group = "/observables/q" + l;
     const hsize_t t = use.size();
-    auto out = derive_output(in, {"observables/q" + l});
+    auto out = derive_output(in.document(), {"observables/q" + l});
     h5::Handle g = h5::create_group(out.file(), group);
     h5::Handle per;
     if (per_particle_) {
@@ -119,17 +108,17 @@ Example:
       h5::write_attr(per, "unit", "1");
     }
 
-    std::vector<double> x(3 * n), Q(t), qmean(t), qstd(t), scale(t), bonds(t), time(t), strain(t);
+    std::vector<double> Q(t), qmean(t), qstd(t), scale(t), bonds(t), time(t), strain(t);
     std::vector<int64_t> frame(t), step(t), isolated(t);
     const auto& sh = tr.shear();
-    const bool has_strain = sh.strain.size() == tr.frames();
+    const bool has_strain = in.has_strain_history();
     Progress progress("q6");
     for (size_t i = 0; i < use.size(); ++i) {
       const size_t k = use[i];
-      tr.read_frame("position", k, x.data());
+      in.load_positions(k);
       SteinhardtResult r;
       try {
-        r = steinhardt(tr.boxes()[k], x.data(), n, opt_);
+        r = steinhardt(tr.boxes()[k], in.position(), n, opt_);
       } catch (const DataError& e) {
         throw DataError(e.what(), in.name() + ": frame " + std::to_string(k) + " (step " +
                                       std::to_string(tr.step()[k]) + ")");
@@ -149,17 +138,13 @@ Example:
     }
     progress.finish();
 
-    std::string time_unit = UnitSystem{}.time;
-    if (h5::exists(in.file(), "/particles/all/position/time")) {
-      h5::Handle td = h5::open_dataset(in.file(), "/particles/all/position/time");
-      if (h5::has_attr(td, "unit")) time_unit = h5::read_attr_string(td, "unit");
-    }
+    const std::string time_unit = in.time_unit();
     h5::write_attr(g, "l", static_cast<int64_t>(opt_.l));
     h5::write_attr(g, "neighbours", static_cast<int64_t>(by_cutoff ? 0 : opt_.neighbours));
     h5::write_attr(g, "cutoff", by_cutoff ? opt_.cutoff : 0.0);
-    h5::write_attr(g, "cutoff_unit", tr.unit("position").empty() ? UnitSystem{}.length : tr.unit("position"));
-    h5::write_attr(g, "frames", std::to_string(first) + ":" + std::to_string(last));
-    h5::write_attr(g, "every", static_cast<int64_t>(every_));
+    h5::write_attr(g, "cutoff_unit", in.length_unit());
+    h5::write_attr(g, "frames", frames.range());
+    h5::write_attr(g, "every", static_cast<int64_t>(frames_.sel.every));
     h5::write_attr(g, "n_particles", static_cast<int64_t>(n));
     h5::write_attr(g, "definition",
                    "q_lm(i) = (1/N_b) sum_j Y_lm(r_ij/|r_ij|); q_l = sqrt(4pi/(2l+1) sum_m |q_lm|^2); "
@@ -180,14 +165,13 @@ Example:
       h5::hard_link(out.file(), group + "/time", group + "/per_particle/time");
     }
     per.reset();
-    finish_output(out, in.identity());
+    finish_output(out, in.document().identity());
   }
 
  private:
   std::string input_ = "-";
   SteinhardtOptions opt_;
-  std::string frames_ = ":";
-  size_t every_ = 1;
+  FrameOptions frames_;
   bool per_particle_ = false;
 };
 

@@ -5,6 +5,7 @@
 
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/h5md.hpp"
+#include "grantraj/io/links.hpp"
 #include "grantraj/io/table.hpp"
 #include "tool.hpp"
 
@@ -152,6 +153,8 @@ Example:
   void run() override {
     auto doc = io::InputDocument::open(input_);
     std::printf("%s\n", doc.identity().c_str());
+    for (const auto& f : io::referenced_files(doc.file(), doc.directory()))
+      std::printf("  refers to %s (carried by reference: grantraj pack makes a self-contained copy)\n", f.c_str());
     if (io::is_trajectory(doc.file())) {
       io::TrajectoryReader tr(doc.file(), doc.name());
       std::printf("trajectory: %zu particles, %zu frames\n", tr.particles(), tr.frames());

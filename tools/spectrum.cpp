@@ -4,13 +4,9 @@
 
 #include <cmath>
 #include <numbers>
-#include <optional>
 
 #include "field_input.hpp"
 #include "grantraj/error.hpp"
-#include "grantraj/io/document.hpp"
-#include "grantraj/io/h5md.hpp"
-#include "grantraj/progress.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -90,15 +86,15 @@ Example:
       warn("E(k = 2 pi/L) = " + std::to_string(r.E[0]) +
            " is not positive (shot noise removed): E_normalised means nothing; use more frames or "
            "--keep-shot-noise");
-    write(run.in, r, run.grid, run.grains, d, run.use);
+    write(run, r);
   }
 
  private:
-  void write(const io::InputDocument& in, const SpectrumResult& r, const std::array<size_t, 3>& grid,
-             const fi::Grains& grains, double d, const std::vector<size_t>& use) const {
-    auto out = derive_output(in, {"observables/spectrum"});
-    const std::string& L = grains.length_unit();
-    const std::string v2 = "(" + grains.velocity_unit() + ")^2";
+  void write(const fi::FieldRun& run, const SpectrumResult& r) const {
+    const auto& grid = run.grid;
+    auto out = derive_output(run.in.document(), {"observables/spectrum"});
+    const std::string L = run.in.length_unit();
+    const std::string v2 = "(" + run.in.velocity_unit() + ")^2";
     const std::string mass_unit = UnitSystem{}.mass;
     const std::string e_unit = mass_unit + "*" + v2 + "*" + L;  // energy per unit k
     const std::string energy = mass_unit + "*" + v2;
@@ -107,12 +103,12 @@ Example:
     h5::Handle g = h5::create_group(out.file(), "/observables/spectrum");
     h5::write_attr(g, "field",
                    "u = (1/rho) sum_i m_i dv_i W(x - x_i), rho = M/V (momentum over the mean density)");
-    h5::write_attr(g, "source", grains.source());
+    h5::write_attr(g, "source", fi::field_source(run.in));
     h5::write_attr(g, "assignment", std::string(to_string(opt_.field.assignment)));
     h5::write_attr(g, "deconvolved", static_cast<int64_t>(opt_.field.deconvolve));
     h5::write_attr(g, "shot_noise_subtracted", static_cast<int64_t>(opt_.field.subtract_shot_noise));
-    h5::write_attr(g, "frames", io_.frames);
-    h5::write_attr(g, "every", static_cast<int64_t>(io_.every));
+    h5::write_attr(g, "frames", io_.frames.sel.range);
+    h5::write_attr(g, "every", static_cast<int64_t>(io_.frames.sel.every));
     h5::write_dataset(g, "k", r.k, {K}, inv_l);
     h5::write_dataset(g, "k_mean", r.k_mean, {K}, inv_l);
     h5::write_dataset(g, "n_modes", r.n_modes, {K}, "1");
@@ -137,10 +133,10 @@ Example:
     h5::write_scalar<double>(g, "energy_mean", r.energy_mean, energy);
     h5::write_scalar<double>(g, "energy_particles", r.energy_particles, energy);
     h5::write_scalar<double>(g, "empty_cell_fraction", r.empty_cell_fraction, "1");
-    h5::write_scalar<double>(g, "mean_diameter", d, L);
-    h5::write_scalar<int64_t>(g, "n_frames", static_cast<int64_t>(use.size()), "1");
+    h5::write_scalar<double>(g, "mean_diameter", run.d, L);
+    h5::write_scalar<int64_t>(g, "n_frames", static_cast<int64_t>(run.use.size()), "1");
     h5::write_scalar<int64_t>(g, "blocks", static_cast<int64_t>(r.blocks), "1");
-    finish_output(out, in.identity());
+    finish_output(out, run.in.document().identity());
   }
 
   fi::GridOptions io_;

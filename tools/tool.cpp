@@ -9,22 +9,25 @@
 
 #include "grantraj/error.hpp"
 #include "grantraj/io/carry.hpp"
+#include "grantraj/io/links.hpp"
 #include "grantraj/version.hpp"
 
 namespace grantraj::cli {
 
 ProvenanceRecord Tool::provenance(const std::string& input) const {
-  return {name(), kVersion, kGitRevision, command_line_, input};
+  return {name(), kVersion, kGitRevision, command_line_, input, {}};
 }
 
 io::OutputDocument Tool::derive_output(const io::InputDocument& in, const std::vector<std::string>& skip) const {
-  auto out = io::OutputDocument::create(common_.output);
-  io::copy_contents(in.file(), out.file(), skip);
-  return out;
+  return io::derive_document(in, common_.output, io::parse_carry(common_.carry), skip);
 }
 
 void Tool::finish_output(io::OutputDocument& out, const std::string& input) const {
-  if (common_.provenance) append_provenance(out.file(), provenance(input));
+  if (common_.provenance) {
+    ProvenanceRecord rec = provenance(input);
+    rec.references = io::referenced_files(out.file(), out.directory());
+    append_provenance(out.file(), rec);
+  }
   out.commit();
 }
 
@@ -40,6 +43,13 @@ int Tool::main(int argc, const char* const* argv) {
     app.add_option("-o,--output", common_.output, "output document: a path, or - for stdout")
         ->capture_default_str();
     app.add_flag("!--no-provenance", common_.provenance, "do not append a /parameters/provenance record");
+  }
+  if (carries_input()) {
+    app.add_option("--carry", common_.carry,
+                   "how the output carries its input: reference (external links to an input file; "
+                   "kilobytes) or copy (self-contained)")
+        ->check(CLI::IsMember({"reference", "copy"}))
+        ->capture_default_str();
   }
   app.add_flag("-q,--quiet", common_.quiet, "no progress or warnings on stderr");
   app.add_option("--threads", common_.threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);

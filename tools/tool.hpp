@@ -17,6 +17,7 @@ struct CommonOptions {
   bool quiet = false;        //!< -q: no progress, no warnings
   int threads = 0;           //!< --threads: 0 = all cores
   bool provenance = true;    //!< --no-provenance clears it
+  std::string carry = "reference";  //!< --carry: how a derived output carries its input
 };
 
 class Tool {
@@ -26,6 +27,9 @@ class Tool {
   virtual std::string summary() const = 0;      //!< one line for `grantraj help`
   virtual std::string description() const = 0;  //!< what, formula, units, an example
   virtual bool writes_document() const { return true; }  //!< adds -o and provenance options
+  //! Derives its output from an input document (adds --carry); false for the writers
+  //! of new trajectories.
+  virtual bool carries_input() const { return writes_document(); }
   virtual void configure(CLI::App& app) = 0;
   virtual void run() = 0;
 
@@ -35,8 +39,9 @@ class Tool {
  protected:
   //! The record this run appends to its output.
   ProvenanceRecord provenance(const std::string& input) const;
-  //! The output of a tool that derives a document from `in`: starts as a copy of it
-  //! (minus the top-level or /observables/... names in `skip`), so the chain's story stays.
+  //! The output of a tool that derives a document from `in`: carries it (by reference or
+  //! copy, --carry), minus the top-level or /observables/... names in `skip`, so the
+  //! chain's story stays.
   io::OutputDocument derive_output(const io::InputDocument& in, const std::vector<std::string>& skip = {}) const;
   //! Appends this run's provenance record (unless --no-provenance) and commits.
   void finish_output(io::OutputDocument& out, const std::string& input) const;
@@ -57,6 +62,7 @@ std::unique_ptr<Tool> make_unshear();
 std::unique_ptr<Tool> make_msd_tensor();
 std::unique_ptr<Tool> make_show();
 std::unique_ptr<Tool> make_export();
+std::unique_ptr<Tool> make_pack();
 std::unique_ptr<Tool> make_vpdf();
 std::unique_ptr<Tool> make_ktcompare();
 std::unique_ptr<Tool> make_spectrum();

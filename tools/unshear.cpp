@@ -2,8 +2,7 @@
 #include <cmath>
 
 #include "grantraj/error.hpp"
-#include "grantraj/io/document.hpp"
-#include "grantraj/io/h5md.hpp"
+#include "grantraj/io/analysis_input.hpp"
 #include "grantraj/progress.hpp"
 #include "grantraj/shear_flow.hpp"
 #include "grantraj/unshear.hpp"
@@ -43,16 +42,16 @@ Example:
     app.add_flag("!--keep-drift", remove_drift_, "do not remove the centre-of-mass drift");
   }
   void run() override {
-    auto in = io::InputDocument::open(input_);
-    io::TrajectoryReader tr(in.file(), in.name());
+    io::AnalysisInput in(input_);
+    const io::TrajectoryReader& tr = in.reader();
     const Quadrature q = quadrature_ == "hermite" ? Quadrature::hermite : Quadrature::trapezoid;
     const bool have_v = tr.has("velocity");
     if (q == Quadrature::hermite && !have_v)
       throw DataError("--quadrature hermite needs velocities, and the trajectory has none", in.name());
     const ShearHistory& sh = tr.shear();
-    if (sh.strain.size() != tr.frames())
+    if (!in.has_strain_history())
       throw DataError("the trajectory has no shear history (/particles/all/lees_edwards)", in.name());
-    auto out = derive_output(in);
+    auto out = derive_output(in.document());
     for (const char* old : {"/particles/all/nonaffine_displacement", "/particles/all/fluctuation_velocity",
                             "/observables/unshear"})
       if (h5::exists(out.file(), old)) H5Ldelete(out.file(), old, H5P_DEFAULT);
@@ -73,7 +72,7 @@ Example:
       un.add_frame(f, sh.strain[k], u);
       u_out.append(u.data());
       if (have_v) {
-        const double rate = sh.rate.empty() ? sh.nominal_rate : sh.rate[k];
+        const double rate = in.shear_rate(k);
         const FluctuationFrame fl = fluctuation_velocity(f, rate, sh.flow_axis, sh.gradient_axis);
         dv_out->append(fl.velocity.data());
         z0s.push_back(fl.z0);
@@ -101,7 +100,7 @@ Example:
         warn("the measured velocity profile slope is " + std::to_string(mean_ratio) +
              " x the imposed shear rate: the flow is not simple shear (banding?) or the rate is wrong");
     }
-    finish_output(out, in.identity());
+    finish_output(out, in.document().identity());
   }
 
  private:

@@ -1,22 +1,14 @@
 // grantraj vpdf: per-component PDFs and moments of the fluctuation velocity.
-#include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <string_view>
-#include <utility>
 
-#include "grantraj/error.hpp"
-#include "grantraj/io/document.hpp"
-#include "grantraj/io/h5md.hpp"
+#include "frame_options.hpp"
+#include "grantraj/io/analysis_input.hpp"
 #include "grantraj/progress.hpp"
-#include "grantraj/shear_flow.hpp"
 #include "grantraj/velocity_stats.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
 namespace {
-
-constexpr const char* kFluctuation = "/particles/all/fluctuation_velocity/value";
 
 std::vector<double> vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
@@ -81,105 +73,55 @@ Example:
     app.add_option("--blocks", blocks_, "contiguous blocks of frames for the error bars (>= 5)")
         ->check(CLI::Range(size_t{5}, size_t{1} << 24))
         ->capture_default_str();
-    app.add_option("--skip-strain", skip_strain_, "ignore frames whose |strain| since the first frame is below this (transients)")
-        ->check(CLI::NonNegativeNumber);
-    app.add_option("--frames", frames_, "frames A:B to use (0-based, B excluded; default all)");
+    frames_.add_skip_strain(app);
+    frames_.add_frames(app);
   }
   void run() override {
-    auto in = io::InputDocument::open(input_);
-    io::TrajectoryReader tr(in.file(), in.name());
-    const size_t n = tr.particles();
-    const ShearHistory& sh = tr.shear();
-
-    // Where dv comes from.
-    const bool stored = h5::exists(in.file(), kFluctuation);
-    h5::Handle dv_set;
-    std::string vel_unit;
-    if (stored) {
-      dv_set = h5::open_dataset(in.file(), kFluctuation);
-      const auto dims = h5::shape(dv_set);
-      if (dims.size() != 3 || dims[0] != tr.frames() || dims[1] != n || dims[2] != 3)
-        throw DataError("fluctuation_velocity is not a [T][N][3] element of this trajectory",
-                        in.name() + ":" + kFluctuation);
-      if (h5::has_attr(dv_set, "unit")) vel_unit = h5::read_attr_string(dv_set, "unit");
-    } else {
-      if (!tr.has("velocity"))
-        throw DataError("the trajectory has no velocities; dump vx vy vz in LAMMPS and import again",
-                        in.name() + ":/particles/all/velocity");
-      vel_unit = tr.unit("velocity");
-      if (sh.strain.empty() && !std::isfinite(sh.nominal_rate))
-        warn("no shear history (/particles/all/lees_edwards): dv = v - <v> per frame");
-    }
-    if (vel_unit.empty()) vel_unit = UnitSystem{}.velocity();
-    auto rate_of = [&](size_t k) {
-      if (k < sh.rate.size() && std::isfinite(sh.rate[k])) return sh.rate[k];
-      return std::isfinite(sh.nominal_rate) ? sh.nominal_rate : 0.0;
-    };
-
-    // Which frames.
-    auto [first, last] = parse_frames(frames_, tr.frames());
-    std::vector<size_t> use;
-    if (skip_strain_ > 0 && sh.strain.size() != tr.frames())
-      throw DataError("--skip-strain needs the strain history (/particles/all/lees_edwards), and there is none",
-                      in.name());
-    for (size_t k = first; k < last; ++k)
-      if (skip_strain_ <= 0 || std::abs(sh.strain[k] - sh.strain[0]) >= skip_strain_) use.push_back(k);
-    if (use.empty())
-      throw DataError("no frames left to analyse (" + std::to_string(tr.frames()) + " frames; --frames '" + frames_ +
-                          "', --skip-strain " + std::to_string(skip_strain_) + ")",
-                      in.name());
-
-    // dv of frame k into `dv`; memory of one frame.
-    Frame f;
-    std::vector<double> dv(3 * n);
-    auto load = [&](size_t k) {
-      if (n == 0) return;
-      if (stored) {
-        h5::read_slab(dv_set.get(), {k, 0, 0}, {1, n, 3}, dv.data());
-        return;
-      }
-      f.position.resize(3 * n);
-      f.velocity.resize(3 * n);
-      tr.read_frame("position", k, f.position.data());
-      tr.read_frame("velocity", k, f.velocity.data());
-      dv = fluctuation_velocity(f, rate_of(k), sh.flow_axis, sh.gradient_axis).velocity;
-    };
+    io::AnalysisInput in(input_);
+    const io::SelectedFrames frames = frames_.select(in);
+    const std::vector<size_t>& use = frames.index;
+    in.open_fluctuation();
+    const size_t n = in.particles();
     Progress progress("vpdf");
     const double total = 2.0 * static_cast<double>(use.size());
     VelocityMoments moments(blocks_);
     for (size_t i = 0; i < use.size(); ++i) {
-      load(use[i]);
-      moments.accumulate(dv.data(), n);
+      in.load_fluctuation(use[i]);
+      moments.accumulate(in.fluctuation(), n);
       progress.update(static_cast<double>(i + 1) / total, "moments, frame " + std::to_string(use[i]));
     }
     const VelocityMomentsResult mr = moments.reduce();
     VelocityDistribution dist(mr, opt_);
     for (size_t i = 0; i < use.size(); ++i) {
-      load(use[i]);
-      dist.accumulate(dv.data(), n);
+      in.load_fluctuation(use[i]);
+      dist.accumulate(in.fluctuation(), n);
       progress.update((static_cast<double>(use.size() + i) + 1) / total, "PDFs, frame " + std::to_string(use[i]));
     }
     progress.finish();
-    const VelocityDistributionResult dr = dist.reduce();
+    write(in, frames, mr, dist.reduce());
+  }
 
+ private:
+  void write(const io::AnalysisInput& in, const io::SelectedFrames& frames, const VelocityMomentsResult& mr,
+             const VelocityDistributionResult& dr) const {
     // The shear scale: the nominal rate, else the mean rate of the frames used.
-    double rate = sh.nominal_rate;
+    const std::vector<size_t>& use = frames.index;
+    double rate = in.reader().shear().nominal_rate;
     if (!std::isfinite(rate) || rate == 0) {
       rate = 0;
-      for (size_t k : use) rate += rate_of(k) / static_cast<double>(use.size());
+      for (size_t k : use) rate += in.shear_rate(k) / static_cast<double>(use.size());
     }
-    const auto& diam = tr.properties().diameter;
-    double d = 0;
-    for (double x : diam) d += x / static_cast<double>(diam.size());
+    const double d = io::mean_diameter_termwise(in.reader().properties().diameter);
     const auto scaled = variance_over_shear_scale(mr.variance, rate, d);
-
-    auto out = derive_output(in, {"observables/velocity"});
+    const std::string& vel_unit = in.velocity_unit();
+    auto out = derive_output(in.document(), {"observables/velocity"});
     const std::string v2 = "(" + vel_unit + ")^2";
-    const std::string len_unit = tr.unit("position").empty() ? UnitSystem{}.length : tr.unit("position");
+    const std::string len_unit = in.length_unit();
     h5::Handle g = h5::create_group(out.file(), "/observables/velocity");
-    h5::write_attr(g, "source", stored ? "/particles/all/fluctuation_velocity" : "velocity and position, per-frame z0");
-    h5::write_attr(g, "frames", std::to_string(first) + ":" + std::to_string(last));
-    h5::write_attr(g, "skip_strain", skip_strain_);
+    h5::write_attr(g, "source", in.fluctuation_stored() ? "/particles/all/fluctuation_velocity"
+                                                        : "velocity and position, per-frame z0");
+    h5::write_attr(g, "frames", frames.range());
+    h5::write_attr(g, "skip_strain", frames_.sel.skip_strain);
     h5::write_attr(g, "blocks", static_cast<int64_t>(blocks_));
     h5::write_attr(g, "range_sigma", opt_.range);
     h5::write_attr(g, "tail_threshold_sigma", opt_.tail_threshold);
@@ -201,10 +143,8 @@ Example:
     h5::write_scalar<double>(g, "mean_diameter", d, len_unit);
     write_pdf(out.file(), "/observables/velocity/pdf", dr.linear);
     write_pdf(out.file(), "/observables/velocity/pdf_log", dr.log);
-    finish_output(out, in.identity());
+    finish_output(out, in.document().identity());
   }
-
- private:
   static void write_pdf(hid_t file, const std::string& path, const Histogram& h) {
     const hsize_t k = h.size();
     h5::Handle g = h5::create_group(file, path);
@@ -217,8 +157,7 @@ Example:
   std::string input_ = "-";
   DistributionOptions opt_;
   size_t blocks_ = 10;
-  double skip_strain_ = 0;
-  std::string frames_ = ":";
+  FrameOptions frames_;
 };
 
 }  // namespace

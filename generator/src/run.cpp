@@ -412,40 +412,49 @@ struct Checkpoint {
   PackingReport packing;
 };
 
+void fill_checkpoint(hid_t f, const Scene& sc, const Checkpoint& c, const Observables& obs,
+                     const std::string& where) {
+  h5::Handle root = h5::open_group(f, "/");
+  h5::write_attr(root, "format", std::string(kCheckpointFormat));
+  h5::write_attr(root, "scene_hash", scene_hash(sc));
+  h5::write_attr(root, "grantraj_version", std::string(kVersion) + " (" + kGitRevision + ")");
+  h5::write_string(f, "scene", to_toml(sc));
+  h5::write_scalar<int64_t>(f, "grains", static_cast<int64_t>(c.grains));
+  h5::write_scalar<int64_t>(f, "step", c.step);
+  h5::write_scalar<int64_t>(f, "frames", static_cast<int64_t>(c.frames));
+  h5::write_scalar<int64_t>(f, "last_frame_step", c.last_frame_step);
+  h5::write_scalar<double>(f, "packing_phi", c.packing.phi);
+  h5::write_scalar<double>(f, "packing_min_gap", c.packing.min_gap);
+  h5::write_scalar<int64_t>(f, "packing_stages", c.packing.stages);
+  h5::write_scalar<int64_t>(f, "packing_iterations", c.packing.iterations);
+  h5::write_scalar<double>(f, "packing_q6", c.packing.q6);
+  const hsize_t nb = c.engine.size();
+  h5::Handle space(H5Screate_simple(1, &nb, nullptr));
+  h5::Handle dcpl = h5::dataset_creation();
+  h5::Handle d(H5Dcreate2(f, "engine_state", H5T_NATIVE_UINT8, space, H5P_DEFAULT, dcpl, H5P_DEFAULT));
+  if (!d.valid() ||
+      (nb && H5Dwrite(d, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.engine.data()) < 0))
+    throw h5::write_error("cannot write checkpoint", where);
+  h5::Handle g = h5::create_group(f, "observables");
+  write_observables(g, obs);
+}
+
 void write_checkpoint(const std::string& path, const Scene& sc, const Checkpoint& c, const Observables& obs) {
   const fs::path target(path);
   const std::string tmp =
       (target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid())))
           .string();
-  {
+  try {
     h5::Handle fcpl(H5Pcreate(H5P_FILE_CREATE));
     const hid_t id = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
-    if (id < 0) throw DataError("cannot create checkpoint", tmp);
+    if (id < 0) throw h5::write_error("cannot create checkpoint", tmp);
     h5::Handle f(id);
-    h5::Handle root = h5::open_group(f, "/");
-    h5::write_attr(root, "format", std::string(kCheckpointFormat));
-    h5::write_attr(root, "scene_hash", scene_hash(sc));
-    h5::write_attr(root, "grantraj_version", std::string(kVersion) + " (" + kGitRevision + ")");
-    h5::write_string(f, "scene", to_toml(sc));
-    h5::write_scalar<int64_t>(f, "grains", static_cast<int64_t>(c.grains));
-    h5::write_scalar<int64_t>(f, "step", c.step);
-    h5::write_scalar<int64_t>(f, "frames", static_cast<int64_t>(c.frames));
-    h5::write_scalar<int64_t>(f, "last_frame_step", c.last_frame_step);
-    h5::write_scalar<double>(f, "packing_phi", c.packing.phi);
-    h5::write_scalar<double>(f, "packing_min_gap", c.packing.min_gap);
-    h5::write_scalar<int64_t>(f, "packing_stages", c.packing.stages);
-    h5::write_scalar<int64_t>(f, "packing_iterations", c.packing.iterations);
-    h5::write_scalar<double>(f, "packing_q6", c.packing.q6);
-    const hsize_t nb = c.engine.size();
-    h5::Handle space(H5Screate_simple(1, &nb, nullptr));
-    h5::Handle dcpl = h5::dataset_creation();
-    h5::Handle d(H5Dcreate2(f, "engine_state", H5T_NATIVE_UINT8, space, H5P_DEFAULT, dcpl, H5P_DEFAULT));
-    if (!d.valid() ||
-        (nb && H5Dwrite(d, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.engine.data()) < 0))
-      throw DataError("cannot write checkpoint", tmp);
-    h5::Handle g = h5::create_group(f, "observables");
-    write_observables(g, obs);
-    if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) throw DataError("cannot write checkpoint", tmp);
+    fill_checkpoint(f, sc, c, obs, tmp);
+    // Its objects are closed: this close writes the file (or says it could not).
+    if (H5Fclose(f.release()) < 0) throw h5::write_error("cannot write checkpoint", tmp);
+  } catch (...) {
+    ::unlink(tmp.c_str());  // the previous checkpoint stays
+    throw;
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     ::unlink(tmp.c_str());
@@ -644,7 +653,27 @@ void write_final(const std::string& part, const RunOptions& opt, const Scene& sc
 std::string part_path(const std::string& out) { return out == "-" ? std::string() : out + ".part"; }
 std::string checkpoint_path(const std::string& out) { return out == "-" ? std::string() : out + ".ckpt"; }
 
-RunReport run_scene(const Scene& sc, const RunOptions& opt) {
+namespace {
+
+//! What the run is writing, for the message of a failed write.
+enum class Stage { none, part, checkpoint, output };
+
+//! A failed write as one line naming the output, with what stays on disk for the user.
+DataError write_failure(const DataError& e, Stage stage, const std::string& output) {
+  if (stage == Stage::none || h5::system_error_message().empty()) return e;
+  if (output == "-") {
+    const std::string what = stage == Stage::part ? temp_part_path() : std::string("the trajectory");
+    return h5::write_error("cannot write " + what, "stdout");
+  }
+  const std::string part = part_path(output), ckpt = checkpoint_path(output);
+  const std::string resume = fs::exists(ckpt) ? "; --resume continues from the last checkpoint" : "";
+  const std::string kept = part + " keeps the frames written so far" + resume;
+  if (stage == Stage::part) return h5::write_error("cannot write " + kept, output);
+  if (stage == Stage::checkpoint) return h5::write_error("cannot write " + ckpt + " (" + kept + ")", output);
+  return h5::write_error("cannot write the trajectory (" + part + " keeps the whole run" + resume + ")", output);
+}
+
+RunReport run_stages(const Scene& sc, const RunOptions& opt, Stage& stage) {
   using clock = std::chrono::steady_clock;
   const auto t_start = clock::now();
   const std::string where = opt.source.empty() ? sc.name : opt.source;
@@ -716,8 +745,13 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
   // counts (frames written after the checkpoint are dropped) and renamed into place
   // while it stays open for appending.
   std::unique_ptr<PartFile> pf;
+  stage = Stage::part;
   if (resume) {
     const std::string fresh = part + ".resume";
+    struct Discard {  // the rebuilt file, until it is renamed into place
+      std::string path;
+      ~Discard() { remove_file(path); }
+    } discard{fresh};
     auto old = io::InputDocument::open(part);
     io::TrajectoryReader r(old.file(), part);
     if (r.frames() < frames)
@@ -746,6 +780,7 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
                 });
     if (std::rename(fresh.c_str(), part.c_str()) != 0)
       throw DataError(std::string("cannot rename into place: ") + std::strerror(errno), part);
+    discard.path.clear();
   } else {
     pf = std::make_unique<PartFile>(part, sc, facts, plan, props, obs);
   }
@@ -770,7 +805,9 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
     c.frames = frames;
     c.last_frame_step = last_frame_step;
     c.packing = facts.packing;
+    stage = Stage::checkpoint;
     write_checkpoint(ckpt, sc, c, obs);
+    stage = Stage::part;
     ++rep.checkpoints;
   };
   const auto write_frame = [&](const ContactTally& t) {
@@ -887,7 +924,9 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
   rep.stepping_seconds = std::chrono::duration<double>(clock::now() - t_loop).count();
   pf->close();
   pf.reset();
+  stage = Stage::output;
   write_final(part, opt, sc, facts, plan, obs, e.rebuilds());
+  stage = Stage::none;
   remove_file(part);
   temp_guard.keep = true;
   remove_file(ckpt);
@@ -900,6 +939,18 @@ RunReport run_scene(const Scene& sc, const RunOptions& opt) {
           ? static_cast<double>(s.n) * static_cast<double>(steps_run) / rep.stepping_seconds
           : 0.0;
   return rep;
+}
+
+}  // namespace
+
+RunReport run_scene(const Scene& sc, const RunOptions& opt) {
+  h5::silence_library_errors();  // the .part and checkpoints are written before any document
+  Stage stage = Stage::none;
+  try {
+    return run_stages(sc, opt, stage);
+  } catch (const DataError& e) {
+    throw write_failure(e, stage, opt.output);
+  }
 }
 
 }  // namespace grantraj::gen

@@ -48,6 +48,7 @@ void append_provenance(hid_t file, const ProvenanceRecord& rec) {
   h5::write_attr(g, "git_revision", rec.git_revision);
   h5::write_attr(g, "command_line", rec.command_line);
   h5::write_attr(g, "input", rec.input);
+  if (!rec.references.empty()) h5::write_attr(g, "references", rec.references);
 }
 
 std::vector<ProvenanceRecord> read_provenance(hid_t file) {
@@ -56,7 +57,7 @@ std::vector<ProvenanceRecord> read_provenance(hid_t file) {
   for (size_t i = 0; i < n; ++i) {
     h5::Handle g = h5::open_group(file, std::string(kGroup) + "/" + std::to_string(i));
     auto get = [&](const char* k) { return h5::has_attr(g, k) ? h5::read_attr_string(g, k) : std::string(); };
-    out.push_back({get("tool"), get("version"), get("git_revision"), get("command_line"), get("input")});
+    out.push_back({get("tool"), get("version"), get("git_revision"), get("command_line"), get("input"), {}});
   }
   return out;
 }

@@ -193,7 +193,7 @@ expect 1 'particles id 1 and id 5 are at the same position.*five.h5: frame 0 \(s
 no_output "$T/o4.h5" "coincident particles"
 expect 1 'no frames left to analyse' "--frames past the end" -- "$G" q6 "$T/run.h5" --frames 200: -o "$T/o5.h5"
 no_output "$T/o5.h5" "--frames past the end"
-expect 2 '--frames wants A:B' "malformed --frames" -- "$G" q6 "$T/run.h5" --frames 3-7 -o "$T/o6.h5"
+expect 2 '--frames: frame range wants A:B' "malformed --frames" -- "$G" q6 "$T/run.h5" --frames 3-7 -o "$T/o6.h5"
 expect 1 'not an HDF5' "a text file" -- "$G" q6 "$T/five.dump" -o "$T/o7.h5"
 no_output "$T/o7.h5" "a text file"
 finish

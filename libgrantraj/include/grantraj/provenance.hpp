@@ -15,6 +15,7 @@ struct ProvenanceRecord {
   std::string git_revision;  //!< of the grantraj build
   std::string command_line;  //!< as typed, shell-quoted
   std::string input;         //!< identity of the input(s)
+  std::vector<std::string> references;  //!< files the output refers to (external links)
 };
 
 //! The command line joined with shell quoting where needed.

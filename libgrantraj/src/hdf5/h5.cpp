@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <numeric>
+#include <string_view>
 
 #include "grantraj/error.hpp"
 
@@ -35,27 +36,139 @@ void Handle::reset() {
 }
 
 namespace {
+constexpr const char* kUnknownReason = "HDF5 write failed";
+thread_local std::string t_write_reason;  // of this thread's last failed write
+
+// The system's reason in a sec2 driver message: "..., errno = 28, error message = 'No
+// space left on device', ...".
+std::string reason_in(const char* desc) {
+  static constexpr std::string_view key = "error message = '";
+  const std::string_view d(desc ? desc : "");
+  const size_t a = d.find(key);
+  const size_t b = a == d.npos ? d.npos : d.find('\'', a + key.size());
+  return b == d.npos ? std::string() : std::string(d.substr(a + key.size(), b - a - key.size()));
+}
+
+struct ReasonSearch {
+  bool writes_only;
+  std::string reason;
+};
+herr_t find_reason(unsigned, const H5E_error2_t* e, void* data) {
+  auto* s = static_cast<ReasonSearch*>(data);
+  // A write, or the truncate that extends the file at a flush.
+  const bool write = e->maj_num == H5E_IO && (e->min_num == H5E_WRITEERROR || e->min_num == H5E_SEEKERROR);
+  if (s->writes_only && !write) return 0;
+  s->reason = reason_in(e->desc);
+  return s->reason.empty() ? 0 : 1;  // 1 ends the walk
+}
+std::string reason_on(hid_t stack, bool writes_only) {
+  ReasonSearch s{writes_only, {}};
+  H5Ewalk2(stack, H5E_WALK_UPWARD, find_reason, &s);
+  return s.reason;
+}
+
+// The automatic error handler: prints nothing, keeps a failed write's reason before the
+// next API call (a Handle closed while unwinding) clears the stack.
+herr_t record_write_reason(hid_t stack, void*) {
+  if (std::string r = reason_on(stack, true); !r.empty()) t_write_reason = std::move(r);
+  return 0;
+}
+
+std::string file_name(hid_t loc) {
+  std::string file(256, '\0');
+  const ssize_t n = H5Fget_name(loc, file.data(), file.size());
+  file.resize(n > 0 ? static_cast<size_t>(std::min<ssize_t>(n, 255)) : 0);
+  return file;
+}
+std::string object_name(hid_t loc) {
+  std::string obj(512, '\0');
+  const ssize_t n = H5Iget_name(loc, obj.data(), obj.size());
+  obj.resize(n > 0 ? static_cast<size_t>(std::min<ssize_t>(n, 511)) : 0);
+  return obj == "/" ? std::string() : obj;
+}
+//! "file:/object/name"; `name` relative to loc, or absolute.
+std::string where_of(hid_t loc, const std::string& name) {
+  const std::string obj = name.empty() ? object_name(loc) : name[0] == '/' ? name : object_name(loc) + "/" + name;
+  return file_name(loc) + ":" + obj;
+}
+
+// Any failure gets the system's reason when one is known (HDF5 writes metadata whenever
+// its cache evicts, so even an open can hit a full disk); a write always names one.
+DataError failure(const std::string& what, hid_t loc, const std::string& name, bool write) {
+  if (getenv("GT_DEBUG")) H5Eprint2(H5E_DEFAULT, stderr);  // DEBUG-REMOVE
+  const std::string reason = system_error_message();  // first: where_of's calls clear the stack
+  const std::string where = where_of(loc, name);
+  if (reason.empty() && !write) return DataError(what, where);
+  return DataError(what + ": " + (reason.empty() ? kUnknownReason : reason), where);
+}
 Handle checked(hid_t id, const std::string& what, hid_t loc, const std::string& name) {
-  if (id < 0) throw DataError(what, path_of(loc) + (name.empty() ? "" : "/" + name));
+  if (id < 0) throw failure(what, loc, name, false);
   return Handle(id);
 }
 void check(herr_t rc, const std::string& what, hid_t loc, const std::string& name = {}) {
-  if (rc < 0) throw DataError(what, path_of(loc) + (name.empty() ? "" : "/" + name));
+  if (rc < 0) throw failure(what, loc, name, false);
+}
+void check_write(herr_t rc, const std::string& what, hid_t loc, const std::string& name = {}) {
+  if (rc < 0) throw failure(what, loc, name, true);
 }
 }  // namespace
 
-void silence_library_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
-
-std::string path_of(hid_t loc) {
-  std::string file(256, '\0');
-  ssize_t n = H5Fget_name(loc, file.data(), file.size());
-  file.resize(n > 0 ? static_cast<size_t>(std::min<ssize_t>(n, 255)) : 0);
-  std::string obj(512, '\0');
-  n = H5Iget_name(loc, obj.data(), obj.size());
-  obj.resize(n > 0 ? static_cast<size_t>(std::min<ssize_t>(n, 511)) : 0);
-  if (obj == "/") obj.clear();
-  return file + ":" + obj;
+void silence_library_errors() {
+  H5Eset_auto2(H5E_DEFAULT, record_write_reason, nullptr);
+  t_write_reason.clear();
 }
+
+void prepare_program() {
+  H5dont_atexit();  // before the first call that initialises the library
+  silence_library_errors();
+}
+
+std::string system_error_message() {
+  std::string r = reason_on(H5E_DEFAULT, false);
+  return r.empty() ? t_write_reason : r;
+}
+
+DataError write_error(const std::string& what, const std::string& where) {
+  const std::string r = system_error_message();
+  return DataError(what + ": " + (r.empty() ? kUnknownReason : r), where);
+}
+
+DataError as_write_error(const DataError& e, const std::string& output) {
+  const std::string r = system_error_message();
+  if (r.empty()) return e;
+  if (e.where() == output) {
+    const std::string_view what = e.what();
+    return what.ends_with(r) ? e : DataError(std::string(what) + ": " + r, output);
+  }
+  // where is "file:/object" (h5.cpp) or "/object" (the H5MD writers)
+  const std::string& w = e.where();
+  const size_t at = w.rfind(":/");
+  const std::string object = at != w.npos ? w.substr(at + 1) : !w.empty() && w[0] == '/' ? w : "";
+  return DataError("cannot write " + (object.empty() ? std::string("the document") : object) + ": " + r, output);
+}
+
+namespace {
+hid_t read_only_links(hid_t cls) {
+  const hid_t p = H5Pcreate(cls);
+  H5Pset_elink_acc_flags(p, H5F_ACC_RDONLY);
+  return p;  // kept for the process's life
+}
+}  // namespace
+
+hid_t link_access() {
+  static const hid_t p = read_only_links(H5P_LINK_ACCESS);
+  return p;
+}
+hid_t group_access() {
+  static const hid_t p = read_only_links(H5P_GROUP_ACCESS);
+  return p;
+}
+hid_t dataset_access() {
+  static const hid_t p = read_only_links(H5P_DATASET_ACCESS);
+  return p;
+}
+
+std::string path_of(hid_t loc) { return where_of(loc, {}); }
 
 bool exists(hid_t loc, const std::string& path) {
   std::string partial;
@@ -70,8 +183,8 @@ bool exists(hid_t loc, const std::string& path) {
     if (next > pos) {
       if (!partial.empty() && partial.back() != '/') partial += '/';
       partial += path.substr(pos, next - pos);
-      if (H5Lexists(loc, partial.c_str(), H5P_DEFAULT) <= 0) return false;
-      if (H5Oexists_by_name(loc, partial.c_str(), H5P_DEFAULT) <= 0) return false;
+      if (H5Lexists(loc, partial.c_str(), link_access()) <= 0) return false;
+      if (H5Oexists_by_name(loc, partial.c_str(), link_access()) <= 0) return false;
     }
     pos = next + 1;
   }
@@ -93,7 +206,7 @@ Handle dataset_creation(const std::vector<hsize_t>& chunk) {
 
 Handle open_group(hid_t loc, const std::string& path) {
   if (!exists(loc, path)) throw DataError("missing group " + path, path_of(loc));
-  return checked(H5Gopen2(loc, path.c_str(), H5P_DEFAULT), "cannot open group", loc, path);
+  return checked(H5Gopen2(loc, path.c_str(), group_access()), "cannot open group", loc, path);
 }
 
 Handle create_group(hid_t loc, const std::string& path) {
@@ -110,7 +223,7 @@ Handle require_group(hid_t loc, const std::string& path) {
 
 Handle open_dataset(hid_t loc, const std::string& path) {
   if (!exists(loc, path)) throw DataError("missing dataset " + path, path_of(loc));
-  return checked(H5Dopen2(loc, path.c_str(), H5P_DEFAULT), "cannot open dataset", loc, path);
+  return checked(H5Dopen2(loc, path.c_str(), dataset_access()), "cannot open dataset", loc, path);
 }
 
 std::vector<hsize_t> shape(hid_t dataset) {
@@ -131,7 +244,7 @@ void write_attr_raw(hid_t loc, const std::string& name, hid_t type, hid_t space,
   if (H5Aexists(loc, name.c_str()) > 0) H5Adelete(loc, name.c_str());
   Handle a = checked(H5Acreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT),
                      "cannot create attribute " + name, loc, "");
-  check(H5Awrite(a, type, buf), "cannot write attribute " + name, loc);
+  check_write(H5Awrite(a, type, buf), "cannot write attribute " + name, loc);
 }
 // Variable-length UTF-8: h5py returns str (not bytes), h5dump prints it plainly.
 Handle string_type() {
@@ -220,7 +333,7 @@ int64_t read_attr_int64(hid_t loc, const std::string& name) {
 void overwrite_attr(hid_t loc, const std::string& name, int64_t value) {
   if (!has_attr(loc, name)) throw std::logic_error("overwrite_attr: no attribute " + name);
   Handle a(H5Aopen(loc, name.c_str(), H5P_DEFAULT));
-  check(H5Awrite(a, H5T_NATIVE_INT64, &value), "cannot write attribute " + name, loc);
+  check_write(H5Awrite(a, H5T_NATIVE_INT64, &value), "cannot write attribute " + name, loc);
 }
 
 template <class T>
@@ -235,8 +348,8 @@ void write_dataset(hid_t loc, const std::string& name, const std::vector<T>& dat
                                 H5P_DEFAULT),
                      "cannot create dataset", loc, name);
   if (n > 0)
-    check(H5Dwrite(d, native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
-          "cannot write dataset", loc, name);
+    check_write(H5Dwrite(d, native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
+                "cannot write dataset", loc, name);
   if (!unit.empty()) write_attr(d, "unit", unit);
 }
 
@@ -255,7 +368,7 @@ void write_string(hid_t loc, const std::string& name, const std::string& value) 
   // A small conversion buffer: the default 1 MiB is calloc'ed on every string write.
   Handle dxpl(H5Pcreate(H5P_DATASET_XFER));
   H5Pset_buffer(dxpl, 4096, nullptr, nullptr);
-  check(H5Dwrite(d, t, H5S_ALL, H5S_ALL, dxpl, &p), "cannot write", loc, name);
+  check_write(H5Dwrite(d, t, H5S_ALL, H5S_ALL, dxpl, &p), "cannot write", loc, name);
 }
 
 template <class T>
@@ -297,8 +410,8 @@ void write_slab(hid_t dataset, const std::vector<hsize_t>& start, const std::vec
   check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
         "bad hyperslab", dataset);
   Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr));
-  check(H5Dwrite(dataset, native_type<T>(), mspace, fspace, H5P_DEFAULT, in), "cannot write",
-        dataset);
+  check_write(H5Dwrite(dataset, native_type<T>(), mspace, fspace, H5P_DEFAULT, in), "cannot write",
+              dataset);
 }
 
 #define GRANTRAJ_H5_INSTANTIATE(T)                                                               \

@@ -1,17 +1,23 @@
 #include "grantraj/io/document.hpp"
 
 #include <fcntl.h>
+#include <sys/sendfile.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <vector>
 
 #include "grantraj/error.hpp"
+#include "grantraj/io/links.hpp"
 
 namespace grantraj::io {
+
+namespace fs = std::filesystem;
 
 namespace {
 constexpr char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
@@ -23,86 +29,160 @@ bool has_hdf5_signature(const char* data, size_t n) {
   return false;
 }
 
+bool fd_has_hdf5_signature(int fd) {
+  std::vector<char> head(4096);
+  const ssize_t n = ::pread(fd, head.data(), head.size(), 0);
+  return n > 0 && has_hdf5_signature(head.data(), static_cast<size_t>(n));
+}
+
 bool file_has_hdf5_signature(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY);
   if (fd < 0) return false;
-  std::vector<char> head(4096);
-  const ssize_t n = ::read(fd, head.data(), head.size());
+  const bool yes = fd_has_hdf5_signature(fd);
   ::close(fd);
-  if (n > 0 && has_hdf5_signature(head.data(), static_cast<size_t>(n))) return true;
-  return H5Fis_hdf5(path.c_str()) > 0;
+  return yes || H5Fis_hdf5(path.c_str()) > 0;
 }
 
-h5::Handle file_access() {
+//! `strong`: closing the file closes every object still open in it, so commit() really
+//! closes. Not for an input file: external links open their files with the weak degree,
+//! and HDF5 refuses a second opening of one file with another degree.
+h5::Handle file_access(bool strong) {
   h5::Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
-  // Default (earliest) format on purpose: with newer superblocks the core driver's
-  // file image keeps the "open for writing" flag and cannot be reopened from a pipe.
-  // Closing the file closes every object still open in it, so commit() really closes.
-  H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+  // Default (earliest) format on purpose: the same bytes as every earlier output, and
+  // a superblock without "open for writing" flags that a spool would carry along.
+  if (strong) H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+  // A derived document's links all lead to a few files: keep them open once opened.
+  H5Pset_elink_file_cache_size(fapl, 16);
   return fapl;
 }
-}  // namespace
 
-std::vector<char> read_all_stdin() {
-  std::vector<char> buf;
-  std::vector<char> block(1 << 20);
-  for (;;) {
-    const ssize_t n = ::read(0, block.data(), block.size());
-    if (n == 0) break;
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw DataError(std::string("cannot read: ") + std::strerror(errno), "stdin");
-    }
-    buf.insert(buf.end(), block.data(), block.data() + n);
-  }
-  return buf;
+DataError os_error(const std::string& what, const std::string& where) {
+  return DataError(what + ": " + std::strerror(errno), where);
 }
 
-void write_all_stdout(const char* data, size_t n) {
+void write_all(int fd, const char* data, size_t n, const std::string& where) {
   while (n > 0) {
-    const ssize_t w = ::write(1, data, n);
+    const ssize_t w = ::write(fd, data, n);
     if (w < 0) {
       if (errno == EINTR) continue;
-      throw DataError(std::string("cannot write: ") + std::strerror(errno), "stdout");
+      throw os_error("cannot write", where);
     }
     data += w;
     n -= static_cast<size_t>(w);
   }
 }
 
+//! A new file in $TMPDIR (default /tmp) that the caller unlinks once HDF5 has opened it.
+int make_spool(std::string& name) {
+  const char* dir = std::getenv("TMPDIR");
+  name = (fs::path(dir && *dir ? dir : "/tmp") / "grantraj-spool-XXXXXX").string();
+  const int fd = ::mkstemp(name.data());
+  if (fd < 0) throw os_error("cannot create a spool for the piped document (set TMPDIR to a writable directory)", name);
+  return fd;
+}
+
+//! Bigger pipe buffers: fewer system calls for gigabytes through a pipe (best effort).
+void widen_pipe(int fd) {
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISFIFO(st.st_mode)) ::fcntl(fd, F_SETPIPE_SZ, 1 << 20);
+}
+
+size_t spool_stdin(int fd, const std::string& spool) {
+  widen_pipe(0);
+  std::vector<char> block(1 << 20);
+  size_t total = 0;
+  for (;;) {
+    const ssize_t n = ::read(0, block.data(), block.size());
+    if (n == 0) break;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw os_error("cannot read", "stdin");
+    }
+    write_all(fd, block.data(), static_cast<size_t>(n), spool);
+    total += static_cast<size_t>(n);
+  }
+  return total;
+}
+
+//! Copies all of `from` (from its start) to `to`: sendfile where the kernel can.
+void copy_fd(int from, int to, const std::string& where) {
+  off_t off = 0;
+  for (;;) {
+    const ssize_t n = ::sendfile(to, from, &off, 1 << 30);
+    if (n == 0) return;
+    if (n > 0) continue;
+    if (errno == EINTR) continue;
+    if (errno == EINVAL || errno == ENOSYS) break;
+    throw os_error("cannot write", where);
+  }
+  std::vector<char> block(1 << 20);
+  for (;;) {
+    const ssize_t n = ::pread(from, block.data(), block.size(), off);
+    if (n == 0) return;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw os_error("cannot read back the spool", where);
+    }
+    write_all(to, block.data(), static_cast<size_t>(n), where);
+    off += n;
+  }
+}
+
+//! A regular file redirected into stdin: its path, so it is opened (and referred to) as a file.
+std::string stdin_file_path() {
+  struct stat in {}, named {};
+  if (::fstat(0, &in) != 0 || !S_ISREG(in.st_mode)) return {};
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/fd/0", ec);
+  if (ec || ::stat(p.c_str(), &named) != 0 || named.st_dev != in.st_dev || named.st_ino != in.st_ino) return {};
+  return p.string();
+}
+}  // namespace
+
+OpenFile::~OpenFile() {
+  file.reset();
+  if (spool_fd >= 0) ::close(spool_fd);
+}
+
+void write_all_stdout(const char* data, size_t n) { write_all(1, data, n, "stdout"); }
+
 InputDocument InputDocument::open(const std::string& path) {
   h5::silence_library_errors();
-  InputDocument doc;
   if (path == "-") {
-    doc.name_ = "stdin";
     if (::isatty(0)) throw UsageError("no input: give a file, or pipe an HDF5 document into stdin");
-    std::vector<char> image = read_all_stdin();
-    doc.bytes_ = image.size();
-    if (image.empty()) throw DataError("empty input (expected an HDF5 document)", "stdin");
-    if (!has_hdf5_signature(image.data(), image.size()))
-      throw DataError("not an HDF5 document", "stdin");
-    // Core driver + H5Pset_file_image (which copies the bytes): H5LTopen_file_image's
-    // callbacks leak their bookkeeping in HDF5 1.10 (LeakSanitizer sees it).
-    h5::Handle fapl = file_access();
-    H5Pset_fapl_core(fapl, 1 << 20, 0);
-    if (H5Pset_file_image(fapl, image.data(), image.size()) < 0)  // copies the bytes
-      throw DataError("cannot hold the HDF5 document in memory", "stdin");
-    const hid_t id = H5Fopen("grantraj-stdin.h5", H5F_ACC_RDONLY, fapl);
-    if (id < 0) throw DataError("cannot open the HDF5 document (corrupt?)", "stdin");
-    doc.file_ = h5::Handle(id);
+    if (const std::string named = stdin_file_path(); !named.empty()) return open(named);
+    InputDocument doc;
+    doc.name_ = "stdin";
+    std::string spool;
+    doc.open_->spool_fd = make_spool(spool);
+    struct Unlink {
+      const std::string& p;
+      ~Unlink() { ::unlink(p.c_str()); }
+    } unlink_spool{spool};
+    doc.bytes_ = spool_stdin(doc.open_->spool_fd, spool);
+    if (doc.bytes_ == 0) throw DataError("empty input (expected an HDF5 document)", "stdin");
+    if (!fd_has_hdf5_signature(doc.open_->spool_fd)) throw DataError("not an HDF5 document", "stdin");
+    // Read-write: the spool is this process's own copy, and a derived output is written
+    // into it (OutputDocument::append_to).
+    h5::Handle fapl = file_access(true);
+    const hid_t id = H5Fopen(spool.c_str(), H5F_ACC_RDWR, fapl);
+    if (id < 0) throw DataError("cannot open the HDF5 document (corrupt or truncated?)", "stdin");
+    doc.open_->file = h5::Handle(id);
+    check_external_links(doc.file(), "", "stdin");
     return doc;
   }
-  doc.name_ = path;
+  InputDocument doc;
+  doc.name_ = doc.path_ = path;
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0)
-    throw DataError(std::string("cannot open: ") + std::strerror(errno), path);
+  if (::stat(path.c_str(), &st) != 0) throw os_error("cannot open", path);
   if (S_ISDIR(st.st_mode)) throw DataError("is a directory", path);
   doc.bytes_ = static_cast<size_t>(st.st_size);
   if (!file_has_hdf5_signature(path)) throw DataError("not an HDF5 file", path);
-  h5::Handle fapl = file_access();
+  h5::Handle fapl = file_access(false);
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl);
   if (id < 0) throw DataError("cannot open the HDF5 file (corrupt or truncated?)", path);
-  doc.file_ = h5::Handle(id);
+  doc.open_->file = h5::Handle(id);
+  check_external_links(doc.file(), doc.directory(), path);
   return doc;
 }
 
@@ -110,38 +190,58 @@ std::string InputDocument::identity() const {
   return name_ + " (" + std::to_string(bytes_) + " bytes)";
 }
 
-OutputDocument OutputDocument::create(const std::string& path) {
-  h5::silence_library_errors();
-  OutputDocument doc;
-  h5::Handle fapl = file_access();
-  h5::Handle fcpl(H5Pcreate(H5P_FILE_CREATE));
+std::string InputDocument::directory() const {
+  if (path_.empty()) return {};
+  const fs::path p(path_);
+  return p.has_parent_path() ? p.parent_path().string() : std::string(".");
+}
+
+void OutputDocument::start_target(const std::string& path) {
   if (path == "-") {
     if (::isatty(1))
       throw UsageError("refusing to write an HDF5 document to a terminal: use -o FILE or a pipe");
-    doc.to_stdout_ = true;
-    doc.name_ = "stdout";
-    H5Pset_fapl_core(fapl, 4 << 20, 0);
-    // The core driver still wants a name; it is never created on disk.
-    const hid_t id = H5Fcreate("grantraj-stdout.h5", H5F_ACC_TRUNC, fcpl, fapl);
-    if (id < 0) throw DataError("cannot create an in-memory HDF5 document", "stdout");
-    doc.file_ = h5::Handle(id);
-    return doc;
+    to_stdout_ = true;
+    name_ = "stdout";
+    return;
   }
-  namespace fs = std::filesystem;
-  doc.name_ = path;
-  doc.target_ = path;
+  name_ = target_ = path;
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   if (!fs::is_directory(dir)) throw DataError("output directory does not exist", dir.string());
-  doc.temp_ = (dir / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()))).string();
+  temp_ = (dir / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()))).string();
+}
+
+OutputDocument OutputDocument::create(const std::string& path) {
+  h5::silence_library_errors();
+  OutputDocument doc;
+  doc.start_target(path);
+  h5::Handle fapl = file_access(true);
+  h5::Handle fcpl(H5Pcreate(H5P_FILE_CREATE));
+  if (doc.to_stdout_) {
+    std::string spool;
+    doc.open_->spool_fd = make_spool(spool);
+    const hid_t id = H5Fcreate(spool.c_str(), H5F_ACC_TRUNC, fcpl, fapl);
+    ::unlink(spool.c_str());
+    if (id < 0) throw DataError("cannot create the spool for stdout", spool);
+    doc.open_->file = h5::Handle(id);
+    return doc;
+  }
   const hid_t id = H5Fcreate(doc.temp_.c_str(), H5F_ACC_TRUNC, fcpl, fapl);
-  if (id < 0) throw DataError("cannot create output file", doc.temp_);
-  doc.file_ = h5::Handle(id);
+  if (id < 0) throw os_error("cannot create output file", doc.temp_);
+  doc.open_->file = h5::Handle(id);
+  return doc;
+}
+
+OutputDocument OutputDocument::append_to(const InputDocument& in, const std::string& path) {
+  if (!in.spooled()) throw std::logic_error("append_to needs a spooled input");
+  OutputDocument doc;
+  doc.start_target(path);
+  doc.open_ = in.open_;
   return doc;
 }
 
 OutputDocument::OutputDocument(OutputDocument&& o) noexcept
-    : file_(std::move(o.file_)),
+    : open_(std::move(o.open_)),
       name_(std::move(o.name_)),
       target_(std::move(o.target_)),
       temp_(std::move(o.temp_)),
@@ -152,28 +252,46 @@ OutputDocument::OutputDocument(OutputDocument&& o) noexcept
 }
 
 OutputDocument::~OutputDocument() {
-  if (committed_) return;
-  file_.reset();
+  if (committed_ || !open_) return;
+  if (open_->spool_fd >= 0) return;  // a spool has no name: nothing is left behind
+  open_->file.reset();
   if (!temp_.empty()) ::unlink(temp_.c_str());
+}
+
+std::string OutputDocument::directory() const {
+  if (to_stdout_) return {};
+  const fs::path p(target_);
+  return p.has_parent_path() ? p.parent_path().string() : std::string(".");
 }
 
 void OutputDocument::commit() {
   if (committed_) return;
-  if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw DataError("cannot flush output", name_);
-  if (to_stdout_) {
-    const ssize_t size = H5Fget_file_image(file_, nullptr, 0);
-    if (size < 0) throw DataError("cannot build the HDF5 image", name_);
-    std::vector<char> image(static_cast<size_t>(size));
-    if (H5Fget_file_image(file_, image.data(), image.size()) < 0)
-      throw DataError("cannot build the HDF5 image", name_);
-    file_.reset();
-    write_all_stdout(image.data(), image.size());
-  } else {
-    file_.reset();
-    if (std::rename(temp_.c_str(), target_.c_str()) != 0)
-      throw DataError(std::string("cannot rename into place: ") + std::strerror(errno), target_);
-    temp_.clear();
+  if (H5Fflush(file(), H5F_SCOPE_GLOBAL) < 0) throw DataError("cannot write the document", name_);
+  if (H5Fclose(open_->file.release()) < 0) throw DataError("cannot write the document", name_);
+  const int spool = open_->spool_fd;
+  if (spool >= 0 && to_stdout_) {
+    widen_pipe(1);
+    copy_fd(spool, 1, "stdout");
+  } else if (spool >= 0) {
+    const int fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    if (fd < 0) throw os_error("cannot create output file", temp_);
+    try {
+      copy_fd(spool, fd, target_);
+    } catch (...) {
+      ::close(fd);
+      ::unlink(temp_.c_str());
+      throw;
+    }
+    if (::close(fd) != 0) {
+      ::unlink(temp_.c_str());
+      throw os_error("cannot write", target_);
+    }
   }
+  if (!to_stdout_ && std::rename(temp_.c_str(), target_.c_str()) != 0) {
+    ::unlink(temp_.c_str());
+    throw os_error("cannot rename into place", target_);
+  }
+  temp_.clear();
   committed_ = true;
 }
 

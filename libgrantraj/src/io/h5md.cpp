@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "grantraj/error.hpp"
+#include "grantraj/io/links.hpp"
 #include "grantraj/version.hpp"
 
 namespace grantraj::io {
@@ -95,8 +96,8 @@ void ElementWriter::append(const void* data) {
 
 void ElementWriter::link_time(hid_t file) const {
   const std::string primary = element_path("position");
-  h5::hard_link(file, primary + "/step", element_path(name_) + "/step");
-  h5::hard_link(file, primary + "/time", element_path(name_) + "/time");
+  share_link(file, primary + "/step", element_path(name_) + "/step");
+  share_link(file, primary + "/time", element_path(name_) + "/time");
 }
 
 SeriesWriter::SeriesWriter(hid_t loc, const std::string& name, hid_t type, std::vector<hsize_t> row,
@@ -382,7 +383,7 @@ hid_t TrajectoryReader::open_value(const std::string& field) const {
   if (!has(field)) throw DataError("the trajectory has no " + field, where_ + ":" + element_path(field));
   // Kept open with no chunk cache: reopening per read would start an empty cache and
   // load whole chunks for every slab (bench/README.md: 5-12x on frame reads).
-  h5::Handle dapl(H5Pcreate(H5P_DATASET_ACCESS));
+  h5::Handle dapl(H5Pcopy(h5::dataset_access()));
   H5Pset_chunk_cache(dapl, 0, 0, 1.0);
   const hid_t id = H5Dopen2(file_, element_path(field + "/value").c_str(), dapl);
   if (id < 0) throw DataError("cannot open dataset", where_ + ":" + element_path(field + "/value"));

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "grantraj/error.hpp"
+#include "grantraj/io/links.hpp"
 
 namespace grantraj::io {
 
@@ -28,7 +29,7 @@ std::string suffix(const std::vector<hsize_t>& inner, size_t flat) {
 
 bool is_group(hid_t file, const std::string& p) {
   H5O_info_t info;
-  return H5Oget_info_by_name2(file, p.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) >= 0 && info.type == H5O_TYPE_GROUP;
+  return H5Oget_info_by_name2(file, p.c_str(), &info, H5O_INFO_BASIC, h5::link_access()) >= 0 && info.type == H5O_TYPE_GROUP;
 }
 
 // Appends the columns of dataset `path`, whose first dimension is the row index.
@@ -176,14 +177,6 @@ void write_table(const Table& t, std::ostream& os, char sep) {
   }
 }
 
-std::vector<std::string> exportable_paths(hid_t file) {
-  std::vector<std::string> out;
-  auto cb = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
-    if (info->type == H5O_TYPE_DATASET) static_cast<std::vector<std::string>*>(data)->push_back(std::string("/") + name);
-    return 0;
-  };
-  H5Ovisit2(file, H5_INDEX_NAME, H5_ITER_INC, cb, &out, H5O_INFO_BASIC);
-  return out;
-}
+std::vector<std::string> exportable_paths(hid_t file) { return dataset_paths(file); }
 
 }  // namespace grantraj::io

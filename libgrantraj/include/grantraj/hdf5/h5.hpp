@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "grantraj/error.hpp"
+
 namespace grantraj::h5 {
 
 //! Owns one hid_t and closes it with the matching H5*close.
@@ -24,6 +26,12 @@ class Handle {
   hid_t get() const { return id_; }
   operator hid_t() const { return id_; }  // NOLINT: handles are used where hid_t is
   bool valid() const { return id_ >= 0; }
+  //! Gives up ownership without closing (the caller closes and checks the result).
+  hid_t release() {
+    const hid_t id = id_;
+    id_ = H5I_INVALID_HID;
+    return id;
+  }
   void reset();
 
  private:
@@ -37,7 +45,33 @@ template <> inline hid_t native_type<int32_t>() { return H5T_NATIVE_INT32; }
 template <> inline hid_t native_type<int64_t>() { return H5T_NATIVE_INT64; }
 template <> inline hid_t native_type<uint64_t>() { return H5T_NATIVE_UINT64; }
 
-void silence_library_errors();  //!< we report errors ourselves
+//! We report errors ourselves: turns off this thread's automatic error printing and
+//! records instead the system reason of each failed write (forgetting earlier ones).
+void silence_library_errors();
+
+//! For a program's main, before any other HDF5 call. HDF5 1.10 frees a file whose
+//! H5Fclose failed (a write error at close) but keeps its id, and its exit-time cleanup
+//! closes that id again and crashes: skip that cleanup (our files are closed explicitly).
+void prepare_program();
+
+//! The system's reason for the failed HDF5 write (the sec2 driver's "error message", e.g.
+//! "No space left on device"): from this thread's error stack, else the last one recorded
+//! since silence_library_errors() (the next HDF5 call clears the stack); "" if none.
+std::string system_error_message();
+//! DataError(what + ": " + system_error_message(), where), "HDF5 write failed" standing in
+//! for an unknown reason. Call it right after the failing call.
+DataError write_error(const std::string& what, const std::string& where);
+//! `e` as a failure to write the document `output` when a write failed for a system
+//! reason: "cannot write OBJECT: REASON" at `output`, OBJECT the HDF5 path in e's where
+//! (an error that already names `output` only gains the reason); otherwise e itself.
+DataError as_write_error(const DataError& e, const std::string& output);
+
+//! Access lists under which external links open their files read-only. By default HDF5
+//! opens a link's file with the flags of the file holding the link, which for an output
+//! or a spool is read-write: it would lock a source that other stages are reading.
+hid_t link_access();
+hid_t group_access();
+hid_t dataset_access();
 
 //! Full HDF5 path of an object, for messages.
 std::string path_of(hid_t loc);

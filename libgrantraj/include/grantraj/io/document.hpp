@@ -1,26 +1,44 @@
 // One HDF5 document per tool input and output. "-" means stdin/stdout: HDF5 needs
-// random access, so a piped document is held in memory as a file image. Outputs are
-// written to a temporary file beside the target and renamed only on commit(), so a
-// failure never leaves a half-written file.
+// random access, so a piped document goes through a spool, an unlinked temporary file
+// under $TMPDIR (memory stays bounded whatever its size). Outputs are written to a
+// temporary file beside the target and renamed only on commit(), so a failure never
+// leaves a half-written file.
 #pragma once
+#include <memory>
 #include <string>
-#include <vector>
 
 #include "grantraj/hdf5/h5.hpp"
 
 namespace grantraj::io {
 
+//! An open HDF5 file and, for a spool, the descriptor its bytes are read back from.
+struct OpenFile {
+  h5::Handle file;
+  int spool_fd = -1;  //!< a spool's own descriptor (the file has no name any more)
+  OpenFile() = default;
+  OpenFile(const OpenFile&) = delete;
+  OpenFile& operator=(const OpenFile&) = delete;
+  ~OpenFile();
+};
+
 class InputDocument {
  public:
-  //! Opens `path` ("-" = stdin) read-only; throws DataError if it is not HDF5.
+  //! Opens `path` ("-" = stdin) read-only; throws DataError if it is not HDF5, or if it
+  //! refers (external links) to a file that is missing.
   static InputDocument open(const std::string& path);
-  hid_t file() const { return file_; }
+  hid_t file() const { return open_->file.get(); }
   const std::string& name() const { return name_; }  //!< path, or "stdin"
   std::string identity() const;                      //!< for provenance: name and size
+  //! The path others can refer to; empty for a spooled (piped) document.
+  const std::string& path() const { return path_; }
+  //! The document's directory, against which its relative links resolve ("" if piped).
+  std::string directory() const;
+  bool spooled() const { return open_->spool_fd >= 0; }
 
  private:
-  h5::Handle file_;
-  std::string name_;
+  friend class OutputDocument;
+  std::shared_ptr<OpenFile> open_ = std::make_shared<OpenFile>();
+  std::string name_, path_;
   size_t bytes_ = 0;
 };
 
@@ -28,26 +46,31 @@ class OutputDocument {
  public:
   //! Starts a new document for `path` ("-" = stdout; refused when stdout is a terminal).
   static OutputDocument create(const std::string& path);
+  //! The output is the spooled input itself plus what the tool adds: a piped document is
+  //! private to this process, so carrying it costs nothing.
+  static OutputDocument append_to(const InputDocument& in, const std::string& path);
   OutputDocument(OutputDocument&&) noexcept;
   OutputDocument& operator=(OutputDocument&&) = delete;
   ~OutputDocument();  //!< discards the document unless committed
-  hid_t file() const { return file_; }
+  hid_t file() const { return open_->file.get(); }
   const std::string& name() const { return name_; }
-  //! Closes the file and moves it into place (rename, or write the image to stdout).
+  //! The directory its relative links resolve against; "" for stdout (links absolute).
+  std::string directory() const;
+  bool to_stdout() const { return to_stdout_; }
+  //! Closes the file and moves it into place (rename, or stream the spool to stdout).
   void commit();
 
  private:
   OutputDocument() = default;
-  h5::Handle file_;
+  void start_target(const std::string& path);
+  std::shared_ptr<OpenFile> open_ = std::make_shared<OpenFile>();
   std::string name_;
   std::string target_;
-  std::string temp_;
+  std::string temp_;  //!< the file beside the target (empty while writing into a spool)
   bool to_stdout_ = false;
   bool committed_ = false;
 };
 
-//! Reads all of stdin (for "-" inputs); throws DataError on a read error.
-std::vector<char> read_all_stdin();
 //! Writes all bytes to fd 1, checking every write.
 void write_all_stdout(const char* data, size_t n);
 

@@ -1,0 +1,165 @@
+#include "grantraj/io/analysis_input.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string_view>
+#include <tuple>
+
+#include "grantraj/error.hpp"
+#include "grantraj/shear_flow.hpp"
+
+namespace grantraj::io {
+
+std::pair<size_t, size_t> parse_frames(const std::string& s, size_t total) {
+  const auto bad = [&] {
+    return UsageError("frame range wants A:B (0-based frame indices, B excluded, either may be left out), got '" +
+                      s + "'");
+  };
+  const auto colon = s.find(':');
+  if (colon == std::string::npos) throw bad();
+  auto bound = [&](std::string_view part, size_t fallback) {
+    if (part.empty()) return fallback;
+    size_t v = 0;
+    const auto [p, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+    if (ec != std::errc() || p != part.data() + part.size()) throw bad();
+    return v;
+  };
+  const std::string_view sv(s);
+  return {bound(sv.substr(0, colon), 0), std::min(bound(sv.substr(colon + 1), total), total)};
+}
+
+double mean_diameter(const std::vector<double>& d) {
+  if (d.empty()) return 1;
+  double s = 0;
+  for (double v : d) s += v;
+  return s / static_cast<double>(d.size());
+}
+
+double mean_diameter_termwise(const std::vector<double>& d) {
+  double s = 0;
+  for (double v : d) s += v / static_cast<double>(d.size());
+  return s;
+}
+
+AnalysisInput::AnalysisInput(const std::string& path)
+    : doc_(InputDocument::open(path)), tr_(doc_.file(), doc_.name()) {}
+
+namespace {
+
+std::string describe(const FrameSelection& sel, size_t total) {
+  std::string s = std::to_string(total) + " frames; range '" + sel.range + "'";
+  if (sel.every != 1) s += ", every " + std::to_string(sel.every);
+  if (sel.skip_strain > 0) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, ", |strain| from frame 0 >= %g", sel.skip_strain);
+    s += buf;
+  }
+  return s;
+}
+
+}  // namespace
+
+SelectedFrames AnalysisInput::select(const FrameSelection& sel) const {
+  if (sel.every == 0) throw UsageError("every K-th frame wants K >= 1");
+  SelectedFrames out;
+  std::tie(out.first, out.last) = parse_frames(sel.range, tr_.frames());
+  const std::vector<double>& strain = tr_.shear().strain;
+  if (sel.skip_strain > 0 && !has_strain_history())
+    throw DataError("a strain threshold needs the strain history (/particles/all/lees_edwards), and there is none",
+                    name());
+  for (size_t k = out.first; k < out.last; k += sel.every)
+    if (sel.skip_strain <= 0 || std::abs(strain[k] - strain[0]) >= sel.skip_strain) out.index.push_back(k);
+  if (out.index.empty())
+    throw DataError("no frames left to analyse (" + describe(sel, tr_.frames()) + ")", name());
+  return out;
+}
+
+double AnalysisInput::shear_rate(size_t k) const {
+  const ShearHistory& sh = tr_.shear();
+  if (k < sh.rate.size() && std::isfinite(sh.rate[k])) return sh.rate[k];
+  return std::isfinite(sh.nominal_rate) ? sh.nominal_rate : 0.0;
+}
+
+void AnalysisInput::open_fluctuation() {
+  const size_t n = tr_.particles();
+  stored_ = h5::exists(doc_.file(), kFluctuationVelocity);
+  if (stored_) {
+    dv_set_ = h5::open_dataset(doc_.file(), kFluctuationVelocity);
+    const auto dims = h5::shape(dv_set_);
+    if (dims.size() != 3 || dims[0] != tr_.frames() || dims[1] != n || dims[2] != 3)
+      throw DataError("fluctuation_velocity is not a [T][N][3] element of this trajectory",
+                      name() + ":" + kFluctuationVelocity);
+    if (h5::has_attr(dv_set_, "unit")) velocity_unit_ = h5::read_attr_string(dv_set_, "unit");
+  } else {
+    if (!tr_.has("velocity"))
+      throw DataError("the trajectory has no velocities; dump vx vy vz in LAMMPS and import again",
+                      name() + ":/particles/all/velocity");
+    velocity_unit_ = tr_.unit("velocity");
+    const ShearHistory& sh = tr_.shear();
+    if (sh.strain.empty() && !std::isfinite(sh.nominal_rate))
+      warn("no shear history (/particles/all/lees_edwards): dv = v - <v> per frame");
+  }
+  if (velocity_unit_.empty()) velocity_unit_ = UnitSystem{}.velocity();
+  frame_.position.resize(3 * n);
+  dv_.resize(3 * n);
+  opened_ = true;
+}
+
+std::string AnalysisInput::length_unit() const {
+  const std::string u = tr_.unit("position");
+  return u.empty() ? UnitSystem{}.length : u;
+}
+
+std::string AnalysisInput::time_unit() const {
+  constexpr const char* kTime = "/particles/all/position/time";
+  if (!h5::exists(doc_.file(), kTime)) return UnitSystem{}.time;
+  h5::Handle td = h5::open_dataset(doc_.file(), kTime);
+  return h5::has_attr(td, "unit") ? h5::read_attr_string(td, "unit") : UnitSystem{}.time;
+}
+
+std::vector<double> AnalysisInput::masses() const {
+  std::vector<double> mass = tr_.properties().mass;
+  if (mass.size() != tr_.particles()) mass.assign(tr_.particles(), 1.0);
+  for (double m : mass)
+    if (!(m > 0) || !std::isfinite(m))
+      throw DataError("a particle mass is not positive (" + std::to_string(m) + ")",
+                      name() + ":/particles/all/mass");
+  return mass;
+}
+
+void AnalysisInput::load_positions(size_t k) {
+  frame_.position.resize(3 * tr_.particles());
+  tr_.read_frame("position", k, frame_.position.data());
+}
+
+void AnalysisInput::load_fluctuation(size_t k) {
+  if (!opened_) throw std::logic_error("AnalysisInput: open_fluctuation() first");
+  const size_t n = tr_.particles();
+  if (n == 0) return;
+  if (stored_) {
+    h5::read_slab(dv_set_.get(), {k, 0, 0}, {1, n, 3}, dv_.data());
+    return;
+  }
+  // dv from this frame's velocities with its own rate, as `unshear` stores it.
+  const ShearHistory& sh = tr_.shear();
+  load_positions(k);
+  frame_.velocity.resize(3 * n);
+  tr_.read_frame("velocity", k, frame_.velocity.data());
+  dv_ = fluctuation_velocity(frame_, shear_rate(k), sh.flow_axis, sh.gradient_axis).velocity;
+}
+
+void AnalysisInput::load_grains(size_t k) {
+  if (stored_) load_positions(k);
+  load_fluctuation(k);
+  const std::vector<double>& x = frame_.position;
+  for (size_t i = 0; i < x.size(); ++i)
+    if (!std::isfinite(x[i]) || !std::isfinite(dv_[i]))
+      throw DataError(std::string("a ") + (std::isfinite(x[i]) ? "velocity" : "position") +
+                          " is not finite (particle row " + std::to_string(i / 3) + ")",
+                      name() + ", frame " + std::to_string(k));
+}
+
+}  // namespace grantraj::io
