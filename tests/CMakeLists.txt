@@ -17,6 +17,7 @@ endif()
 
 grantraj_unit_test(test_box LABELS io)
 grantraj_unit_test(test_h5md LABELS io)
+grantraj_unit_test(test_analysis_input LABELS io)
 grantraj_unit_test(test_decimal LABELS "io;parser")
 grantraj_unit_test(test_lammps_dump LABELS "io;parser")
 grantraj_unit_test(test_import LABELS "io;parser")

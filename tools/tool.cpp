@@ -3,9 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cstdio>
-#include <string_view>
 
 #include "grantraj/error.hpp"
 #include "grantraj/io/carry.hpp"
@@ -86,24 +84,6 @@ int Tool::main(int argc, const char* const* argv) {
     rc = rc ? rc : 1;
   }
   return rc;
-}
-
-
-std::pair<size_t, size_t> parse_frames(const std::string& s, size_t total) {
-  const auto bad = [&] {
-    return UsageError("--frames wants A:B (0-based frame indices, B excluded, either may be left out), got '" + s + "'");
-  };
-  const auto colon = s.find(':');
-  if (colon == std::string::npos) throw bad();
-  auto bound = [&](std::string_view part, size_t fallback) {
-    if (part.empty()) return fallback;
-    size_t v = 0;
-    const auto [p, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
-    if (ec != std::errc() || p != part.data() + part.size()) throw bad();
-    return v;
-  };
-  const std::string_view sv(s);
-  return {bound(sv.substr(0, colon), 0), std::min(bound(sv.substr(colon + 1), total), total)};
 }
 
 }  // namespace grantraj::cli

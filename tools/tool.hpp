@@ -51,9 +51,6 @@ class Tool {
   std::string command_line_;
 };
 
-//! --frames "A:B" -> [A, B) clipped to [0, total); either bound may be left out
-//! (0-based frame indices); a malformed spec is a UsageError.
-std::pair<size_t, size_t> parse_frames(const std::string& spec, size_t total);
 
 std::vector<std::unique_ptr<Tool>> all_tools();  //!< the registry, in help order
 

@@ -1,5 +1,6 @@
 #include "grantraj/generator/run.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -336,6 +337,13 @@ ShearHistory shear_meta(const Scene& sc) {
   return h;
 }
 
+//! A write the system refused outside HDF5, with its reason.
+struct SystemWriteError : DataError {
+  SystemWriteError(const std::string& what, const std::string& why, const std::string& where)
+      : DataError(what + ": " + why, where), reason(why) {}
+  std::string reason;
+};
+
 class PartFile {
  public:
   PartFile(const std::string& path, const Scene& sc, const RunFacts& facts, const Plan& plan,
@@ -343,8 +351,44 @@ class PartFile {
       : path_(path) {
     h5::Handle fcpl(H5Pcreate(H5P_FILE_CREATE));
     const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
-    if (id < 0) throw DataError("cannot create the in-progress trajectory", path);
+    if (id < 0) throw h5::write_error("cannot create the in-progress trajectory", path);
     file_ = h5::Handle(id);
+    guarded([&] { start(sc, facts, plan, props, obs); });
+  }
+  void append(const Frame& f, const io::ShearSample& sh, const std::vector<double>* nonaffine,
+              const Row& row) {
+    guarded([&] {
+      traj_->append(f, sh);
+      if (nonaffine_) nonaffine_->append(nonaffine->data());
+      step_->append(&row.step);
+      size_t at = 0;
+      for (size_t k = 0; k < cols_.size(); ++k) {
+        cols_[k].append(row.values.data() + at);
+        at += widths_[k];
+      }
+      flush();
+    });
+  }
+  void mark(const std::string& status) {
+    guarded([&] {
+      h5::Handle g = h5::open_group(file_, kObs);
+      h5::write_attr(g, "incomplete", status);
+      flush();
+    });
+  }
+  void close() {
+    cols_.clear();
+    step_.reset();
+    nonaffine_.reset();
+    if (traj_) guarded([&] { flush(); });
+    traj_.reset();
+    file_.reset();
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  void start(const Scene& sc, const RunFacts& facts, const Plan& plan, const ParticleProperties& props,
+             const Observables& obs) {
     traj_ = std::make_unique<io::TrajectoryWriter>(file_, props, fields_of(sc), kUnits);
     traj_->write_incrementally(shear_meta(sc));
     if (sc.record_nonaffine) {
@@ -361,36 +405,35 @@ class PartFile {
         cols_.emplace_back(g, c.name, H5T_NATIVE_DOUBLE, row_dims(c), c.unit);
         widths_.push_back(c.width);
       }
+    flush();
+  }
+  //! The file grows to its allocated end first: HDF5's flush writes the superblock (with
+  //! that end) before it extends the file, so an extension refused there (EFBIG) would
+  //! leave a file that no reader opens ("truncated file"); refused here, the file keeps
+  //! the last flush's frames.
+  void flush() {
+    haddr_t end = 0;
+    void* fd = nullptr;
+    struct stat st {};
+    if (H5Fget_eoa(file_, &end) >= 0 && H5Fget_vfd_handle(file_, H5P_DEFAULT, &fd) >= 0 &&
+        ::fstat(*static_cast<int*>(fd), &st) == 0 && static_cast<haddr_t>(st.st_size) < end &&
+        ::ftruncate(*static_cast<int*>(fd), static_cast<off_t>(end)) != 0)
+      throw SystemWriteError("cannot extend the in-progress trajectory", std::strerror(errno), path_);
     traj_->flush();
   }
-  void append(const Frame& f, const io::ShearSample& sh, const std::vector<double>* nonaffine,
-              const Row& row) {
-    traj_->append(f, sh);
-    if (nonaffine_) nonaffine_->append(nonaffine->data());
-    step_->append(&row.step);
-    size_t at = 0;
-    for (size_t k = 0; k < cols_.size(); ++k) {
-      cols_[k].append(row.values.data() + at);
-      at += widths_[k];
+  //! A failed write abandons the file instead of closing it: a close would write a
+  //! superblock counting space the failed writes never filled ("truncated file" to any
+  //! reader), while what the last flush wrote stays readable, and resumable.
+  template <class F>
+  void guarded(F&& write) {
+    try {
+      write();
+    } catch (...) {
+      static_cast<void>(file_.release());
+      throw;
     }
-    traj_->flush();
   }
-  void mark(const std::string& status) {
-    h5::Handle g = h5::open_group(file_, kObs);
-    h5::write_attr(g, "incomplete", status);
-    traj_->flush();
-  }
-  void close() {
-    cols_.clear();
-    step_.reset();
-    nonaffine_.reset();
-    if (traj_) traj_->flush();
-    traj_.reset();
-    file_.reset();
-  }
-  const std::string& path() const { return path_; }
 
- private:
   std::string path_;
   h5::Handle file_;
   std::unique_ptr<io::TrajectoryWriter> traj_;
@@ -660,17 +703,18 @@ enum class Stage { none, part, checkpoint, output };
 
 //! A failed write as one line naming the output, with what stays on disk for the user.
 DataError write_failure(const DataError& e, Stage stage, const std::string& output) {
-  if (stage == Stage::none || h5::system_error_message().empty()) return e;
-  if (output == "-") {
-    const std::string what = stage == Stage::part ? temp_part_path() : std::string("the trajectory");
-    return h5::write_error("cannot write " + what, "stdout");
-  }
+  const auto* sys = dynamic_cast<const SystemWriteError*>(&e);
+  const std::string reason = sys ? sys->reason : h5::system_error_message();
+  if (stage == Stage::none || reason.empty()) return e;
+  if (output == "-")
+    return DataError("cannot write " + (stage == Stage::part ? temp_part_path() : "the trajectory") + ": " + reason,
+                     "stdout");
   const std::string part = part_path(output), ckpt = checkpoint_path(output);
   const std::string resume = fs::exists(ckpt) ? "; --resume continues from the last checkpoint" : "";
-  const std::string kept = part + " keeps the frames written so far" + resume;
-  if (stage == Stage::part) return h5::write_error("cannot write " + kept, output);
-  if (stage == Stage::checkpoint) return h5::write_error("cannot write " + ckpt + " (" + kept + ")", output);
-  return h5::write_error("cannot write the trajectory (" + part + " keeps the whole run" + resume + ")", output);
+  const std::string kept = " keeps the frames written so far" + resume + "): ";
+  if (stage == Stage::part) return DataError("cannot write " + part + " (it" + kept + reason, output);
+  if (stage == Stage::checkpoint) return DataError("cannot write " + ckpt + " (" + part + kept + reason, output);
+  return DataError("cannot write the trajectory (" + part + " keeps the whole run" + resume + "): " + reason, output);
 }
 
 RunReport run_stages(const Scene& sc, const RunOptions& opt, Stage& stage) {

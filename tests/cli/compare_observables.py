@@ -19,18 +19,30 @@ DEFAULT_PREFIXES = ["/observables", "/particles/all/nonaffine_displacement", "/p
 
 
 def objects(f, prefix):
-    """{path: object} of every dataset (and group) under prefix, prefix included."""
+    """{path: object} of every dataset and group under prefix, prefix included, through
+    soft and external links too (visititems stops at external links: a document that
+    carries its input by reference holds them)."""
     out = {}
     if prefix not in f:
         return out
-    root = f[prefix]
-    out[root.name] = root
+    seen = set()
 
-    def add(name, obj):  # returns None: visititems stops at anything else
-        out[root.name.rstrip("/") + "/" + name] = obj
+    def walk(path, obj):
+        out[path] = obj
+        if not isinstance(obj, h5py.Group):
+            return
+        key = (obj.file.filename, h5py.h5o.get_info(obj.id).addr)
+        if key in seen:  # a cycle of links
+            return
+        seen.add(key)
+        for name in obj:
+            child = obj.get(name)
+            if child is None:
+                out[path.rstrip("/") + "/" + name] = None  # a dangling link
+            else:
+                walk(path.rstrip("/") + "/" + name, child)
 
-    if isinstance(root, h5py.Group):
-        root.visititems(add)
+    walk(prefix if prefix.startswith("/") else "/" + prefix, f[prefix])
     return out
 
 
@@ -59,6 +71,9 @@ def compare(fa, fb, prefixes, attrs):
             diffs.append(f"{path}: only in {'A' if path in oa else 'B'}")
         for path in sorted(set(oa) & set(ob)):
             a, b = oa[path], ob[path]
+            if a is None or b is None:
+                diffs.append(f"{path}: a link to nothing in {'A' if a is None else 'B'}")
+                continue
             if isinstance(a, h5py.Dataset) != isinstance(b, h5py.Dataset):
                 diffs.append(f"{path}: a dataset in one, a group in the other")
                 continue

@@ -81,7 +81,9 @@ printf '\xde\xad\xbe\xef\xde\xad\xbe\xef' | dd of="$T/corrupt.dump.gz" bs=1 seek
 expect 1 'gzip.*corrupt.dump.gz' "corrupt gzip" -- "$G" import-lammps --dt 0.02 "$T/corrupt.dump.gz" -o "$T/o7.h5"
 no_output "$T/o7.h5" "corrupt gzip"
 expect 1 'not an HDF5 file: .*small.dump' "show a text file" -- "$G" show "$T/small.dump"
-expect 1 'not an HDF5 document: stdin' "show text on stdin" -- bash -c "'$G' show - < '$T/small.dump'"
+expect 1 'not an HDF5 document: stdin' "show text through a pipe" -- bash -c "cat '$T/small.dump' | '$G' show -"
+# A regular file redirected into stdin is opened as that file, and named.
+expect 1 'not an HDF5 file: .*small.dump' "show text on stdin" -- bash -c "'$G' show - < '$T/small.dump'"
 expect 1 'cannot open: No such file or directory: .*missing.dump' "missing input" -- "$G" import-lammps --dt 0.02 "$T/missing.dump" -o "$T/o8.h5"
 expect 1 'output directory does not exist' "bad output dir" -- "$G" import-lammps --dt 0.02 "$T/small.dump" -o "$T/nodir/x.h5"
 

@@ -95,7 +95,6 @@ std::string where_of(hid_t loc, const std::string& name) {
 // Any failure gets the system's reason when one is known (HDF5 writes metadata whenever
 // its cache evicts, so even an open can hit a full disk); a write always names one.
 DataError failure(const std::string& what, hid_t loc, const std::string& name, bool write) {
-  if (getenv("GT_DEBUG")) H5Eprint2(H5E_DEFAULT, stderr);  // DEBUG-REMOVE
   const std::string reason = system_error_message();  // first: where_of's calls clear the stack
   const std::string where = where_of(loc, name);
   if (reason.empty() && !write) return DataError(what, where);
