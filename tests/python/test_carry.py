@@ -107,6 +107,9 @@ with tempfile.TemporaryDirectory() as tmp:
             h5py.File(os.path.join(ana, ref[0]), "r") as fu:
         check("/particles/all/position" in external_links(fr), "the last document links the positions")
         check(external_links(fc) == [], "--carry copy is self-contained")
+        plink = fp["particles/all"].get("position", getlink=True)
+        check(isinstance(plink, h5py.ExternalLink) and plink.filename == "../src/run.h5",
+              f"a piped document landing in a file refers relative to it: {getattr(plink, 'filename', plink)}")
         check(same(fr["particles/all/position/value"][()], f0["particles/all/position/value"][()]),
               "h5py reads the positions through the links")
         check(same(fr["particles/all/nonaffine_displacement/value"][()], fu["particles/all/nonaffine_displacement/value"][()]),

@@ -266,6 +266,7 @@ std::string OutputDocument::directory() const {
 
 void OutputDocument::commit() {
   if (committed_) return;
+  if (open_->spool_fd >= 0 && !to_stdout_) make_links_relative(file(), directory());
   if (H5Fflush(file(), H5F_SCOPE_GLOBAL) < 0) throw DataError("cannot write the document", name_);
   if (H5Fclose(open_->file.release()) < 0) throw DataError("cannot write the document", name_);
   const int spool = open_->spool_fd;

@@ -72,6 +72,17 @@ std::string link_target_name(const std::string& target, const std::string& to_di
   return rel.empty() ? abs.string() : rel.string();
 }
 
+void make_links_relative(hid_t file, const std::string& dir) {
+  for (const auto& l : external_links(file, "")) {
+    if (!fs::path(l.file).is_absolute()) continue;
+    const std::string name = link_target_name(l.file, dir);
+    if (name == l.file) continue;
+    if (H5Ldelete(file, l.link.c_str(), H5P_DEFAULT) < 0 ||
+        H5Lcreate_external(name.c_str(), l.object.c_str(), file, l.link.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+      throw DataError("cannot rewrite the link to " + l.file, h5::path_of(file) + l.link);
+  }
+}
+
 namespace {
 using Seen = std::set<std::pair<unsigned long, haddr_t>>;
 

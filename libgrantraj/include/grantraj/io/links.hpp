@@ -34,6 +34,10 @@ std::vector<std::string> referenced_files(hid_t file, const std::string& dir);
 //! from here: relative to `to_dir`, or absolute.
 std::string link_target_name(const std::string& target, const std::string& to_dir);
 
+//! Renames the absolute link targets of a document about to be placed in `dir` relative
+//! to it (a piped document's links are absolute until it lands in a file).
+void make_links_relative(hid_t file, const std::string& dir);
+
 //! Every dataset reachable from `file` through hard, soft and external links, each once
 //! (as H5Ovisit lists them, but following links into other files), in name order.
 std::vector<std::string> dataset_paths(hid_t file);
