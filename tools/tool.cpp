@@ -68,7 +68,10 @@ int Tool::main(int argc, const char* const* argv) {
   } catch (const UsageError& e) {
     std::fprintf(stderr, "%s: %s\n", prog.c_str(), e.what());
     rc = 2;
-  } catch (const DataError& e) {
+  } catch (const DataError& thrown) {
+    // A write the system refused (a full disk): one line with its reason, naming the output.
+    const std::string output = common_.output == "-" ? "stdout" : common_.output;
+    const DataError e = writes_document() ? h5::as_write_error(thrown, output) : thrown;
     if (e.where().empty()) std::fprintf(stderr, "%s: %s\n", prog.c_str(), e.what());
     else std::fprintf(stderr, "%s: %s: %s\n", prog.c_str(), e.what(), e.where().c_str());
     rc = 1;

@@ -706,15 +706,17 @@ DataError write_failure(const DataError& e, Stage stage, const std::string& outp
   const auto* sys = dynamic_cast<const SystemWriteError*>(&e);
   const std::string reason = sys ? sys->reason : h5::system_error_message();
   if (stage == Stage::none || reason.empty()) return e;
-  if (output == "-")
-    return DataError("cannot write " + (stage == Stage::part ? temp_part_path() : "the trajectory") + ": " + reason,
-                     "stdout");
+  if (output == "-") {  // the temporary .part goes
+    const std::string what = stage == Stage::part ? temp_part_path() : "the trajectory";
+    return DataError("cannot write " + what + ": " + reason, "stdout");
+  }
   const std::string part = part_path(output), ckpt = checkpoint_path(output);
   const std::string resume = fs::exists(ckpt) ? "; --resume continues from the last checkpoint" : "";
-  const std::string kept = " keeps the frames written so far" + resume + "): ";
-  if (stage == Stage::part) return DataError("cannot write " + part + " (it" + kept + reason, output);
-  if (stage == Stage::checkpoint) return DataError("cannot write " + ckpt + " (" + part + kept + reason, output);
-  return DataError("cannot write the trajectory (" + part + " keeps the whole run" + resume + "): " + reason, output);
+  const std::string kept = " keeps the frames written so far" + resume + "): " + reason;
+  if (stage == Stage::part) return DataError("cannot write " + part + " (it" + kept, output);
+  if (stage == Stage::checkpoint) return DataError("cannot write " + ckpt + " (" + part + kept, output);
+  return DataError("cannot write the trajectory (" + part + " keeps the whole run" + resume + "): " + reason,
+                   output);
 }
 
 RunReport run_stages(const Scene& sc, const RunOptions& opt, Stage& stage) {

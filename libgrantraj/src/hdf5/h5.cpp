@@ -88,7 +88,9 @@ std::string object_name(hid_t loc) {
 }
 //! "file:/object/name"; `name` relative to loc, or absolute.
 std::string where_of(hid_t loc, const std::string& name) {
-  const std::string obj = name.empty() ? object_name(loc) : name[0] == '/' ? name : object_name(loc) + "/" + name;
+  const std::string obj = name.empty()     ? object_name(loc)
+                          : name[0] == '/' ? name
+                                           : object_name(loc) + "/" + name;
   return file_name(loc) + ":" + obj;
 }
 
@@ -142,8 +144,9 @@ DataError as_write_error(const DataError& e, const std::string& output) {
   // where is "file:/object" (h5.cpp) or "/object" (the H5MD writers)
   const std::string& w = e.where();
   const size_t at = w.rfind(":/");
-  const std::string object = at != w.npos ? w.substr(at + 1) : !w.empty() && w[0] == '/' ? w : "";
-  return DataError("cannot write " + (object.empty() ? std::string("the document") : object) + ": " + r, output);
+  std::string object = at != w.npos ? w.substr(at + 1) : !w.empty() && w[0] == '/' ? w : "";
+  if (object.empty()) object = "the document";
+  return DataError("cannot write " + object + ": " + r, output);
 }
 
 namespace {

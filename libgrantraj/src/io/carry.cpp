@@ -1,8 +1,12 @@
 #include "grantraj/io/carry.hpp"
 
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "grantraj/error.hpp"
@@ -100,6 +104,31 @@ void link_group(hid_t from, hid_t to, const std::string& path, const LinkPlan& p
   }
 }
 
+//! HDF5 1.10's H5Ocopy crashes when a write fails inside it (a full disk, a file-size
+//! limit), so a copy that cannot fit is refused before it starts. What fills the disk
+//! during the copy is not caught.
+void check_room_for_copy(const InputDocument& in, const OutputDocument& out) {
+  double need = 0;
+  for (const auto& p : dataset_paths(in.file())) {
+    h5::Handle d = h5::open_dataset(in.file(), p);
+    need += static_cast<double>(H5Dget_storage_size(d));
+  }
+  need = need * 1.01 + (1 << 20);  // metadata
+  const std::string dir = out.to_stdout() ? (std::getenv("TMPDIR") && *std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp")
+                                           : out.directory();
+  struct statvfs fs {};
+  struct rlimit lim {};
+  auto refuse = [&](const char* reason) {
+    char gb[64];
+    std::snprintf(gb, sizeof gb, " (a self-contained copy needs %.3g GB)", need / 1e9);
+    return DataError(std::string("cannot write the document") + gb + ": " + reason, out.name());
+  };
+  if (::getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY && need > static_cast<double>(lim.rlim_cur))
+    throw refuse("File too large");
+  if (::statvfs(dir.c_str(), &fs) == 0 && need > static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize))
+    throw refuse("No space left on device");
+}
+
 bool same_file(const std::string& a, const std::string& b) {
   struct stat sa {}, sb {};
   return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
@@ -136,6 +165,7 @@ OutputDocument derive_document(const InputDocument& in, const std::string& path,
   }
   auto out = OutputDocument::create(path);
   if (mode == Carry::copy) {
+    check_room_for_copy(in, out);
     copy_contents(in.file(), out.file(), skip, true);
     return out;
   }

@@ -227,7 +227,7 @@ OutputDocument OutputDocument::create(const std::string& path) {
     return doc;
   }
   const hid_t id = H5Fcreate(doc.temp_.c_str(), H5F_ACC_TRUNC, fcpl, fapl);
-  if (id < 0) throw os_error("cannot create output file", doc.temp_);
+  if (id < 0) throw h5::write_error("cannot write the document", doc.target_);
   doc.open_->file = h5::Handle(id);
   return doc;
 }
@@ -267,8 +267,8 @@ std::string OutputDocument::directory() const {
 void OutputDocument::commit() {
   if (committed_) return;
   if (open_->spool_fd >= 0 && !to_stdout_) make_links_relative(file(), directory());
-  if (H5Fflush(file(), H5F_SCOPE_GLOBAL) < 0) throw DataError("cannot write the document", name_);
-  if (H5Fclose(open_->file.release()) < 0) throw DataError("cannot write the document", name_);
+  if (H5Fflush(file(), H5F_SCOPE_GLOBAL) < 0) throw h5::write_error("cannot write the document", name_);
+  if (H5Fclose(open_->file.release()) < 0) throw h5::write_error("cannot write the document", name_);
   const int spool = open_->spool_fd;
   if (spool >= 0 && to_stdout_) {
     widen_pipe(1);
