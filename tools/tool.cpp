@@ -64,6 +64,7 @@ int Tool::main(int argc, const char* const* argv) {
   if (common_.threads > 0) omp_set_num_threads(common_.threads);
   int rc = 0;
   try {
+    if (writes_document()) io::spool_inputs_beside(common_.output);
     run();
   } catch (const UsageError& e) {
     std::fprintf(stderr, "%s: %s\n", prog.c_str(), e.what());

@@ -72,6 +72,21 @@ void write_all(int fd, const char* data, size_t n, const std::string& where) {
   }
 }
 
+std::string& spool_target() {
+  static std::string target;
+  return target;
+}
+
+//! `.NAME.spool-PID` beside the output `target`, kept until it becomes the output.
+int make_named_spool(const std::string& target, std::string& name) {
+  const fs::path t(target);
+  const fs::path dir = t.has_parent_path() ? t.parent_path() : fs::path(".");
+  name = (dir / ("." + t.filename().string() + ".spool-" + std::to_string(::getpid()))).string();
+  const int fd = ::open(name.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw os_error("cannot create a spool for the piped document", name);
+  return fd;
+}
+
 //! A new file in $TMPDIR (default /tmp) that the caller unlinks once HDF5 has opened it.
 int make_spool(std::string& name) {
   const char* dir = std::getenv("TMPDIR");
@@ -89,8 +104,20 @@ void widen_pipe(int fd) {
 
 size_t spool_stdin(int fd, const std::string& spool) {
   widen_pipe(0);
-  std::vector<char> block(1 << 20);
   size_t total = 0;
+  // From a pipe, splice moves the pages into the file without a copy through user space.
+  for (;;) {
+    const ssize_t n = ::splice(0, nullptr, fd, nullptr, 1 << 20, SPLICE_F_MOVE);
+    if (n > 0) {
+      total += static_cast<size_t>(n);
+      continue;
+    }
+    if (n == 0) return total;
+    if (errno == EINTR) continue;
+    if (errno == EINVAL && total == 0) break;  // stdin is not a pipe
+    throw os_error(errno == ENOSPC || errno == EFBIG || errno == EDQUOT ? "cannot write" : "cannot read", spool);
+  }
+  std::vector<char> block(1 << 20);
   for (;;) {
     const ssize_t n = ::read(0, block.data(), block.size());
     if (n == 0) break;
@@ -142,7 +169,10 @@ std::string stdin_file_path() {
 OpenFile::~OpenFile() {
   file.reset();
   if (spool_fd >= 0) ::close(spool_fd);
+  if (!spool_name.empty()) ::unlink(spool_name.c_str());
 }
+
+void spool_inputs_beside(const std::string& output) { spool_target() = output == "-" ? "" : output; }
 
 void write_all_stdout(const char* data, size_t n) { write_all(1, data, n, "stdout"); }
 
@@ -154,12 +184,17 @@ InputDocument InputDocument::open(const std::string& path) {
     InputDocument doc;
     doc.name_ = "stdin";
     std::string spool;
-    doc.open_->spool_fd = make_spool(spool);
+    const bool beside = !spool_target().empty();
+    doc.open_->spool_fd = beside ? make_named_spool(spool_target(), spool) : make_spool(spool);
+    if (beside) doc.open_->spool_name = spool;
     struct Unlink {
       const std::string& p;
-      ~Unlink() { ::unlink(p.c_str()); }
-    } unlink_spool{spool};
-    doc.bytes_ = spool_stdin(doc.open_->spool_fd, spool);
+      bool keep;
+      ~Unlink() {
+        if (!keep) ::unlink(p.c_str());
+      }
+    } unlink_spool{spool, beside};
+    doc.bytes_ = spool_stdin(doc.open_->spool_fd, beside ? spool_target() : spool);
     if (doc.bytes_ == 0) throw DataError("empty input (expected an HDF5 document)", "stdin");
     if (!fd_has_hdf5_signature(doc.open_->spool_fd)) throw DataError("not an HDF5 document", "stdin");
     // Read-write: the spool is this process's own copy, and a derived output is written
@@ -270,7 +305,11 @@ void OutputDocument::commit() {
   if (H5Fflush(file(), H5F_SCOPE_GLOBAL) < 0) throw h5::write_error("cannot write the document", name_);
   if (H5Fclose(open_->file.release()) < 0) throw h5::write_error("cannot write the document", name_);
   const int spool = open_->spool_fd;
-  if (spool >= 0 && to_stdout_) {
+  if (spool >= 0 && !to_stdout_ && !open_->spool_name.empty() &&
+      fs::path(open_->spool_name).parent_path() == fs::path(temp_).parent_path()) {
+    temp_ = open_->spool_name;  // already beside the target: renamed, not copied
+    open_->spool_name.clear();
+  } else if (spool >= 0 && to_stdout_) {
     widen_pipe(1);
     copy_fd(spool, 1, "stdout");
   } else if (spool >= 0) {

@@ -19,10 +19,13 @@ std::string element_path(const std::string& name) { return std::string(kRoot) + 
 }  // namespace
 
 Chunking default_chunking(size_t n) {
-  // Chunks of ~1 MiB: whole frames for small N, 4096-particle slices for large N, and
-  // enough frames per chunk that a particle-block read touches few chunks.
+  // Chunks of ~1 MiB: whole frames for small N, equal slices of at most 4096 particles
+  // for large N (a last, partial slice would be stored whole: 8623 grains in slices of
+  // 4096 took 42 % more disk), and enough frames per chunk that a particle-block read
+  // touches few chunks.
   Chunking c;
-  c.particles = std::max<hsize_t>(1, std::min<hsize_t>(n, 4096));
+  const hsize_t slices = (std::max<hsize_t>(n, 1) + 4095) / 4096;
+  c.particles = std::max<hsize_t>(1, (n + slices - 1) / slices);
   const hsize_t bytes_per_frame = c.particles * 3 * 8;
   c.frames = std::clamp<hsize_t>((1u << 20) / bytes_per_frame, 1, 256);
   return c;

@@ -14,7 +14,8 @@ namespace grantraj::io {
 //! An open HDF5 file and, for a spool, the descriptor its bytes are read back from.
 struct OpenFile {
   h5::Handle file;
-  int spool_fd = -1;  //!< a spool's own descriptor (the file has no name any more)
+  int spool_fd = -1;  //!< a spool's own descriptor
+  std::string spool_name;  //!< a spool beside the output (removed unless it became it)
   OpenFile() = default;
   OpenFile(const OpenFile&) = delete;
   OpenFile& operator=(const OpenFile&) = delete;
@@ -70,6 +71,11 @@ class OutputDocument {
   bool to_stdout_ = false;
   bool committed_ = false;
 };
+
+//! A tool about to write `output` (a path) has stdin spooled beside it, so that an
+//! output appended to the spool is renamed into place instead of copied there;
+//! "" or "-": spools go to $TMPDIR, unlinked.
+void spool_inputs_beside(const std::string& output);
 
 //! Writes all bytes to fd 1, checking every write.
 void write_all_stdout(const char* data, size_t n);

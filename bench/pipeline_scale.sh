@@ -1,0 +1,220 @@
+#!/usr/bin/env bash
+# The whole grantraj chain at the paper's scale: memory, time and output sizes per stage.
+#
+# 1. Builds the trajectory: datasets/scenes/phi0.57_en0.7.toml with shear_rate = 5e-3,
+#    prep_strain = 0.5, prod_strain = 20, snapshot_every = 100: 2001 frames x 8623 grains,
+#    ~1.48 GB (--long: prod_strain = 200, 20001 frames, ~15 GB). A run.h5 already in
+#    --work made from the same scene is reused.
+# 2. The pipe chain  unshear run.h5 | vpdf | msd-tensor -o r_pipe.h5, each stage under
+#    /usr/bin/time -v, and the chain's wall time.
+# 3. The file chain  unshear -> u.h5 -> vpdf -> v.h5 -> msd-tensor -> r_file.h5, then
+#    ktcompare -> k.h5 -> spectrum -> s.h5 -> integral-length -> i.h5 -> q6 --every 20 -> q.h5.
+# 4. The time to read what msd-tensor reads (u.h5's nonaffine_displacement, in msd-tensor's
+#    particle blocks under its default --memory 512M): bench_read_positions if built
+#    (build-bench/bench/bench_read_positions), else the same read in h5py.
+# 5. One Markdown table (peak RSS, wall, output and input size per stage) and the ratios.
+# 6. Checks that every dataset under /observables is the same in r_pipe.h5 and r_file.h5.
+#
+# Usage: bench/pipeline_scale.sh [--grantraj build/tools/grantraj] [--threads 2]
+#          [--work DIR] [--keep] [--long] [--no-compare] [--read-positions BIN]
+# The default work dir is a new one under $TMPDIR, removed at the end unless --keep;
+# a --work DIR is never removed. Needs /usr/bin/time (apt package `time`) and ~21 GB of
+# disk at 2001 frames (today each of the eight file-chain documents is a full copy).
+# Today's pipe chain holds each stage's whole document in memory (~20 GB RSS in all at
+# 2001 frames): the script raises its own oom_score_adj, so that the kernel kills this
+# chain first, not other work on the machine.
+set -euo pipefail
+
+repo=$(cd "$(dirname "$0")/.." && pwd)
+grantraj=$repo/build/tools/grantraj
+readpos=$repo/build-bench/bench/bench_read_positions
+threads=2 work= keep=0 compare=1 prod=20
+while (($#)); do
+  case $1 in
+    --grantraj) grantraj=$2; shift ;;
+    --threads) threads=$2; shift ;;
+    --work) work=$2; shift ;;
+    --keep) keep=1 ;;
+    --long) prod=200 ;;
+    --no-compare) compare=0 ;;
+    --read-positions) readpos=$2; shift ;;
+    --prod-strain) prod=$2; shift ;;  # for testing: a short run (e.g. 2: 201 frames)
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
+    *) echo "pipeline_scale: unknown option $1" >&2; exit 2 ;;
+  esac
+  shift
+done
+# msd-tensor's default diffusive window starts at a lag strain of 1 and has to fit in half
+# of one of its 8 time blocks: a test run shorter than a strain of 16 gets a smaller one.
+msd_args=()
+awk -v p="$prod" 'BEGIN{exit !(p < 16)}' && msd_args=(--fit-strain 0.05,0.1)
+grantraj=$(realpath "$grantraj")
+[[ -x $grantraj ]] || { echo "pipeline_scale: no grantraj at $grantraj" >&2; exit 2; }
+[[ -x /usr/bin/time ]] || { echo "pipeline_scale: needs /usr/bin/time (apt-get install time)" >&2; exit 2; }
+if [[ -z $work ]]; then
+  work=$(mktemp -d "${TMPDIR:-/tmp}/pipeline_scale.XXXXXX")
+  ((keep)) || trap 'rm -rf "$work"' EXIT
+fi
+mkdir -p "$work"
+cd "$work"
+echo 1000 > /proc/self/oom_score_adj 2>/dev/null || true  # inherited by every stage
+
+now() { date +%s.%N; }
+since() { awk -v a="$1" -v b="$(now)" 'BEGIN{print b - a}'; }
+# run_stage NAME CMD...: CMD under /usr/bin/time -v (report in NAME.time, stderr in NAME.err).
+run_stage() {
+  local name=$1; shift
+  /usr/bin/time -v -o "$name.time" "$@" 2> "$name.err"
+}
+# field NAME KEY: a value from NAME.time.
+field() { sed -n "s/^\s*$2: //p" "$1.time" 2>/dev/null | head -1; }
+wall_of() {  # "h:mm:ss" or "m:ss.ss" -> seconds
+  field "$1" 'Elapsed (wall clock) time (h:mm:ss or m:ss)' | awk -F: '{s=0; for(i=1;i<=NF;i++) s=s*60+$i; printf "%.2f", s}'
+}
+size_of() { [[ -f $1 ]] && stat -c %s "$1" || echo -; }
+
+# 1. The scene and the trajectory.
+sed -e 's/^shear_rate = .*/shear_rate = 5e-3/' -e 's/^prep_strain = .*/prep_strain = 0.5/' \
+    -e "s/^prod_strain = .*/prod_strain = $prod/" -e 's/^snapshot_every = .*/snapshot_every = 100/' \
+    "$repo/datasets/scenes/phi0.57_en0.7.toml" > scene.toml.new
+for kv in "shear_rate = 5e-3" "prep_strain = 0.5" "prod_strain = $prod" "snapshot_every = 100"; do
+  grep -qx "$kv" scene.toml.new || { echo "pipeline_scale: the scene has no line '${kv%% =*} = ...'" >&2; exit 1; }
+done
+if [[ -f run.h5 && -f scene.toml ]] && cmp -s scene.toml scene.toml.new; then
+  rm scene.toml.new
+  echo "pipeline_scale: reusing $work/run.h5" >&2
+  generated=0
+else
+  mv scene.toml.new scene.toml
+  rm -f run.h5 run.h5.part run.h5.ckpt
+  echo "pipeline_scale: generating $work/run.h5 (prod_strain $prod) ..." >&2
+  run_stage generate "$grantraj" generate scene.toml -o run.h5 --threads "$threads"  # its summary: generate.err
+  generated=1
+fi
+
+# 2. The pipe chain. Each stage's exit status is kept: an out-of-memory kill is expected
+# with today's binary and must not stop the rest.
+echo "pipeline_scale: pipe chain ..." >&2
+rm -f r_pipe.h5
+t0=$(now)
+set +e
+run_stage p_unshear "$grantraj" unshear -q --threads "$threads" run.h5 |
+  run_stage p_vpdf "$grantraj" vpdf -q --threads "$threads" |
+  run_stage p_msd "$grantraj" msd-tensor -q --threads "$threads" "${msd_args[@]}" -o r_pipe.h5
+pipe_rc=("${PIPESTATUS[@]}")
+set -e
+pipe_wall=$(since "$t0")
+
+# 3. The file chain.
+echo "pipeline_scale: file chain ..." >&2
+declare -A rc
+t0=$(now)
+file_stage() {  # NAME TOOL INPUT OUTPUT [ARGS...]
+  local name=$1 tool=$2 in=$3 out=$4; shift 4
+  rm -f "$out"
+  set +e
+  run_stage "$name" "$grantraj" "$tool" -q --threads "$threads" "$in" -o "$out" "$@"
+  rc[$name]=$?
+  set -e
+}
+file_stage f_unshear unshear run.h5 u.h5
+file_stage f_vpdf vpdf u.h5 v.h5
+file_stage f_msd msd-tensor v.h5 r_file.h5 "${msd_args[@]}"
+file_wall=$(since "$t0")
+file_stage ktcompare ktcompare r_file.h5 k.h5
+file_stage spectrum spectrum k.h5 s.h5
+file_stage integral integral-length s.h5 i.h5
+file_stage q6 q6 i.h5 q.h5 --every 20
+
+# 4. Reading what msd-tensor reads.
+if [[ -x $readpos ]]; then
+  read_how="bench_read_positions u.h5 --memory 512M ($readpos)"
+  read_s=$("$readpos" u.h5 --memory 512M | /usr/bin/python3 -c 'import json,sys; print(json.load(sys.stdin)["read"])')
+else
+  read_how="h5py, msd-tensor's blocks of 512M / (T * 24 B) particles"
+  read_s=$(/usr/bin/python3 - <<'EOF'
+import time, h5py
+with h5py.File("u.h5", "r") as f:
+    dapl = h5py.h5p.create(h5py.h5p.DATASET_ACCESS)
+    dapl.set_chunk_cache(0, 0, 1.0)  # as io::TrajectoryReader
+    v = h5py.Dataset(h5py.h5d.open(f.id, b"/particles/all/nonaffine_displacement/value", dapl=dapl))
+    t, n, _ = v.shape
+    p = max(1, min(n, (512 << 20) // (t * 24)))
+    t0 = time.perf_counter()
+    for p0 in range(0, n, p):
+        v[:, p0:min(n, p0 + p)]
+    print(time.perf_counter() - t0)
+EOF
+)
+fi
+
+# 5. The table.
+frames=$(/usr/bin/python3 -c 'import h5py,sys; print(h5py.File(sys.argv[1],"r")["/particles/all/position/value"].shape[0])' run.h5)
+row() {  # NAME LABEL INPUT OUTPUT RC
+  local mb wall out in ratio
+  mb=$(field "$1" 'Maximum resident set size (kbytes)' | awk '{printf "%.0f", $1/1024}')
+  wall=$(wall_of "$1")
+  in=$(size_of "$3") out=$(size_of "$4")
+  ratio=$(awk -v o="$out" -v i="$in" 'BEGIN{print (o+0>0 && i+0>0) ? sprintf("%.4f", o/i) : "-"}')
+  echo "| $2 | ${5:-0} | ${mb:--} | ${wall:--} | $out | $in | $ratio |"
+}
+echo
+echo "\`bench/pipeline_scale.sh --threads $threads\` ($frames frames; $(nproc) CPUs, load $(cut -d' ' -f1-3 /proc/loadavg); $("$grantraj" --version 2>&1 | head -1))"
+echo
+echo "| stage | exit | peak RSS MB | wall s | output bytes | input bytes | output/input |"
+echo "|---|---:|---:|---:|---:|---:|---:|"
+((generated)) && row generate generate - run.h5 0
+row p_unshear "pipe: unshear" run.h5 - "${pipe_rc[0]}"
+row p_vpdf "pipe: vpdf" - - "${pipe_rc[1]}"
+row p_msd "pipe: msd-tensor" - r_pipe.h5 "${pipe_rc[2]}"
+rss_sum=$(for s in p_unshear p_vpdf p_msd; do field $s 'Maximum resident set size (kbytes)'; done | awk '{s+=$1} END{printf "%.0f", s/1024}')
+echo "| pipe chain (RSS: sum of the stages) | $(IFS=,; echo "${pipe_rc[*]}") | $rss_sum | $(printf %.2f "$pipe_wall") | $(size_of r_pipe.h5) | $(size_of run.h5) | - |"
+row f_unshear "file: unshear" run.h5 u.h5 "${rc[f_unshear]}"
+row f_vpdf "file: vpdf" u.h5 v.h5 "${rc[f_vpdf]}"
+row f_msd "file: msd-tensor" v.h5 r_file.h5 "${rc[f_msd]}"
+echo "| file chain (unshear, vpdf, msd-tensor) | - | - | $(printf %.2f "$file_wall") | $(size_of r_file.h5) | $(size_of run.h5) | - |"
+row ktcompare "file: ktcompare" r_file.h5 k.h5 "${rc[ktcompare]}"
+row spectrum "file: spectrum" k.h5 s.h5 "${rc[spectrum]}"
+row integral "file: integral-length" s.h5 i.h5 "${rc[integral]}"
+row q6 "file: q6 --every 20" i.h5 q.h5 "${rc[q6]}"
+echo "| read msd-tensor's input (u.h5 displacements) | - | - | $(printf %.2f "$read_s") | - | - | - |"
+echo
+msd_wall=$(wall_of f_msd)
+awk -v p="$pipe_wall" -v f="$file_wall" -v m="$msd_wall" -v r="$read_s" -v how="$read_how" 'BEGIN{
+  printf "- pipe-chain wall / file-chain wall: %.2f\n", p / f
+  printf "- msd-tensor wall / displacement read: %.2f (read by %s)\n", m / r, how }'
+echo "- analysis output growth (output - input) as % of the input, and output as % of input:"
+for s in "vpdf u.h5 v.h5" "msd-tensor v.h5 r_file.h5" "ktcompare r_file.h5 k.h5" "spectrum k.h5 s.h5" \
+         "integral-length s.h5 i.h5" "q6 i.h5 q.h5"; do
+  set -- $s
+  [[ -f $2 && -f $3 ]] || { echo "  - $1: missing"; continue; }
+  awk -v n="$1" -v i="$(size_of "$2")" -v o="$(size_of "$3")" \
+    'BEGIN{printf "  - %s: +%d bytes (%.4f %%); output %.2f %% of input\n", n, o - i, 100 * (o - i) / i, 100 * o / i}'
+done
+((generated)) && echo "- generate: $(tail -1 generate.err)"
+awk '/Command terminated by signal/ {print "- " FILENAME ": " $0}' ./*.time || true
+
+# 6. The observables of both chains, compared exactly (bytes, shape, dtype).
+if ((compare)) && [[ -f r_pipe.h5 && -f r_file.h5 ]]; then
+  /usr/bin/python3 - <<'EOF'
+import h5py
+def datasets(f):
+    out = {}
+    f["/observables"].visititems(lambda k, o: out.__setitem__(k, o) if isinstance(o, h5py.Dataset) else None)
+    return out
+with h5py.File("r_pipe.h5", "r") as a, h5py.File("r_file.h5", "r") as b:
+    da, db = datasets(a), datasets(b)
+    diff = sorted(set(da) ^ set(db))
+    for k in sorted(set(da) & set(db)):
+        x, y = da[k][()], db[k][()]
+        if getattr(x, "shape", None) != getattr(y, "shape", None) or da[k].dtype != db[k].dtype or \
+           (x.tobytes() if hasattr(x, "tobytes") else x) != (y.tobytes() if hasattr(y, "tobytes") else y):
+            diff.append(k)
+    print("- /observables: %d datasets compared (pipe vs file), %d differ%s"
+          % (len(set(da) & set(db)), len(diff), (": " + ", ".join(diff)) if diff else ""))
+EOF
+elif ((compare)); then
+  echo "- /observables not compared: r_pipe.h5 or r_file.h5 is missing"
+fi
+((keep)) && echo "pipeline_scale: kept $work" >&2
+exit 0
