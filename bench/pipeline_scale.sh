@@ -18,11 +18,11 @@
 # Usage: bench/pipeline_scale.sh [--grantraj build/tools/grantraj] [--threads 2]
 #          [--work DIR] [--keep] [--long] [--no-compare] [--read-positions BIN]
 # The default work dir is a new one under $TMPDIR, removed at the end unless --keep;
-# a --work DIR is never removed. Needs /usr/bin/time (apt package `time`) and ~21 GB of
-# disk at 2001 frames (today each of the eight file-chain documents is a full copy).
-# Today's pipe chain holds each stage's whole document in memory (~20 GB RSS in all at
-# 2001 frames): the script raises its own oom_score_adj, so that the kernel kills this
-# chain first, not other work on the machine.
+# a --work DIR is never removed. Needs /usr/bin/time (apt package `time`) and about 5 GB
+# of disk at 2001 frames (run.h5, u.h5, the pipe's spools and r_pipe.h5; the other
+# documents are kilobytes of results plus links). A binary that holds piped documents
+# in memory (before the spool) needs ~21 GB at once: the script raises its own
+# oom_score_adj so that the kernel kills this chain first, not other work.
 set -euo pipefail
 
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -183,36 +183,44 @@ msd_wall=$(wall_of f_msd)
 awk -v p="$pipe_wall" -v f="$file_wall" -v m="$msd_wall" -v r="$read_s" -v how="$read_how" 'BEGIN{
   printf "- pipe-chain wall / file-chain wall: %.2f\n", p / f
   printf "- msd-tensor wall / displacement read: %.2f (read by %s)\n", m / r, how }'
-echo "- analysis output growth (output - input) as % of the input, and output as % of input:"
+# What an analysis output writes against the document it carries: the input file and
+# every file that one refers to (a derived output is its results plus links).
+doc_size() { /usr/bin/python3 - "$1" <<'EOF'
+import os, sys, h5py
+def refs(path, seen):
+    path = os.path.normpath(path)
+    if path in seen or not os.path.exists(path):
+        return
+    seen.add(path)
+    def walk(g):
+        for name in g:
+            link = g.get(name, getlink=True)
+            if isinstance(link, h5py.ExternalLink):
+                refs(os.path.join(os.path.dirname(path), link.filename), seen)
+            elif isinstance(link, h5py.HardLink) and isinstance(g[name], h5py.Group):
+                walk(g[name])
+    with h5py.File(path, "r") as f:
+        walk(f)
+seen = set()
+refs(sys.argv[1], seen)
+print(sum(os.path.getsize(p) for p in seen))
+EOF
+}
+echo "- each analysis output against the document it carries (its input and the files that refers to):"
 for s in "vpdf u.h5 v.h5" "msd-tensor v.h5 r_file.h5" "ktcompare r_file.h5 k.h5" "spectrum k.h5 s.h5" \
          "integral-length s.h5 i.h5" "q6 i.h5 q.h5"; do
   set -- $s
   [[ -f $2 && -f $3 ]] || { echo "  - $1: missing"; continue; }
-  awk -v n="$1" -v i="$(size_of "$2")" -v o="$(size_of "$3")" \
-    'BEGIN{printf "  - %s: +%d bytes (%.4f %%); output %.2f %% of input\n", n, o - i, 100 * (o - i) / i, 100 * o / i}'
+  awk -v n="$1" -v i="$(doc_size "$2")" -v o="$(size_of "$3")" \
+    'BEGIN{printf "  - %s: %d bytes written, %.4f %% of the %d bytes carried\n", n, o, 100 * o / i, i}'
 done
 ((generated)) && echo "- generate: $(tail -1 generate.err)"
 awk '/Command terminated by signal/ {print "- " FILENAME ": " $0}' ./*.time || true
 
 # 6. The observables of both chains, compared exactly (bytes, shape, dtype).
 if ((compare)) && [[ -f r_pipe.h5 && -f r_file.h5 ]]; then
-  /usr/bin/python3 - <<'EOF'
-import h5py
-def datasets(f):
-    out = {}
-    f["/observables"].visititems(lambda k, o: out.__setitem__(k, o) if isinstance(o, h5py.Dataset) else None)
-    return out
-with h5py.File("r_pipe.h5", "r") as a, h5py.File("r_file.h5", "r") as b:
-    da, db = datasets(a), datasets(b)
-    diff = sorted(set(da) ^ set(db))
-    for k in sorted(set(da) & set(db)):
-        x, y = da[k][()], db[k][()]
-        if getattr(x, "shape", None) != getattr(y, "shape", None) or da[k].dtype != db[k].dtype or \
-           (x.tobytes() if hasattr(x, "tobytes") else x) != (y.tobytes() if hasattr(y, "tobytes") else y):
-            diff.append(k)
-    print("- /observables: %d datasets compared (pipe vs file), %d differ%s"
-          % (len(set(da) & set(db)), len(diff), (": " + ", ".join(diff)) if diff else ""))
-EOF
+  # Every /observables dataset, links followed (h5py's visititems does not follow them).
+  echo "- /observables, pipe vs file chain: $(/usr/bin/python3 "$repo/tests/cli/compare_observables.py" r_pipe.h5 r_file.h5 --prefix /observables | tail -1)"
 elif ((compare)); then
   echo "- /observables not compared: r_pipe.h5 or r_file.h5 is missing"
 fi

@@ -37,7 +37,7 @@ TensorFFT::TensorFFT(size_t frames) : t_(frames), m_(fft_size(2 * std::max<size_
   backward_ = fftw_plan_dft_c2r_1d(m, cross_, out_, FFTW_ESTIMATE);
   centered_.resize(3 * t_);
   spec_sum_.assign(6 * (m_ / 2 + 1), 0.0);
-  q_sum_.assign(6 * t_, 0.0);
+  r_sum_.assign(6 * t_, 0.0);
 }
 
 TensorFFT::~TensorFFT() {
@@ -68,16 +68,12 @@ void TensorFFT::accumulate(const double* series) {
     const fftw_complex* B = spec_[b];
     double* S = &spec_sum_[c * half];
     for (size_t j = 0; j < half; ++j) S[j] += 2.0 * (A[j][0] * B[j][0] + A[j][1] * B[j][1]);
+    // Q(m) is linear in the products x_k y_k: sum them over particles (a vector loop)
+    // and run Q's serial recursion once, in finish.
     const double* x = &centered_[static_cast<size_t>(a) * t];
     const double* y = &centered_[static_cast<size_t>(b) * t];
-    double* Q = &q_sum_[c * t];
-    double q = 0;
-    for (size_t k = 0; k < t; ++k) q += x[k] * y[k];
-    q *= 2;
-    for (size_t m = 0; m < t; ++m) {
-      if (m > 0) q -= x[m - 1] * y[m - 1] + x[t - m] * y[t - m];
-      Q[m] += q;
-    }
+    double* R = &r_sum_[c * t];
+    for (size_t k = 0; k < t; ++k) R[k] += x[k] * y[k];
   }
   ++pending_;
 }
@@ -92,10 +88,19 @@ void TensorFFT::finish(double* acc) {
       cross_[j][1] = 0.0;
     }
     fftw_execute_dft_c2r(backward_, cross_, out_);
-    for (size_t m = 0; m < t; ++m) acc[m * 6 + c] += (q_sum_[c * t + m] - out_[m] * inv_m) / static_cast<double>(t - m);
+    // Q(m) = sum over k < t - m of (x_{k+m} y_{k+m} + x_k y_k) = 2 sum_k r_k minus the
+    // first m and the last m products.
+    const double* r = &r_sum_[c * t];
+    double q = 0;
+    for (size_t k = 0; k < t; ++k) q += r[k];
+    q *= 2;
+    for (size_t m = 0; m < t; ++m) {
+      if (m > 0) q -= r[m - 1] + r[t - m];
+      acc[m * 6 + c] += (q - out_[m] * inv_m) / static_cast<double>(t - m);
+    }
   }
   std::fill(spec_sum_.begin(), spec_sum_.end(), 0.0);
-  std::fill(q_sum_.begin(), q_sum_.end(), 0.0);
+  std::fill(r_sum_.begin(), r_sum_.end(), 0.0);
   pending_ = 0;
 }
 
@@ -148,7 +153,6 @@ std::vector<Result> compute_groups(size_t frames, size_t particles,
     std::vector<std::vector<std::vector<std::vector<double>>>> partial_blocks(static_cast<size_t>(threads));
 #pragma omp parallel num_threads(threads)
     {
-      std::vector<double> series(frames * 3);
       std::vector<std::vector<double>> acc(ngroups, std::vector<double>(frames * 6, 0.0));
       std::vector<std::vector<std::vector<double>>> bacc(
           ngroups, std::vector<std::vector<double>>(nb, std::vector<double>(block_frames * 6, 0.0)));
@@ -165,19 +169,31 @@ std::vector<Result> compute_groups(size_t frames, size_t particles,
         if (!bfft[g][b]) bfft[g][b] = std::make_unique<TensorFFT>(block_frames);
         return *bfft[g][b];
       };
+      // Particles in tiles: a particle's frames lie np*24 bytes apart in the block, so
+      // gathering one particle alone misses the cache on every frame; a tile of kTile
+      // shares each frame's lines.
+      constexpr size_t kTile = 8;
+      std::vector<double> tile(kTile * frames * 3);
 #pragma omp for schedule(static)
-      for (size_t i = 0; i < np; ++i) {
-        const int g = group[p0 + i];
-        if (g < 0) continue;
-        const size_t gi = static_cast<size_t>(g);
-        for (size_t k = 0; k < frames; ++k)
-          for (int d = 0; d < 3; ++d) series[3 * k + d] = buf[(k * np + i) * 3 + d];
-        if (opt.direct) add_direct(series.data(), frames, acc[gi].data());
-        else whole(gi).accumulate(series.data());
-        for (size_t b = 0; b < nb; ++b) {
-          const double* seg = &series[3 * b * block_frames];
-          if (opt.direct) add_direct(seg, block_frames, bacc[gi][b].data());
-          else block(gi, b).accumulate(seg);
+      for (size_t i0 = 0; i0 < np; i0 += kTile) {
+        const size_t nt = std::min(kTile, np - i0);
+        for (size_t k = 0; k < frames; ++k) {
+          const double* row = &buf[(k * np + i0) * 3];
+          for (size_t j = 0; j < nt; ++j)
+            for (size_t d = 0; d < 3; ++d) tile[(j * frames + k) * 3 + d] = row[j * 3 + d];
+        }
+        for (size_t j = 0; j < nt; ++j) {
+          const int g = group[p0 + i0 + j];
+          if (g < 0) continue;
+          const size_t gi = static_cast<size_t>(g);
+          const double* series = &tile[j * frames * 3];
+          if (opt.direct) add_direct(series, frames, acc[gi].data());
+          else whole(gi).accumulate(series);
+          for (size_t b = 0; b < nb; ++b) {
+            const double* seg = &series[3 * b * block_frames];
+            if (opt.direct) add_direct(seg, block_frames, bacc[gi][b].data());
+            else block(gi, b).accumulate(seg);
+          }
         }
       }
       for (size_t g = 0; g < ngroups; ++g) {

@@ -52,7 +52,7 @@ class TensorFFT {
   fftw_plan forward_, backward_;
   std::vector<double> centered_;
   std::vector<double> spec_sum_;  //!< [6][M/2+1] summed 2 Re(conj(A) B)
-  std::vector<double> q_sum_;     //!< [6][T] summed Q_ab(m)
+  std::vector<double> r_sum_;     //!< [6][T] summed x_k y_k (Q_ab(m) is formed from it in finish)
   size_t pending_ = 0;
 };
 
