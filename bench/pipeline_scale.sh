@@ -212,7 +212,7 @@ for s in "vpdf u.h5 v.h5" "msd-tensor v.h5 r_file.h5" "ktcompare r_file.h5 k.h5"
   set -- $s
   [[ -f $2 && -f $3 ]] || { echo "  - $1: missing"; continue; }
   awk -v n="$1" -v i="$(doc_size "$2")" -v o="$(size_of "$3")" \
-    'BEGIN{printf "  - %s: %d bytes written, %.4f %% of the %d bytes carried\n", n, o, 100 * o / i, i}'
+    'BEGIN{printf "  - %s: %.0f bytes written, %.4f %% of the %.0f bytes carried\n", n, o, 100 * o / i, i}'
 done
 ((generated)) && echo "- generate: $(tail -1 generate.err)"
 awk '/Command terminated by signal/ {print "- " FILENAME ": " $0}' ./*.time || true
