@@ -4,8 +4,8 @@ external link, a virtual dataset (VDS), or a plain copy (what io::copy_contents 
 
 Writes a source document with /particles/all/position/{value,step,time} in the layout of
 docs/file-format.md (value chunked frames x particles x 3 by io::default_chunking:
-particles = min(N, 4096), frames = clamp(1 MiB / (particles * 24 B), 1, 256), that is
-10 x 4096 x 3 for N = 8623; extendible in T; fill time never) and a few small members
+particles = ceil(N / ceil(N / 4096)), frames = clamp(1 MiB / (particles * 24 B), 1, 256),
+that is 15 x 2875 x 3 for N = 8623; extendible in T; fill time never) and a few small members
 (id, species, diameter, mass, box edges, strain, an observable). Then, for each way,
 builds a referencing document that copies the small members and references the position
 element:
@@ -32,9 +32,8 @@ shortens the source by one frame (as if it were replaced by another run).
 
 Usage: bench/carry_reference.py [--frames 2001] [--particles 8623] [--dir DIR]
          [--repeat 3] [--chain 8] [--block 1078]
-At full size it writes ~593 MB (source) + ~593 MB (copy) under DIR (default: a temp dir,
-removed afterwards): 414 MB of positions take 593 MB because the last column of chunks
-(431 of 4096 particles) is stored whole.
+At full size it writes ~415 MB (source) + ~415 MB (copy) under DIR (default: a temp dir,
+removed afterwards).
 """
 import argparse
 import os
@@ -51,7 +50,8 @@ EL = "/particles/all/position"
 
 def chunking(n):
     """io::default_chunking (libgrantraj/src/io/h5md.cpp)."""
-    p = max(1, min(n, 4096))
+    slices = (max(n, 1) + 4095) // 4096
+    p = max(1, -(-n // slices))
     return max(1, min((1 << 20) // (p * 3 * 8), 256)), p
 
 
