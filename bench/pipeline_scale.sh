@@ -3,7 +3,9 @@
 #
 # 1. Builds the trajectory: datasets/scenes/phi0.57_en0.7.toml with shear_rate = 5e-3,
 #    prep_strain = 0.5, prod_strain = 20, snapshot_every = 100: 2001 frames x 8623 grains,
-#    ~1.48 GB (--long: prod_strain = 200, 20001 frames, ~15 GB). A run.h5 already in
+#    ~1.04 GB. --long: 20001 frames, ~10 GB, the cheap way (prod_strain = 2 with a frame
+#    every step: 20000 steps, 4 minutes on one core); --long-strain: prod_strain = 200
+#    at a frame every 100 steps (2 million steps, hours). A run.h5 already in
 #    --work made from the same scene is reused.
 # 2. The pipe chain  unshear run.h5 | vpdf | msd-tensor -o r_pipe.h5, each stage under
 #    /usr/bin/time -v, and the chain's wall time.
@@ -16,7 +18,7 @@
 # 6. Checks that every dataset under /observables is the same in r_pipe.h5 and r_file.h5.
 #
 # Usage: bench/pipeline_scale.sh [--grantraj build/tools/grantraj] [--threads 2]
-#          [--work DIR] [--keep] [--long] [--no-compare] [--read-positions BIN]
+#          [--work DIR] [--keep] [--long | --long-strain] [--no-compare] [--read-positions BIN]
 # The default work dir is a new one under $TMPDIR, removed at the end unless --keep;
 # a --work DIR is never removed. Needs /usr/bin/time (apt package `time`) and about 5 GB
 # of disk at 2001 frames (run.h5, u.h5, the pipe's spools and r_pipe.h5; the other
@@ -28,14 +30,15 @@ set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 grantraj=$repo/build/tools/grantraj
 readpos=$repo/build-bench/bench/bench_read_positions
-threads=2 work= keep=0 compare=1 prod=20
+threads=2 work= keep=0 compare=1 prod=20 every=100
 while (($#)); do
   case $1 in
     --grantraj) grantraj=$2; shift ;;
     --threads) threads=$2; shift ;;
     --work) work=$2; shift ;;
     --keep) keep=1 ;;
-    --long) prod=200 ;;
+    --long) prod=2 every=1 ;;
+    --long-strain) prod=200 ;;
     --no-compare) compare=0 ;;
     --read-positions) readpos=$2; shift ;;
     --prod-strain) prod=$2; shift ;;  # for testing: a short run (e.g. 2: 201 frames)
@@ -75,9 +78,9 @@ size_of() { [[ -f $1 ]] && stat -c %s "$1" || echo -; }
 
 # 1. The scene and the trajectory.
 sed -e 's/^shear_rate = .*/shear_rate = 5e-3/' -e 's/^prep_strain = .*/prep_strain = 0.5/' \
-    -e "s/^prod_strain = .*/prod_strain = $prod/" -e 's/^snapshot_every = .*/snapshot_every = 100/' \
+    -e "s/^prod_strain = .*/prod_strain = $prod/" -e "s/^snapshot_every = .*/snapshot_every = $every/" \
     "$repo/datasets/scenes/phi0.57_en0.7.toml" > scene.toml.new
-for kv in "shear_rate = 5e-3" "prep_strain = 0.5" "prod_strain = $prod" "snapshot_every = 100"; do
+for kv in "shear_rate = 5e-3" "prep_strain = 0.5" "prod_strain = $prod" "snapshot_every = $every"; do
   grep -qx "$kv" scene.toml.new || { echo "pipeline_scale: the scene has no line '${kv%% =*} = ...'" >&2; exit 1; }
 done
 if [[ -f run.h5 && -f scene.toml ]] && cmp -s scene.toml scene.toml.new; then
