@@ -133,7 +133,7 @@ TEST(H5mdLayout, SameContentGivesSameBytes) {
   for (const char* name : {"a.h5", "b.h5"}) {
     auto out = io::OutputDocument::create((dir / name).string());
     write_traj(out.file(), 4, 3);
-    append_provenance(out.file(), {"test", "0", "rev", "grantraj test", "none"});
+    append_provenance(out.file(), {"test", "0", "rev", "grantraj test", "none", {}});
     out.commit();
   }
   EXPECT_EQ(slurp(dir / "a.h5"), slurp(dir / "b.h5"));
@@ -248,8 +248,8 @@ TEST(Provenance, AppendsInOrderAndQuotes) {
   const char* argv[] = {"import-lammps", "my dump.gz", "-o", "x.h5"};
   const std::string cmd = quote_command_line(4, argv);
   EXPECT_EQ(cmd, "import-lammps 'my dump.gz' -o x.h5");
-  append_provenance(out.file(), {"a", "1", "r1", cmd, "in1"});
-  append_provenance(out.file(), {"b", "1", "r1", "b", "in2"});
+  append_provenance(out.file(), {"a", "1", "r1", cmd, "in1", {}});
+  append_provenance(out.file(), {"b", "1", "r1", "b", "in2", {}});
   const auto recs = read_provenance(out.file());
   ASSERT_EQ(recs.size(), 2u);
   EXPECT_EQ(recs[0].command_line, cmd);

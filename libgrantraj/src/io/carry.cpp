@@ -6,8 +6,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 
 #include "grantraj/error.hpp"
 #include "grantraj/io/links.hpp"
@@ -70,19 +68,10 @@ struct LinkPlan {
 
 void link_member(hid_t from, hid_t to, const std::string& path, const LinkPlan& plan) {
   std::string file = plan.source, object = path;
-  H5L_info_t li;
-  if (H5Lget_info(from, path.c_str(), &li, h5::link_access()) >= 0 && li.type == H5L_TYPE_EXTERNAL) {
+  if (const auto l = read_external_link(from, path, plan.in_dir)) {
     // Already a reference: point at its file directly, not through the input.
-    std::vector<char> val(li.u.val_size);
-    const char *f = nullptr, *o = nullptr;
-    unsigned flags = 0;
-    if (H5Lget_val(from, path.c_str(), val.data(), val.size(), H5P_DEFAULT) < 0 ||
-        H5Lunpack_elink_val(val.data(), val.size(), &flags, &f, &o) < 0)
-      throw DataError("cannot read the link", h5::path_of(from) + path);
-    const std::filesystem::path target(f);
-    const std::string here = target.is_absolute() ? target.string() : (std::filesystem::path(plan.in_dir) / target).string();
-    file = link_target_name(here, plan.out_dir);
-    object = o;
+    file = link_target_name(l->resolved, plan.out_dir);
+    object = l->object;
   }
   if (H5Lcreate_external(file.c_str(), object.c_str(), to, path.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
     throw DataError("cannot link " + file + ":" + object, h5::path_of(to) + path);
@@ -114,8 +103,7 @@ void check_room_for_copy(const InputDocument& in, const OutputDocument& out) {
     need += static_cast<double>(H5Dget_storage_size(d));
   }
   need = need * 1.01 + (1 << 20);  // metadata
-  const std::string dir = out.to_stdout() ? (std::getenv("TMPDIR") && *std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp")
-                                           : out.directory();
+  const std::string dir = out.to_stdout() ? spool_directory() : out.directory();
   struct statvfs fs {};
   struct rlimit lim {};
   auto refuse = [&](const char* reason) {

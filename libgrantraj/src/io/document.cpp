@@ -72,6 +72,19 @@ void write_all(int fd, const char* data, size_t n, const std::string& where) {
   }
 }
 
+//! The directory a path lies in ("." for a bare name).
+fs::path directory_of(const std::string& path) {
+  const fs::path p(path);
+  return p.has_parent_path() ? p.parent_path() : fs::path(".");
+}
+
+//! `.NAME.KIND-PID` beside `target`: a file of this process's that becomes the target.
+std::string beside(const std::string& target, const std::string& kind) {
+  return (directory_of(target) / ("." + fs::path(target).filename().string() + "." + kind + "-" +
+                                  std::to_string(::getpid())))
+      .string();
+}
+
 std::string& spool_target() {
   static std::string target;
   return target;
@@ -79,9 +92,7 @@ std::string& spool_target() {
 
 //! `.NAME.spool-PID` beside the output `target`, kept until it becomes the output.
 int make_named_spool(const std::string& target, std::string& name) {
-  const fs::path t(target);
-  const fs::path dir = t.has_parent_path() ? t.parent_path() : fs::path(".");
-  name = (dir / ("." + t.filename().string() + ".spool-" + std::to_string(::getpid()))).string();
+  name = beside(target, "spool");
   const int fd = ::open(name.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0) throw os_error("cannot create a spool for the piped document", name);
   return fd;
@@ -89,8 +100,7 @@ int make_named_spool(const std::string& target, std::string& name) {
 
 //! A new file in $TMPDIR (default /tmp) that the caller unlinks once HDF5 has opened it.
 int make_spool(std::string& name) {
-  const char* dir = std::getenv("TMPDIR");
-  name = (fs::path(dir && *dir ? dir : "/tmp") / "grantraj-spool-XXXXXX").string();
+  name = (fs::path(spool_directory()) / "grantraj-spool-XXXXXX").string();
   const int fd = ::mkstemp(name.data());
   if (fd < 0) throw os_error("cannot create a spool for the piped document (set TMPDIR to a writable directory)", name);
   return fd;
@@ -172,6 +182,11 @@ OpenFile::~OpenFile() {
   if (!spool_name.empty()) ::unlink(spool_name.c_str());
 }
 
+std::string spool_directory() {
+  const char* dir = std::getenv("TMPDIR");
+  return dir && *dir ? dir : "/tmp";
+}
+
 void spool_inputs_beside(const std::string& output) { spool_target() = output == "-" ? "" : output; }
 
 void write_all_stdout(const char* data, size_t n) { write_all(1, data, n, "stdout"); }
@@ -226,9 +241,7 @@ std::string InputDocument::identity() const {
 }
 
 std::string InputDocument::directory() const {
-  if (path_.empty()) return {};
-  const fs::path p(path_);
-  return p.has_parent_path() ? p.parent_path().string() : std::string(".");
+  return path_.empty() ? std::string() : directory_of(path_).string();
 }
 
 void OutputDocument::start_target(const std::string& path) {
@@ -240,10 +253,9 @@ void OutputDocument::start_target(const std::string& path) {
     return;
   }
   name_ = target_ = path;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const fs::path dir = directory_of(path);
   if (!fs::is_directory(dir)) throw DataError("output directory does not exist", dir.string());
-  temp_ = (dir / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()))).string();
+  temp_ = beside(path, "tmp");
 }
 
 OutputDocument OutputDocument::create(const std::string& path) {
@@ -294,9 +306,7 @@ OutputDocument::~OutputDocument() {
 }
 
 std::string OutputDocument::directory() const {
-  if (to_stdout_) return {};
-  const fs::path p(target_);
-  return p.has_parent_path() ? p.parent_path().string() : std::string(".");
+  return to_stdout_ ? std::string() : directory_of(target_).string();
 }
 
 void OutputDocument::commit() {
@@ -305,8 +315,7 @@ void OutputDocument::commit() {
   if (H5Fflush(file(), H5F_SCOPE_GLOBAL) < 0) throw h5::write_error("cannot write the document", name_);
   if (H5Fclose(open_->file.release()) < 0) throw h5::write_error("cannot write the document", name_);
   const int spool = open_->spool_fd;
-  if (spool >= 0 && !to_stdout_ && !open_->spool_name.empty() &&
-      fs::path(open_->spool_name).parent_path() == fs::path(temp_).parent_path()) {
+  if (spool >= 0 && !to_stdout_ && open_->spool_name == beside(target_, "spool")) {
     temp_ = open_->spool_name;  // already beside the target: renamed, not copied
     open_->spool_name.clear();
   } else if (spool >= 0 && to_stdout_) {

@@ -11,6 +11,21 @@ namespace grantraj::io {
 
 namespace fs = std::filesystem;
 
+std::optional<ExternalLink> read_external_link(hid_t loc, const std::string& path, const std::string& dir) {
+  H5L_info_t info;
+  if (H5Lget_info(loc, path.c_str(), &info, h5::link_access()) < 0 || info.type != H5L_TYPE_EXTERNAL) return {};
+  std::vector<char> val(info.u.val_size);
+  const char* file = nullptr;
+  const char* object = nullptr;
+  unsigned flags = 0;
+  if (H5Lget_val(loc, path.c_str(), val.data(), val.size(), H5P_DEFAULT) < 0 ||
+      H5Lunpack_elink_val(val.data(), val.size(), &flags, &file, &object) < 0)
+    throw DataError("cannot read the link", h5::path_of(loc) + path);
+  ExternalLink l{path, file, object, file};
+  if (!fs::path(l.file).is_absolute() && !dir.empty()) l.resolved = (fs::path(dir) / l.file).lexically_normal().string();
+  return l;
+}
+
 namespace {
 struct Walk {
   std::string dir;
@@ -20,16 +35,10 @@ struct Walk {
 herr_t collect_link(hid_t group, const char* name, const H5L_info_t* info, void* data) {
   if (info->type != H5L_TYPE_EXTERNAL) return 0;
   auto& walk = *static_cast<Walk*>(data);
-  std::vector<char> val(info->u.val_size);
-  const char* file = nullptr;
-  const char* object = nullptr;
-  unsigned flags = 0;
-  if (H5Lget_val(group, name, val.data(), val.size(), H5P_DEFAULT) < 0 ||
-      H5Lunpack_elink_val(val.data(), val.size(), &flags, &file, &object) < 0)
-    return 0;
-  ExternalLink l{std::string("/") + name, file, object, file};
-  if (!fs::path(l.file).is_absolute() && !walk.dir.empty()) l.resolved = (fs::path(walk.dir) / l.file).lexically_normal().string();
-  walk.links.push_back(std::move(l));
+  try {  // no exception may cross HDF5's C frames: an unreadable link is skipped
+    if (auto l = read_external_link(group, std::string("/") + name, walk.dir)) walk.links.push_back(std::move(*l));
+  } catch (const DataError&) {
+  }
   return 0;
 }
 }  // namespace

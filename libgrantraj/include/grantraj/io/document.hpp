@@ -72,6 +72,9 @@ class OutputDocument {
   bool committed_ = false;
 };
 
+//! Where piped documents are spooled: $TMPDIR, else /tmp.
+std::string spool_directory();
+
 //! A tool about to write `output` (a path) has stdin spooled beside it, so that an
 //! output appended to the spool is renamed into place instead of copied there;
 //! "" or "-": spools go to $TMPDIR, unlinked.

@@ -3,6 +3,7 @@
 // HDF5 resolves a relative link against the directory of the file that holds it, so
 // a link is stored relative to that directory (or absolute in a piped document).
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,10 @@ struct ExternalLink {
   std::string object;       //!< the target object's path in that file
   std::string resolved;     //!< the target file as a path from here (absolute or as given)
 };
+
+//! The link at `path` of `loc` when it is an external link (not followed), else nothing.
+//! `dir` resolves a relative target, as below.
+std::optional<ExternalLink> read_external_link(hid_t loc, const std::string& path, const std::string& dir);
 
 //! The external links of `file`, found through its own groups (not through other
 //! files). `dir` is the directory of the document (for resolving relative targets;
