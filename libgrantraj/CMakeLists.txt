@@ -15,6 +15,8 @@ add_library(grantraj
   src/io/carry.cpp
   src/io/analysis_input.cpp
   src/io/links.cpp
+  src/io/handoff.cpp
+  src/io/temp_names.cpp
   src/shear_flow.cpp
   src/velocity_stats.cpp
   src/kinetic_theory.cpp

@@ -8,6 +8,7 @@
 #include "grantraj/error.hpp"
 #include "grantraj/io/carry.hpp"
 #include "grantraj/io/links.hpp"
+#include "grantraj/io/temp_names.hpp"
 #include "grantraj/version.hpp"
 
 namespace grantraj::cli {
@@ -65,6 +66,7 @@ int Tool::main(int argc, const char* const* argv) {
   int rc = 0;
   try {
     if (writes_document()) io::spool_inputs_beside(common_.output);
+    io::temp_names::remove_on_signal();
     run();
   } catch (const UsageError& e) {
     std::fprintf(stderr, "%s: %s\n", prog.c_str(), e.what());

@@ -10,10 +10,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include "grantraj/error.hpp"
 #include "grantraj/io/links.hpp"
+#include "grantraj/io/temp_names.hpp"
+#include "handoff.hpp"
 
 namespace grantraj::io {
 
@@ -165,6 +168,43 @@ void copy_fd(int from, int to, const std::string& where) {
   }
 }
 
+bool is_pipe(int fd) {
+  struct stat st {};
+  return ::fstat(fd, &st) == 0 && S_ISFIFO(st.st_mode);
+}
+
+//! After a hand-off the spool's name holds the writer's file: this process's descriptor
+//! is moved onto it, with the spool's own permissions.
+int reopen_spool(int old_fd, const std::string& spool, size_t bytes) {
+  struct stat before {}, after {};
+  ::fstat(old_fd, &before);
+  ::close(old_fd);
+  const int fd = ::open(spool.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) throw os_error("cannot open the document handed over by the previous tool", spool);
+  ::fchmod(fd, before.st_mode & 07777);
+  if (::fstat(fd, &after) != 0 || static_cast<size_t>(after.st_size) != bytes)
+    throw DataError("the document handed over by the previous tool has " + std::to_string(after.st_size) +
+                        " bytes, not the " + std::to_string(bytes) + " announced",
+                    spool);
+  return fd;
+}
+
+//! Fills the spool from stdin: by hand-off from a grantraj writer that saw `announce`d
+//! spool, else the bytes themselves. Returns the document's size.
+size_t fill_spool(OpenFile& open, const std::string& spool, bool announce, const std::string& where) {
+  if (!announce) return spool_stdin(open.spool_fd, where);
+  handoff::Announcement marker(spool);
+  std::string head;
+  const std::optional<size_t> handed = handoff::read_record(head);
+  marker.withdraw();
+  if (handed) {
+    open.spool_fd = reopen_spool(open.spool_fd, spool, *handed);
+    return *handed;
+  }
+  write_all(open.spool_fd, head.data(), head.size(), where);
+  return head.size() + spool_stdin(open.spool_fd, where);
+}
+
 //! A regular file redirected into stdin: its path, so it is opened (and referred to) as a file.
 std::string stdin_file_path() {
   struct stat in {}, named {};
@@ -179,7 +219,10 @@ std::string stdin_file_path() {
 OpenFile::~OpenFile() {
   file.reset();
   if (spool_fd >= 0) ::close(spool_fd);
-  if (!spool_name.empty()) ::unlink(spool_name.c_str());
+  if (!spool_name.empty()) {
+    ::unlink(spool_name.c_str());
+    temp_names::remove(spool_name);
+  }
 }
 
 std::string spool_directory() {
@@ -200,16 +243,22 @@ InputDocument InputDocument::open(const std::string& path) {
     doc.name_ = "stdin";
     std::string spool;
     const bool beside = !spool_target().empty();
+    // A spool keeps its name when it becomes the output (beside it) or when a grantraj
+    // writer may hand its document over onto it (then it can be handed on, too).
+    const bool announce = is_pipe(0) && handoff::enabled();
     doc.open_->spool_fd = beside ? make_named_spool(spool_target(), spool) : make_spool(spool);
-    if (beside) doc.open_->spool_name = spool;
+    if (beside || announce) {
+      doc.open_->spool_name = spool;
+      temp_names::add(spool);
+    }
     struct Unlink {
       const std::string& p;
       bool keep;
       ~Unlink() {
         if (!keep) ::unlink(p.c_str());
       }
-    } unlink_spool{spool, beside};
-    doc.bytes_ = spool_stdin(doc.open_->spool_fd, beside ? spool_target() : spool);
+    } unlink_spool{spool, beside || announce};
+    doc.bytes_ = fill_spool(*doc.open_, spool, announce, beside ? spool_target() : spool);
     if (doc.bytes_ == 0) throw DataError("empty input (expected an HDF5 document)", "stdin");
     if (!fd_has_hdf5_signature(doc.open_->spool_fd)) throw DataError("not an HDF5 document", "stdin");
     // Read-write: the spool is this process's own copy, and a derived output is written
@@ -256,6 +305,7 @@ void OutputDocument::start_target(const std::string& path) {
   const fs::path dir = directory_of(path);
   if (!fs::is_directory(dir)) throw DataError("output directory does not exist", dir.string());
   temp_ = beside(path, "tmp");
+  temp_names::add(temp_);
 }
 
 OutputDocument OutputDocument::create(const std::string& path) {
@@ -268,7 +318,13 @@ OutputDocument OutputDocument::create(const std::string& path) {
     std::string spool;
     doc.open_->spool_fd = make_spool(spool);
     const hid_t id = H5Fcreate(spool.c_str(), H5F_ACC_TRUNC, fcpl, fapl);
-    ::unlink(spool.c_str());
+    // Named while a grantraj reader may take it over (handoff.hpp), else unlinked now.
+    if (id >= 0 && is_pipe(1) && handoff::enabled()) {
+      doc.open_->spool_name = spool;
+      temp_names::add(spool);
+    } else {
+      ::unlink(spool.c_str());
+    }
     if (id < 0) throw DataError("cannot create the spool for stdout", spool);
     doc.open_->file = h5::Handle(id);
     return doc;
@@ -300,7 +356,8 @@ OutputDocument::OutputDocument(OutputDocument&& o) noexcept
 
 OutputDocument::~OutputDocument() {
   if (committed_ || !open_) return;
-  if (open_->spool_fd >= 0) return;  // a spool has no name: nothing is left behind
+  temp_names::remove(temp_);
+  if (open_->spool_fd >= 0) return;  // a spool is removed with its OpenFile
   open_->file.reset();
   if (!temp_.empty()) ::unlink(temp_.c_str());
 }
@@ -316,11 +373,21 @@ void OutputDocument::commit() {
   if (H5Fclose(open_->file.release()) < 0) throw h5::write_error("cannot write the document", name_);
   const int spool = open_->spool_fd;
   if (spool >= 0 && !to_stdout_ && open_->spool_name == beside(target_, "spool")) {
+    temp_names::remove(temp_);
     temp_ = open_->spool_name;  // already beside the target: renamed, not copied
     open_->spool_name.clear();
   } else if (spool >= 0 && to_stdout_) {
-    widen_pipe(1);
-    copy_fd(spool, 1, "stdout");
+    if (const std::string reader = open_->spool_name.empty() ? "" : handoff::reader_spool(); !reader.empty()) {
+      struct stat st {};
+      if (::fstat(spool, &st) != 0) throw os_error("cannot read back the spool", open_->spool_name);
+      handoff::move_document(open_->spool_name, reader);
+      temp_names::remove(open_->spool_name);
+      open_->spool_name.clear();
+      handoff::send_record(static_cast<size_t>(st.st_size));
+    } else {
+      widen_pipe(1);
+      copy_fd(spool, 1, "stdout");
+    }
   } else if (spool >= 0) {
     const int fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
     if (fd < 0) throw os_error("cannot create output file", temp_);
@@ -340,6 +407,7 @@ void OutputDocument::commit() {
     ::unlink(temp_.c_str());
     throw os_error("cannot rename into place", target_);
   }
+  temp_names::remove(temp_);
   temp_.clear();
   committed_ = true;
 }

@@ -1,6 +1,7 @@
 // One HDF5 document per tool input and output. "-" means stdin/stdout: HDF5 needs
-// random access, so a piped document goes through a spool, an unlinked temporary file
-// under $TMPDIR (memory stays bounded whatever its size). Outputs are written to a
+// random access, so a piped document goes through a spool, a temporary file under
+// $TMPDIR (memory stays bounded whatever its size); between two grantraj tools the
+// spool itself is handed over (src/io/handoff.hpp). Outputs are written to a
 // temporary file beside the target and renamed only on commit(), so a failure never
 // leaves a half-written file.
 #pragma once
@@ -15,7 +16,7 @@ namespace grantraj::io {
 struct OpenFile {
   h5::Handle file;
   int spool_fd = -1;  //!< a spool's own descriptor
-  std::string spool_name;  //!< a spool beside the output (removed unless it became it)
+  std::string spool_name;  //!< a named spool (removed unless it became the output or was handed on)
   OpenFile() = default;
   OpenFile(const OpenFile&) = delete;
   OpenFile& operator=(const OpenFile&) = delete;
@@ -77,7 +78,7 @@ std::string spool_directory();
 
 //! A tool about to write `output` (a path) has stdin spooled beside it, so that an
 //! output appended to the spool is renamed into place instead of copied there;
-//! "" or "-": spools go to $TMPDIR, unlinked.
+//! "" or "-": spools go to $TMPDIR.
 void spool_inputs_beside(const std::string& output);
 
 //! Writes all bytes to fd 1, checking every write.
