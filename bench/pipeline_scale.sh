@@ -8,7 +8,10 @@
 #    at a frame every 100 steps (2 million steps, hours). A run.h5 already in
 #    --work made from the same scene is reused.
 # 2. The pipe chain  unshear run.h5 | vpdf | msd-tensor -o r_pipe.h5, each stage under
-#    /usr/bin/time -v, and the chain's wall time.
+#    /usr/bin/time -v, and the chain's wall time. With --rounds K, it and step 3's first
+#    three stages run K times, alternating which goes first, each after a sync; the
+#    ratios reported are medians (the disk of a shared VM is noisy: single rounds of
+#    the same chain vary by 2x).
 # 3. The file chain  unshear -> u.h5 -> vpdf -> v.h5 -> msd-tensor -> r_file.h5, then
 #    ktcompare -> k.h5 -> spectrum -> s.h5 -> integral-length -> i.h5 -> q6 --every 20 -> q.h5.
 # 4. The time to read what msd-tensor reads (u.h5's nonaffine_displacement, in msd-tensor's
@@ -19,6 +22,7 @@
 #
 # Usage: bench/pipeline_scale.sh [--grantraj build/tools/grantraj] [--threads 2]
 #          [--work DIR] [--keep] [--long | --long-strain] [--no-compare] [--read-positions BIN]
+#          [--rounds K]
 # The default work dir is a new one under $TMPDIR, removed at the end unless --keep;
 # a --work DIR is never removed. Needs /usr/bin/time (apt package `time`) and about 5 GB
 # of disk at 2001 frames (run.h5, u.h5, the pipe's spools and r_pipe.h5; the other
@@ -30,7 +34,7 @@ set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 grantraj=$repo/build/tools/grantraj
 readpos=$repo/build-bench/bench/bench_read_positions
-threads=2 work= keep=0 compare=1 prod=20 every=100
+threads=2 work= keep=0 compare=1 prod=20 every=100 rounds=1
 while (($#)); do
   case $1 in
     --grantraj) grantraj=$2; shift ;;
@@ -41,6 +45,7 @@ while (($#)); do
     --long-strain) prod=200 ;;
     --no-compare) compare=0 ;;
     --read-positions) readpos=$2; shift ;;
+    --rounds) rounds=$2; shift ;;
     --prod-strain) prod=$2; shift ;;  # for testing: a short run (e.g. 2: 201 frames)
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) echo "pipeline_scale: unknown option $1" >&2; exit 2 ;;
@@ -95,23 +100,23 @@ else
   generated=1
 fi
 
-# 2. The pipe chain. Each stage's exit status is kept: an out-of-memory kill is expected
-# with today's binary and must not stop the rest.
-echo "pipeline_scale: pipe chain ..." >&2
-rm -f r_pipe.h5
-t0=$(now)
-set +e
-run_stage p_unshear "$grantraj" unshear -q --threads "$threads" run.h5 |
-  run_stage p_vpdf "$grantraj" vpdf -q --threads "$threads" |
-  run_stage p_msd "$grantraj" msd-tensor -q --threads "$threads" "${msd_args[@]}" -o r_pipe.h5
-pipe_rc=("${PIPESTATUS[@]}")
-set -e
-pipe_wall=$(since "$t0")
-
-# 3. The file chain.
-echo "pipeline_scale: file chain ..." >&2
+# 2-3. The pipe chain and the file chain, --rounds times, alternating which goes first,
+# each after a sync so that neither inherits the other's dirty pages. The table shows
+# the last round; the ratio is the median over the rounds.
+pipe_chain() {
+  echo "pipeline_scale: pipe chain ..." >&2
+  rm -f r_pipe.h5
+  sync
+  local t0; t0=$(now)
+  set +e
+  run_stage p_unshear "$grantraj" unshear -q --threads "$threads" run.h5 |
+    run_stage p_vpdf "$grantraj" vpdf -q --threads "$threads" |
+    run_stage p_msd "$grantraj" msd-tensor -q --threads "$threads" "${msd_args[@]}" -o r_pipe.h5
+  pipe_rc=("${PIPESTATUS[@]}")
+  set -e
+  pipe_wall=$(since "$t0")
+}
 declare -A rc
-t0=$(now)
 file_stage() {  # NAME TOOL INPUT OUTPUT [ARGS...]
   local name=$1 tool=$2 in=$3 out=$4; shift 4
   rm -f "$out"
@@ -120,10 +125,25 @@ file_stage() {  # NAME TOOL INPUT OUTPUT [ARGS...]
   rc[$name]=$?
   set -e
 }
-file_stage f_unshear unshear run.h5 u.h5
-file_stage f_vpdf vpdf u.h5 v.h5
-file_stage f_msd msd-tensor v.h5 r_file.h5 "${msd_args[@]}"
-file_wall=$(since "$t0")
+file_chain() {
+  echo "pipeline_scale: file chain ..." >&2
+  rm -f u.h5 v.h5 r_file.h5
+  sync
+  local t0; t0=$(now)
+  file_stage f_unshear unshear run.h5 u.h5
+  file_stage f_vpdf vpdf u.h5 v.h5
+  file_stage f_msd msd-tensor v.h5 r_file.h5 "${msd_args[@]}"
+  file_wall=$(since "$t0")
+}
+ratios=() rounds_text=() msd_walls=()
+median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END{print (NR % 2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
+for ((round = 1; round <= rounds; ++round)); do
+  if ((round % 2)); then pipe_chain; file_chain; else file_chain; pipe_chain; fi
+  ratios+=("$(awk -v p="$pipe_wall" -v f="$file_wall" 'BEGIN{printf "%.3f", p / f}')")
+  rounds_text+=("$(printf '%.2f/%.2f' "$pipe_wall" "$file_wall")")
+  msd_walls+=("$(wall_of f_msd)")
+done
+ratio_median=$(median "${ratios[@]}")
 file_stage ktcompare ktcompare r_file.h5 k.h5
 file_stage spectrum spectrum k.h5 s.h5
 file_stage integral integral-length s.h5 i.h5
@@ -182,10 +202,10 @@ row integral "file: integral-length" s.h5 i.h5 "${rc[integral]}"
 row q6 "file: q6 --every 20" i.h5 q.h5 "${rc[q6]}"
 echo "| read msd-tensor's input (u.h5 displacements) | - | - | $(printf %.2f "$read_s") | - | - | - |"
 echo
-msd_wall=$(wall_of f_msd)
-awk -v p="$pipe_wall" -v f="$file_wall" -v m="$msd_wall" -v r="$read_s" -v how="$read_how" 'BEGIN{
-  printf "- pipe-chain wall / file-chain wall: %.2f\n", p / f
-  printf "- msd-tensor wall / displacement read: %.2f (read by %s)\n", m / r, how }'
+msd_wall=$(median "${msd_walls[@]}")
+echo "- pipe-chain wall / file-chain wall: median $(printf %.2f "$ratio_median") over $rounds round(s) (pipe/file s: ${rounds_text[*]})"
+awk -v m="$msd_wall" -v r="$read_s" -v how="$read_how" -v k="$rounds" -v all="${msd_walls[*]}" 'BEGIN{
+  printf "- msd-tensor wall / displacement read: %.2f (median wall %.2f s over %d round(s): %s; read %.2f s by %s)\n", m / r, m, k, all, r, how }'
 # What an analysis output writes against the document it carries: the input file and
 # every file that one refers to (a derived output is its results plus links).
 doc_size() { /usr/bin/python3 - "$1" <<'EOF'

@@ -3,20 +3,21 @@
 //
 // Default mode: reads a whole [T][N][3] element (by default
 // /particles/all/nonaffine_displacement) through io::TrajectoryReader::read_particles, in
-// particle blocks sized by the same rule and --memory budget as msd::compute
-// (msd.cpp: P = clamp(memory / (T * 24 B), 1, N)), into one block buffer. --alloc picks
-// the buffer:
-//   vector  std::vector<double>(P*T*3), zeroed, as msd::compute allocates it (default);
+// particle blocks of P = clamp(memory / (T * 24 B), 1, N) into one block buffer (at the
+// default 512M, all 8623 grains of the paper's scene in one block: the fastest read).
+// --alloc picks the buffer:
+//   vector  std::vector<double>(P*T*3), zeroed before the clock starts (default);
 //   uninit  new double[] without zeroing: the page faults move into the read;
-//   huge    2 MiB-aligned and madvise(MADV_HUGEPAGE), not zeroed: 2 MiB faults.
+//   huge    2 MiB-aligned and madvise(MADV_HUGEPAGE), not zeroed (msd::compute's kind):
+//           2 MiB faults.
 // --passes K reads everything K times into the same buffer and reports the last pass
 // (K = 2: the cost once the buffer's pages exist). The sum of the squared values is
 // printed, so the read cannot be optimised away and can be checked against h5py.
 //
 // --msd: instead runs msd::compute itself (FFT, or --direct; msd-tensor's defaults: 8
-// blocks, --memory, --threads) with a read callback that times itself, and splits its
-// wall time into alloc (before the first read: the zeroed block buffer), read, and
-// compute (the rest: FFTs and sums).
+// blocks, --memory, --threads, blocks of whole chunks) with a read callback that times
+// itself. msd::compute reads the next particle block while it analyses one, so "read"
+// (all reads) overlaps "compute" (the wall time after the first read).
 //
 // --carry OUT: then also times what msd-tensor does after computing:
 // io::OutputDocument::create + io::copy_contents (the carry-forward copy of every
@@ -111,7 +112,7 @@ int main(int argc, char** argv) {
   app.add_option("FILE", path, "H5MD document (the output of grantraj unshear)")->required();
   app.add_option("--field", field, "element under /particles/all")->capture_default_str();
   app.add_option("--memory", memory, "budget for one particle block, as msd-tensor --memory")->capture_default_str();
-  app.add_option("--alloc", alloc, "block buffer: vector (zeroed, as msd::compute), uninit, huge")->capture_default_str();
+  app.add_option("--alloc", alloc, "block buffer: vector (zeroed first), uninit, huge")->capture_default_str();
   app.add_option("--passes", passes, "read everything this many times into the same buffer; the last is reported")
       ->check(CLI::PositiveNumber);
   app.add_flag("--msd", run_msd, "time msd::compute's phases instead (alloc, read, compute)");
@@ -137,7 +138,8 @@ int main(int argc, char** argv) {
       opt.direct = direct;
       opt.memory_bytes = budget;
       opt.threads = threads;
-      double first = -1;
+      opt.particle_grain = tr.particle_chunk(field);
+      double first = -1, first_end = -1;
       const double c0 = wall();
       const msd::Result r = msd::compute(
           t, n,
@@ -146,12 +148,13 @@ int main(int argc, char** argv) {
             if (first < 0) first = a;
             tr.read_particles(field, p0, p1, o);
             t_read += wall() - a;
+            if (first_end < 0) first_end = wall();
             ++blocks;
           },
           opt);
       const double c1 = wall();
       t_alloc = first - c0;
-      t_compute = (c1 - c0) - t_alloc - t_read;
+      t_compute = c1 - first_end;
       for (size_t m = 0; m < t; ++m) sum += r.full[m * 6] + r.full[m * 6 + 1] + r.full[m * 6 + 2];
       extra = ", \"threads\": " + std::to_string(threads > 0 ? threads : omp_get_max_threads());
     } else {

@@ -70,7 +70,8 @@ Example:
     app.add_flag("--direct", direct_, "O(T^2) direct sum instead of FFT (for checking)");
     app.add_option("--diameter-bins", diameter_bins_, "also D per bin of K equal-width diameter bins")
         ->check(CLI::Range(1, 100));
-    app.add_option("--memory", memory_, "memory for one block of particles, e.g. 512M, 2G")->capture_default_str();
+    app.add_option("--memory", memory_, "memory for the particle blocks (two: one read while one is analysed), e.g. 512M, 2G")
+        ->capture_default_str();
   }
   void run() override {
     const size_t budget = parse_bytes(memory_);
@@ -92,6 +93,7 @@ Example:
     opt.blocks = blocks_;
     opt.direct = direct_;
     opt.memory_bytes = budget;
+    opt.particle_grain = tr.particle_chunk(field_);
     opt.threads = common_.threads;
     Progress progress("msd-tensor");
     const msd::Result r = msd::compute(

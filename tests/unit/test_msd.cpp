@@ -148,8 +148,9 @@ TEST(MsdFFT, EqualsTheDirectSum) {
       EXPECT_LT(max_rel_diff(fft, direct), 1e-10) << "T = " << t << " offset " << offset;
     }
   }
-  EXPECT_EQ(msd::fft_size(73), 75u);
-  EXPECT_EQ(msd::fft_size(2 * 37 - 1), 75u);
+  EXPECT_EQ(msd::fft_size(73), 81u);
+  EXPECT_EQ(msd::fft_size(2 * 2001 - 1), 4096u);
+  EXPECT_EQ(msd::fft_size(2 * 250 - 1), 512u);
 }
 
 TEST(Diffusion, RecoversAKnownTensorInAFlippingBox) {

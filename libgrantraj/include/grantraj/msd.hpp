@@ -19,7 +19,8 @@ namespace grantraj::msd {
 //! The six independent components, in this order.
 inline constexpr std::array<std::array<int, 2>, 6> kPairs = {{{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}}};
 
-//! Smallest M >= n of the form 2^a 3^b 5^c 7^d (FFTW's fast sizes).
+//! Smallest M >= n of the form 2^a 3^b: FFTW's fastest sizes (at T = 2001 and its
+//! 250-frame blocks, 4096 and 512 points ran 5-25 % faster than 4032 and 500).
 size_t fft_size(size_t n);
 
 //! FFT evaluation for series of length T; one instance per thread (owns plans and buffers).
@@ -32,7 +33,9 @@ class TensorFFT {
   ~TensorFFT();
   TensorFFT(const TensorFFT&) = delete;
   TensorFFT& operator=(const TensorFFT&) = delete;
-  //! Adds one particle's series [T][3] to the pending sums.
+  //! Adds one particle's series, given as three contiguous components x[T], y[T], z[T].
+  void accumulate(const double* x, const double* y, const double* z);
+  //! Adds one particle's series [T][3] (interleaved) to the pending sums.
   void accumulate(const double* series);
   //! Adds sum over the accumulated particles of M_ab(m) into acc[m * 6 + c], then clears.
   void finish(double* acc);
@@ -44,15 +47,15 @@ class TensorFFT {
   size_t frames() const { return t_; }
 
  private:
-  size_t t_, m_;
-  double* in_;
+  size_t t_, m_, half_;
+  double* in_[3];  //!< the centred components, zero-padded to M (r2c leaves its input intact)
   fftw_complex* spec_[3];
   fftw_complex* cross_;
   double* out_;
   fftw_plan forward_, backward_;
-  std::vector<double> centered_;
-  std::vector<double> spec_sum_;  //!< [6][M/2+1] summed 2 Re(conj(A) B)
-  std::vector<double> r_sum_;     //!< [6][T] summed x_k y_k (Q_ab(m) is formed from it in finish)
+  std::vector<double> spec_sum_;  //!< [M/2+1][6] summed 2 Re(conj(A) B)
+  std::vector<double> r_sum_;     //!< [T][6] summed x_k y_k (Q_ab(m) is formed from it in finish)
+  std::vector<double> soa_;       //!< an interleaved series split into components
   size_t pending_ = 0;
 };
 
@@ -62,7 +65,11 @@ void add_direct(const double* series, size_t frames, double* acc);
 struct Options {
   size_t blocks = 8;                    //!< independent time blocks for the error bars
   bool direct = false;                  //!< O(T^2) definition instead of FFT
-  size_t memory_bytes = size_t{512} << 20;  //!< budget for one particle block
+  //! Budget for the particle blocks in memory: two, one read while the other is analysed.
+  size_t memory_bytes = size_t{512} << 20;
+  //! Blocks hold a multiple of this many particles when the budget allows (the input's
+  //! chunk width: whole chunks read fastest).
+  size_t particle_grain = 1;
   int threads = 0;                      //!< 0 = OpenMP default
 };
 
@@ -74,7 +81,9 @@ struct Result {
 };
 
 //! Reads particles in blocks through `read_block(p0, p1, out[T][p1-p0][3])` and averages
-//! the MSD tensor over particles, for the whole run and for each time block.
+//! the MSD tensor over particles, for the whole run and for each time block. The next
+//! block is read on another thread while one is analysed; `read_block` is only ever
+//! called from one thread at a time.
 //! With `group` (one index in [0, G) per particle, or -1 to leave it out) the averages
 //! are taken per group instead, one Result per group, in the same pass over the data.
 std::vector<Result> compute_groups(size_t frames, size_t particles,

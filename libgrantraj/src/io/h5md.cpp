@@ -414,6 +414,13 @@ void TrajectoryReader::read_particles(const std::string& field, size_t p0, size_
   h5::read_slab(open_value(field), {0, p0, 0}, {frames_, p1 - p0, 3}, out);
 }
 
+size_t TrajectoryReader::particle_chunk(const std::string& field) const {
+  h5::Handle dcpl(H5Dget_create_plist(open_value(field)));
+  hsize_t chunk[3] = {0, 0, 0};
+  if (H5Pget_layout(dcpl) != H5D_CHUNKED || H5Pget_chunk(dcpl, 3, chunk) != 3 || chunk[1] == 0) return n_;
+  return static_cast<size_t>(chunk[1]);
+}
+
 Frame TrajectoryReader::frame(size_t k) const {
   if (k >= frames_) throw DataError("frame " + std::to_string(k) + " out of range", where_);
   Frame f;
