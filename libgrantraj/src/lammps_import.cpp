@@ -391,7 +391,10 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
   if (fields.force) fr.force.resize(3 * n);
   if (fields.angular_velocity) fr.angular_velocity.resize(3 * n);
   std::vector<int32_t> prev_raw_image(3 * n), prev_image(3 * n);
-  std::vector<double> prev_dvx(n);  // delta v_x = v_x - rate (z - zlo) of the previous frame
+  // The previous frame's v_x and z (as dumped): its delta v_x = v_x - rate (z - zlo) is
+  // taken with this frame's rate, which an inferred rate only has from frame 1 on.
+  std::vector<double> prev_vx(n), prev_z(n);
+  double prev_zlo = 0;
   std::vector<char> seen(n);
   TiltTrack track_xy, track_xz, track_yz;
   std::vector<int64_t> steps;
@@ -495,22 +498,24 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
         for (int d = 0; d < 3; ++d) fr.angular_velocity[3 * i + d] = r[s_w[d]];
     }
     // Remap-v defect: a z wrap at a flip whose delta v_x jumped by about rate*Lz*diz.
-    if (fields.velocity && rate) {
+    if (fields.velocity) {
       for (size_t i = 0; i < n; ++i) {
-        const double dvx = fr.velocity[3 * i] - *rate * (fr.position[3 * i + 2] - box.origin.z());
-        if (check_defect) {
-          const int32_t diz = fr.image[3 * i + 2] - prev_image[3 * i + 2];
-          if (diz != 0) {
-            const double expected = *rate * box.lz() * diz;
-            const double jump = dvx - prev_dvx[i];
-            if (std::abs(jump - expected) < 0.5 * std::abs(expected)) {
-              rep.flip_defects.push_back({props.id[i], k, h.step, jump, expected});
-              if (opt.repair_flip_velocities) fr.velocity[3 * i] -= expected;
-            }
+        const double vx = fr.velocity[3 * i], z = fr.position[3 * i + 2];
+        const int32_t diz = fr.image[3 * i + 2] - prev_image[3 * i + 2];
+        if (check_defect && diz != 0) {
+          const double dvx = vx - *rate * (z - box.origin.z());
+          const double prev_dvx = prev_vx[i] - *rate * (prev_z[i] - prev_zlo);
+          const double expected = *rate * box.lz() * diz;
+          const double jump = dvx - prev_dvx;
+          if (std::abs(jump - expected) < 0.5 * std::abs(expected)) {
+            rep.flip_defects.push_back({props.id[i], k, h.step, jump, expected});
+            if (opt.repair_flip_velocities) fr.velocity[3 * i] -= expected;
           }
         }
-        prev_dvx[i] = dvx;
+        prev_vx[i] = vx;
+        prev_z[i] = z;
       }
+      prev_zlo = box.origin.z();
     }
     prev_image = fr.image;
     writer.append(fr);

@@ -292,6 +292,52 @@ TEST(Import, DetectsAndRepairsTheRemapVDefectAtFlips) {
   EXPECT_NEAR(f2.velocity[3], f2.velocity[0], 1e-12);
 }
 
+TEST(Import, AFlipInTheFirstIntervalWithAnInferredRateRepairsOnlyWhatIsWrong) {
+  // Frames at t = 30 and 70 (strain 0.3 and 0.7, rate 0.01, Lz = 10): the box flips in
+  // the first interval, and with --dt alone the rate is known only from frame 1 on.
+  // Atoms 1 and 2 leave through the top (diz = +1, expected shift rate*Lz = 0.1) with
+  // delta v_x = +0.06, more than half the shift: measured from 0 instead of from frame
+  // 0's delta v_x, atom 1's correct wrap looked like a missed shift.
+  const double rate = 0.01, L = 10, dv = 0.06;
+  std::vector<synth::Frame> frames;
+  for (int k = 0; k < 2; ++k) {
+    synth::Frame f;
+    f.step = 30 + 40 * k;
+    f.box = sheared_box(rate, 30.0 + 40.0 * k);
+    for (int id = 1; id <= 3; ++id) {
+      Atom a;
+      a.id = id;
+      const bool crossed = k == 1 && id <= 2;
+      const double z = crossed ? -L / 2 + 0.01 : L / 2 - 0.01;
+      a.x = {0.5 * id, 0, z};
+      a.image = {0, 0, crossed ? 1 : 0};
+      double vx = rate * (L - 0.01) + dv;  // stream velocity near the top plus dv
+      if (crossed && id == 1) vx -= rate * L;  // atom 1 got the remap-v shift; atom 2 did not
+      if (id == 3) vx = rate * (z + L / 2);
+      a.v = {vx, 0, 0};
+      f.atoms.push_back(a);
+    }
+    frames.push_back(f);
+  }
+  ASSERT_GT(frames[0].box.xz(), 0.0);
+  ASSERT_LT(frames[1].box.xz(), 0.0) << "the deck must flip between frames 0 and 1";
+  const std::string text = synth::write_dump(frames, kImageColumns);
+  const auto found = synth::import_text(text, with_dt(1));
+  ASSERT_EQ(found.report.flip_defects.size(), 1u);
+  EXPECT_EQ(found.report.flip_defects[0].id, 2);
+  EXPECT_EQ(found.report.flip_defects[0].frame, 1u);
+  EXPECT_NEAR(found.report.flip_defects[0].jump, rate * L, 3 * rate * 0.01);  // less its z travel
+
+  ImportOptions opt = with_dt(1);
+  opt.repair_flip_velocities = true;
+  const auto repaired = synth::import_text(text, opt);
+  io::TrajectoryReader r(repaired.file, "mem");
+  const Frame f1 = r.frame(1);
+  EXPECT_EQ(f1.velocity[0], frames[1].atoms[0].v[0]);  // right as dumped: untouched, bit for bit
+  EXPECT_NEAR(f1.velocity[3], frames[1].atoms[1].v[0] - rate * L, 1e-12);  // now like atom 1
+  EXPECT_EQ(f1.velocity[6], frames[1].atoms[2].v[0]);
+}
+
 TEST(Import, BadInputNamesTheProblem) {
   const auto frames = sheared_frames(3, 3, 1e-2, 10.0, 10);
   auto message = [](const std::string& text, ImportOptions opt) {
