@@ -11,6 +11,7 @@ add_library(grantraj
   src/io/h5md.cpp
   src/io/byte_source.cpp
   src/io/lammps_dump.cpp
+  src/io/lammps_dump_writer.cpp
   src/io/table.cpp
   src/io/carry.cpp
   src/io/analysis_input.cpp

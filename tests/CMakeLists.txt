@@ -61,6 +61,8 @@ set_tests_properties(python_carry PROPERTIES LABELS "python;carry")
 # Piped documents through a spool: each stage's memory stays far below the document's size.
 add_test(NAME cli_pipe_memory COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_pipe_memory.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_pipe_memory PROPERTIES LABELS "cli;carry")
+add_test(NAME cli_export_lammps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_export_lammps.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_export_lammps PROPERTIES LABELS "cli;lammps")
 add_test(NAME cli_handoff COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_handoff.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_handoff PROPERTIES LABELS "cli;carry")
 

@@ -7,6 +7,7 @@ add_executable(grantraj_cli
   msd_tensor.cpp
   show.cpp
   export.cpp
+  export_lammps.cpp
   pack.cpp
   vpdf.cpp
   ktcompare.cpp

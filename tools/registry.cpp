@@ -10,6 +10,7 @@ std::vector<std::unique_ptr<Tool>> all_tools() {
   tools.push_back(make_msd_tensor());
   tools.push_back(make_show());
   tools.push_back(make_export());
+  tools.push_back(make_export_lammps());
   tools.push_back(make_pack());
   tools.push_back(make_vpdf());
   tools.push_back(make_ktcompare());

@@ -59,6 +59,7 @@ std::unique_ptr<Tool> make_unshear();
 std::unique_ptr<Tool> make_msd_tensor();
 std::unique_ptr<Tool> make_show();
 std::unique_ptr<Tool> make_export();
+std::unique_ptr<Tool> make_export_lammps();
 std::unique_ptr<Tool> make_pack();
 std::unique_ptr<Tool> make_vpdf();
 std::unique_ptr<Tool> make_ktcompare();
