@@ -58,6 +58,10 @@ set_tests_properties(python_h5py PROPERTIES LABELS "python;io")
 add_test(NAME python_carry COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_carry.py
   $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_carry PROPERTIES LABELS "python;carry")
+# GSD export (tools/export_gsd.py) read back with Debian's gsd module.
+add_test(NAME python_export_gsd COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_export_gsd.py
+  $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(python_export_gsd PROPERTIES LABELS "python;io")
 # Piped documents through a spool: each stage's memory stays far below the document's size.
 add_test(NAME cli_pipe_memory COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_pipe_memory.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_pipe_memory PROPERTIES LABELS "cli;carry")
