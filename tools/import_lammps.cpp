@@ -1,6 +1,8 @@
 // grantraj import-lammps: a LAMMPS text dump (plain or gzip) -> H5MD trajectory.
 #include <algorithm>
+#include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "grantraj/error.hpp"
 #include "grantraj/io/document.hpp"
@@ -30,13 +32,20 @@ Time: ITEM: TIME if the dump has it, else step * --dt, else dt inferred from
 strain = cumulative tilt / Lz against time. Units are those of the simulation
 (d, m, tau = sqrt(m/k_n) for reduced granular units).
 
+Selections: --frames A:B imports dump frames A..B-1 (0-based; either end may be left
+out), --steps A:B the frames with timesteps A..B, --every K every K-th of those;
+--type T[,T..] only the atoms of those types (walls, tracers). The other frames are
+read past without parsing. A dump whose atom count changes (fix pour, lost atoms) is
+refused with the frame where it changes: select frames or types where it is constant.
+
 LAMMPS 2021/2022 loses the remap-v velocity shift of atoms wrapped at a box flip
 (v_x off by +-shear_rate*Lz). Such atoms are reported with their ids and frames;
 --repair-flip-velocities subtracts the lost shift in the frame where it is seen.
 
 Example:
   grantraj import-lammps dump.sheared.gz -o run.h5
-  grantraj import-lammps dump.sheared.gz | grantraj show)";
+  grantraj import-lammps dump.sheared.gz | grantraj show
+  grantraj import-lammps dump.pour.gz --steps 200000: --every 10 --type 1 -o run.h5)";
   }
   void configure(CLI::App& app) override {
     app.add_option("INPUT", input_, "LAMMPS text dump, plain or gzip (- = stdin)")->capture_default_str();
@@ -47,6 +56,10 @@ Example:
     app.add_option("--require", require_,
                    "comma-separated fields the dump must have: image,velocity,force,angular_velocity,diameter,mass");
     app.add_flag("--repair-flip-velocities", repair_, "subtract the lost remap-v shift where it is detected");
+    app.add_option("--frames", frames_, "dump frames A:B (0-based, B excluded; A: or :B)");
+    app.add_option("--steps", steps_, "frames with timesteps A:B (both included; A: or :B)");
+    app.add_option("--every", every_, "every K-th of the selected frames")->check(CLI::PositiveNumber);
+    app.add_option("--type", types_, "only atoms of these types: T[,T..]")->delimiter(',');
     app.add_option("--chunk-frames", chunk_frames_, "HDF5 chunk: frames per chunk (default: measured rule)");
     app.add_option("--chunk-particles", chunk_particles_, "HDF5 chunk: particles per chunk (default: measured rule)");
   }
@@ -63,6 +76,15 @@ Example:
       if (b > a) opt.require.push_back(require_.substr(a, b - a));
     }
     opt.repair_flip_velocities = repair_;
+    if (!frames_.empty()) {
+      const auto [a, b] = parse_range(frames_, "--frames");
+      if ((a && *a < 0) || (b && *b < 0)) throw UsageError("--frames: frame numbers start at 0, got '" + frames_ + "'");
+      opt.select.first = a ? static_cast<size_t>(*a) : 0;
+      if (b) opt.select.last = static_cast<size_t>(*b);
+    }
+    if (!steps_.empty()) std::tie(opt.select.step_lo, opt.select.step_hi) = parse_range(steps_, "--steps");
+    opt.select.every = every_;
+    opt.select.types = types_;
     opt.chunking = {chunk_frames_, chunk_particles_};
     opt.parse_thread = common_.threads != 1;
     Progress progress("import-lammps");
@@ -118,11 +140,34 @@ Example:
     }
   }
   bool shear_rate_set() const { return shear_rate_ == shear_rate_; }
+  //! "A:B", "A:" or ":B" (integers).
+  static std::pair<std::optional<int64_t>, std::optional<int64_t>> parse_range(const std::string& s, const char* flag) {
+    const size_t colon = s.find(':');
+    auto number = [&](const std::string& t) -> std::optional<int64_t> {
+      if (t.empty()) return std::nullopt;
+      size_t used = 0;
+      int64_t v = 0;
+      try {
+        v = std::stoll(t, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != t.size()) throw UsageError(std::string(flag) + ": expected A:B with integers, got '" + s + "'");
+      return v;
+    };
+    if (colon == std::string::npos) throw UsageError(std::string(flag) + ": expected A:B, A: or :B, got '" + s + "'");
+    auto range = std::make_pair(number(s.substr(0, colon)), number(s.substr(colon + 1)));
+    if (range.first && range.second && *range.second < *range.first)
+      throw UsageError(std::string(flag) + ": the range '" + s + "' is empty");
+    return range;
+  }
   std::string input_ = "-";
   std::string positional_output_;
   double dt_ = 0;
   double shear_rate_ = std::nan("");
-  std::string require_;
+  std::string require_, frames_, steps_;
+  size_t every_ = 1;
+  std::vector<int32_t> types_;
   bool repair_ = false;
   hsize_t chunk_frames_ = 0, chunk_particles_ = 0;
 };

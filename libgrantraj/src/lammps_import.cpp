@@ -156,10 +156,38 @@ double step_span(int64_t a, int64_t b) { return static_cast<double>(a) - static_
 // each frame's lines and the caller the rest, and the split follows whichever side
 // waited, so both cores stay busy whatever the input (gzip, short or long lines).
 // The parsed values do not depend on the split. Errors surface in file order.
+//! The frames ImportSelection keeps; asked once per frame, in the dump's order.
+class FrameFilter {
+ public:
+  explicit FrameFilter(const ImportSelection& s) : s_(s) {}
+  bool wants(const io::DumpHeader& h) {
+    if (h.index < s_.first || past(h) || (s_.step_lo && h.step < *s_.step_lo)) return false;
+    return candidates_++ % std::max<size_t>(s_.every, 1) == 0;
+  }
+  //! No later frame can be wanted (indices grow; timesteps must, or the import stops).
+  bool past(const io::DumpHeader& h) const { return (s_.last && h.index >= *s_.last) || (s_.step_hi && h.step > *s_.step_hi); }
+
+ private:
+  const ImportSelection& s_;
+  size_t candidates_ = 0;
+};
+
+//! The next frame `filter` wants: its header in h; false at the end of the dump or of
+//! the selection. The frames in between are read past without parsing.
+bool next_wanted(io::DumpReader& reader, FrameFilter& filter, io::DumpHeader& h, io::AtomLines& scratch) {
+  while (reader.next_header(h)) {
+    if (filter.past(h)) return false;
+    if (filter.wants(h)) return true;
+    reader.read_atom_lines(h, scratch);
+  }
+  return false;
+}
+
 class FramePipeline {
  public:
-  FramePipeline(io::DumpReader& reader, std::vector<int> select, std::vector<bool> integral, bool threaded)
-      : reader_(reader), select_(std::move(select)), integral_(std::move(integral)), threaded_(threaded) {
+  FramePipeline(io::DumpReader& reader, FrameFilter& filter, std::vector<int> select, std::vector<bool> integral,
+                bool threaded)
+      : reader_(reader), filter_(filter), select_(std::move(select)), integral_(std::move(integral)), threaded_(threaded) {
     if (threaded_) worker_ = std::thread([this] { produce(); });
   }
   ~FramePipeline() {
@@ -174,7 +202,7 @@ class FramePipeline {
   //! The next frame's header and parsed columns; false at the end of the dump.
   bool next(io::DumpHeader& h, std::vector<double>& raw) {
     if (!threaded_) {
-      if (!reader_.next_header(h)) return false;
+      if (!next_wanted(reader_, filter_, h, skipped_)) return false;
       reader_.read_atoms(h, select_, integral_, raw);
       return true;
     }
@@ -230,7 +258,7 @@ class FramePipeline {
           }
           share = share_;
         }
-        if (!reader_.next_header(s.header)) break;
+        if (!next_wanted(reader_, filter_, s.header, skipped_)) break;
         reader_.read_atom_lines(s.header, s.lines);
         const size_t n = s.lines.size();
         s.raw.resize(n * select_.size());
@@ -253,6 +281,8 @@ class FramePipeline {
     cv_.notify_all();
   }
   io::DumpReader& reader_;
+  FrameFilter& filter_;
+  io::AtomLines skipped_;  //!< the lines of frames not imported
   std::vector<int> select_;
   std::vector<bool> integral_;
   bool threaded_;
@@ -284,7 +314,12 @@ double slope(const std::vector<double>& x, const std::vector<double>& y) {
 ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptions& opt) {
   const std::string& name = reader.name();
   io::DumpHeader h;
-  reader.next_header(h);
+  FrameFilter filter(opt.select);
+  {
+    io::AtomLines skipped;
+    if (!next_wanted(reader, filter, h, skipped))
+      throw DataError("no frame of the dump is in the selection (--frames, --steps, --every)", name);
+  }
   const io::DumpHeader first = h;
   const ColumnMap cm = map_columns(h, name + ": ITEM: ATOMS of frame 0");
   const bool flags_given = cm.has(cm.image);
@@ -340,9 +375,25 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
   const auto s_w = slots3(cm.w, false, true);
   const size_t nsel = select.size();
 
+  // --type: only the rows of those atom types, moved to the front of the frame's rows.
+  const std::vector<int32_t>& types = opt.select.types;
+  if (!types.empty() && s_type < 0)
+    throw DataError("the dump has no type column, so atoms cannot be selected by type", name + ":" + std::to_string(first.line));
+  auto kept_rows = [&](std::vector<double>& rows, size_t count) {
+    if (types.empty()) return count;
+    size_t kept = 0;
+    for (size_t a = 0; a < count; ++a) {
+      const double* r = &rows[a * nsel];
+      if (std::find(types.begin(), types.end(), static_cast<int32_t>(r[s_type])) == types.end()) continue;
+      if (kept != a) std::copy(r, r + nsel, &rows[kept * nsel]);
+      ++kept;
+    }
+    return kept;
+  };
   std::vector<double> raw;
   reader.read_atoms(h, select, integral, raw);
-  const size_t n = h.atoms;
+  const size_t n = kept_rows(raw, h.atoms);
+  if (n == 0) throw DataError(first.where() + " has no atom of the selected type(s)", name + ":" + std::to_string(first.line));
 
   // Sort order from the first frame.
   std::vector<int64_t> ids(n);
@@ -402,12 +453,15 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
   std::vector<double> lz, ly;  // gradient lengths per frame
   bool times_from_dump = first.time.has_value();
 
-  FramePipeline frames(reader, select, integral, opt.parse_thread);
-  for (;;) {
-    const size_t k = h.index;
+  FramePipeline frames(reader, filter, select, integral, opt.parse_thread);
+  size_t atoms_here = n;
+  for (size_t k = 0;; ++k) {
     if (k > 0) {
-      if (h.atoms != n)
-        throw DataError(h.where() + " has " + std::to_string(h.atoms) + " atoms, frame 0 had " + std::to_string(n),
+      if (atoms_here != n)
+        throw DataError(h.where() + " has " + std::to_string(atoms_here) + " atoms" + (types.empty() ? "" : " of the selected types") +
+                            ", " + first.where() + " had " + std::to_string(n) +
+                            ": the number of atoms changes (grains inserted or lost); import a range of frames where "
+                            "it is constant (--frames A:B, --steps A:B), or only the atom types present throughout (--type)",
                         name + ":" + std::to_string(h.line));
       if (h.columns != first.columns)
         throw DataError(h.where() + " has different ATOMS columns from frame 0", name + ":" + std::to_string(h.line));
@@ -525,6 +579,7 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
                    k + 1);
     }
     if (!frames.next(h, raw)) break;
+    atoms_here = kept_rows(raw, h.atoms);
   }
 
   // Times: from the dump, from --dt, or dt inferred from --shear-rate and the tilts.

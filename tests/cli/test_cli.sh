@@ -73,7 +73,7 @@ expect 1 "column 'vx' holds a non-finite value \(frame 0 \(timestep 100000\)\): 
   "$G" import-lammps --dt 0.02 "$T/nan.dump" -o "$T/o5.h5"
 no_output "$T/o5.h5" "NaN"
 awk 'NR==754{print 361; next} NR==770{next} {print}' "$T/small.dump" >"$T/count.dump"
-expect 1 'frame 2 \(timestep 105000\) has 361 atoms, frame 0 had 362: .*count.dump:749' "atom count differs" -- \
+expect 1 'frame 2 \(timestep 105000\) has 361 atoms, frame 0 \(timestep [0-9]+\) had 362: .*--frames A:B.*count.dump:749' "atom count differs" -- \
   "$G" import-lammps --dt 0.02 "$T/count.dump" -o "$T/o6.h5"
 no_output "$T/o6.h5" "atom count"
 cp "$T/small.dump.gz" "$T/corrupt.dump.gz"

@@ -338,6 +338,73 @@ TEST(Import, AFlipInTheFirstIntervalWithAnInferredRateRepairsOnlyWhatIsWrong) {
   EXPECT_EQ(f1.velocity[6], frames[1].atoms[2].v[0]);
 }
 
+TEST(Import, SelectsFramesByIndexStepAndStrideAndAtomsByType) {
+  std::vector<std::vector<Eigen::Vector3d>> expect;
+  auto frames = sheared_frames(6, 8, 1e-2, 10.0, 21, &expect);  // steps 0, 10, ..., 70
+  for (auto& f : frames)
+    for (auto& a : f.atoms) a.type = a.id % 2 == 0 ? 2 : 1;
+  const std::string text = synth::write_dump(frames, kImageColumns);
+  auto steps_of = [](const synth::Imported& imp) { return io::TrajectoryReader(imp.file, "mem").step(); };
+  ImportOptions opt = with_dt(1);
+  opt.select.first = 2;
+  opt.select.last = 7;
+  opt.select.every = 2;
+  const auto strided = synth::import_text(text, opt);
+  EXPECT_EQ(steps_of(strided), (std::vector<int64_t>{20, 40, 60}));
+  const std::vector<std::vector<Eigen::Vector3d>> expect_strided = {expect[2], expect[4], expect[6]};
+  EXPECT_LT(max_unwrap_error(strided.file, expect_strided), 1e-12);
+
+  opt = with_dt(1);
+  opt.select.step_lo = 30;
+  opt.select.step_hi = 50;
+  EXPECT_EQ(steps_of(synth::import_text(text, opt)), (std::vector<int64_t>{30, 40, 50}));
+
+  opt = with_dt(1);
+  opt.select.types = {2};
+  const auto typed = synth::import_text(text, opt);
+  io::TrajectoryReader r(typed.file, "mem");
+  EXPECT_EQ(r.properties().id, (std::vector<int64_t>{2, 4, 6}));
+  std::vector<std::vector<Eigen::Vector3d>> expect_typed;
+  for (const auto& frame : expect) expect_typed.push_back({frame[1], frame[3], frame[5]});
+  EXPECT_LT(max_unwrap_error(typed.file, expect_typed), 1e-12);
+
+  opt = with_dt(1);
+  opt.select.first = 8;
+  try {
+    synth::import_text(text, opt);
+    ADD_FAILURE() << "an empty selection was accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("no frame of the dump is in the selection"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Import, AGrowingAtomCountNamesTheSelectionsThatImportIt) {
+  // Frames 0-1 hold the 3 type-1 grains; from frame 2 on, 3 poured type-2 grains join.
+  auto frames = sheared_frames(6, 5, 1e-2, 10.0, 22);
+  for (size_t k = 0; k < frames.size(); ++k) {
+    for (auto& a : frames[k].atoms) a.type = a.id > 3 ? 2 : 1;
+    if (k < 2) frames[k].atoms.resize(3);
+  }
+  const std::string text = synth::write_dump(frames, kImageColumns);
+  try {
+    synth::import_text(text, with_dt(1));
+    ADD_FAILURE() << "a growing dump was accepted";
+  } catch (const DataError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("frame 2 (timestep 20) has 6 atoms"), std::string::npos) << m;
+    EXPECT_NE(m.find("--frames A:B"), std::string::npos) << m;
+    EXPECT_NE(m.find("--type"), std::string::npos) << m;
+  }
+  ImportOptions after = with_dt(1);
+  after.select.first = 2;
+  EXPECT_EQ(io::TrajectoryReader(synth::import_text(text, after).file, "mem").particles(), 6u);
+  ImportOptions first_type = with_dt(1);
+  first_type.select.types = {1};
+  const auto typed = synth::import_text(text, first_type);
+  EXPECT_EQ(io::TrajectoryReader(typed.file, "mem").frames(), 5u);
+  EXPECT_EQ(io::TrajectoryReader(typed.file, "mem").properties().id, (std::vector<int64_t>{1, 2, 3}));
+}
+
 TEST(Import, BadInputNamesTheProblem) {
   const auto frames = sheared_frames(3, 3, 1e-2, 10.0, 10);
   auto message = [](const std::string& text, ImportOptions opt) {
@@ -354,7 +421,7 @@ TEST(Import, BadInputNamesTheProblem) {
             "the dump lacks column(s) fx fy fz needed for force @ synthetic.dump:1");
   auto fewer = frames;
   fewer[2].atoms.pop_back();
-  EXPECT_NE(message(synth::write_dump(fewer, kImageColumns), with_dt(1)).find("frame 2 (timestep 20) has 2 atoms, frame 0 had 3"),
+  EXPECT_NE(message(synth::write_dump(fewer, kImageColumns), with_dt(1)).find("frame 2 (timestep 20) has 2 atoms, frame 0 (timestep 0) had 3"),
             std::string::npos);
   auto back = frames;
   back[2].step = 5;

@@ -14,6 +14,18 @@
 
 namespace grantraj {
 
+//! Which frames and atoms to import. Frames: dump frames [first, last) by 0-based index
+//! and timesteps [step_lo, step_hi], then every `every`-th of those. Atoms: of the
+//! `types` only (all if empty).
+struct ImportSelection {
+  size_t first = 0;
+  std::optional<size_t> last;
+  std::optional<int64_t> step_lo, step_hi;
+  size_t every = 1;
+  std::vector<int32_t> types;
+  bool frames_selected() const { return first > 0 || last || step_lo || step_hi || every > 1; }
+};
+
 struct ImportOptions {
   std::optional<double> dt;          //!< time per step, if the dump has no ITEM: TIME
   std::optional<double> shear_rate;  //!< imposed rate (1/time); else fitted from the tilts
@@ -21,6 +33,7 @@ struct ImportOptions {
   //! "diameter", "mass". Everything present is imported either way.
   std::vector<std::string> require;
   bool repair_flip_velocities = false;
+  ImportSelection select;
   bool parse_thread = true;  //!< parse the next frames on a second thread
   io::Chunking chunking;
   std::function<void(double fraction, size_t frames)> progress;  //!< may be empty
