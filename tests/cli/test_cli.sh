@@ -76,6 +76,13 @@ awk 'NR==754{print 361; next} NR==770{next} {print}' "$T/small.dump" >"$T/count.
 expect 1 'frame 2 \(timestep 105000\) has 361 atoms, frame 0 \(timestep [0-9]+\) had 362: .*--frames A:B.*count.dump:749' "atom count differs" -- \
   "$G" import-lammps --dt 0.02 "$T/count.dump" -o "$T/o6.h5"
 no_output "$T/o6.h5" "atom count"
+# Selections on the command line: the changed frame left out, or the atom left out.
+expect 0 "" "--frames before the change" -- "$G" import-lammps -q --dt 0.02 --frames :2 "$T/count.dump" -o "$T/o6a.h5"
+"$G" show "$T/o6a.h5" | grep -q "362 particles, 2 frames" && ok || bad "--frames :2 did not give 2 frames of 362"
+expect 2 "--frames: expected A:B" "--frames without a colon" -- "$G" import-lammps --dt 0.02 --frames 3 "$T/small.dump" -o "$T/o6b.h5"
+expect 2 "--steps: the range '9:2' is empty" "an empty --steps" -- "$G" import-lammps --dt 0.02 --steps 9:2 "$T/small.dump" -o "$T/o6b.h5"
+expect 1 "no frame of the dump is in the selection" "nothing selected" -- "$G" import-lammps --dt 0.02 --frames 7: "$T/small.dump" -o "$T/o6b.h5"
+no_output "$T/o6b.h5" "selections"
 cp "$T/small.dump.gz" "$T/corrupt.dump.gz"
 printf '\xde\xad\xbe\xef\xde\xad\xbe\xef' | dd of="$T/corrupt.dump.gz" bs=1 seek=20000 conv=notrunc status=none
 expect 1 'gzip.*corrupt.dump.gz' "corrupt gzip" -- "$G" import-lammps --dt 0.02 "$T/corrupt.dump.gz" -o "$T/o7.h5"
