@@ -45,6 +45,9 @@ set_tests_properties(cli_spectrum PROPERTIES LABELS "cli;structure")
 add_test(NAME cli_q6 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_q6.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_q6 PROPERTIES LABELS "cli;structure")
 
+# LAMMPS's own granular example decks (lammps-examples): refused with advice, then imported by selection.
+add_test(NAME lammps_example_decks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lammps/test_example_decks.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(lammps_example_decks PROPERTIES LABELS "lammps;io")
 # The whole diffusion chain on a LAMMPS run, through pipes.
 add_test(NAME pipeline_lammps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_pipeline.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(pipeline_lammps PROPERTIES LABELS "lammps;diffusion")

@@ -393,7 +393,8 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
   std::vector<double> raw;
   reader.read_atoms(h, select, integral, raw);
   const size_t n = kept_rows(raw, h.atoms);
-  if (n == 0) throw DataError(first.where() + " has no atom of the selected type(s)", name + ":" + std::to_string(first.line));
+  if (n == 0 && !types.empty())
+    throw DataError(first.where() + " has no atom of the selected type(s)", name + ":" + std::to_string(first.line));
 
   // Sort order from the first frame.
   std::vector<int64_t> ids(n);
