@@ -78,7 +78,7 @@ def make_source(path, t, n):
         g["time"] = g["step"][:] * 0.02
         f["/particles/all/box/edges/value"] = np.tile(np.eye(3) * 20, (t, 1, 1))
         f["/particles/all/lees_edwards/strain/value"] = np.arange(t) * 0.01
-        f["/observables/generator/pressure_virial"] = np.zeros((t, 3, 3))
+        f["/observables/pressure_virial/value"] = np.zeros((t, 3, 3))
         f["/parameters/scene/shear_rate"] = 5e-3
     return (cf, cp)
 

@@ -35,7 +35,7 @@ After the rounds, bench_msd_fft prints the FFT compute alone (one thread, no I/O
 msd::TensorFFT as msd::compute calls it, against FFTW_MEASURE plans, spectra summed over
 particles before the inverse transforms, and power-of-two sizes.
 
-Checks: FFT against --direct on /observables/msd/value (target 1e-10 relative) at every
+Checks: FFT against --direct on /analysis/msd/value (target 1e-10 relative) at every
 T where both ran; MDAnalysis' scalar MSD against the trace of grantraj's tensor on the
 float32-rounded copy at a few lags (target 1e-8 relative); the read benchmark's sum of
 squares against h5py's.
@@ -421,9 +421,9 @@ def main():
         if not (os.path.exists(out(t, "fft")) and os.path.exists(out(t, "direct"))):
             continue
         with h5py.File(out(t, "fft"), "r") as f, h5py.File(out(t, "direct"), "r") as g:
-            A, B = f["observables/msd/value"][()], g["observables/msd/value"][()]
-            Da, Db = f["observables/diffusion/D"][()], g["observables/diffusion/D"][()]
-            ma, mb = f["observables/msd"].attrs["method"], g["observables/msd"].attrs["method"]
+            A, B = f["analysis/msd/value"][()], g["analysis/msd/value"][()]
+            Da, Db = f["analysis/diffusion/D"][()], g["analysis/diffusion/D"][()]
+            ma, mb = f["analysis/msd"].attrs["method"], g["analysis/msd"].attrs["method"]
         diag = np.stack([B[:, i, i] for i in range(3)], axis=1)  # [T][3]
         scale = np.sqrt(np.abs(diag[:, :, None] * diag[:, None, :]))[1:]
         rel = np.abs(A - B)[1:] / scale
@@ -431,7 +431,7 @@ def main():
         relD = np.max(np.abs(Da - Db)) / np.max(np.abs(np.diag(Db)))
         ok = rel.max() <= 1e-10 and relD <= 1e-10
         fails += not ok
-        print("  FFT (%s) vs --direct (%s), /observables/msd/value, T=%d, lags 1..%d: max |d|/sqrt(M_aa M_bb) = %.2e,"
+        print("  FFT (%s) vs --direct (%s), /analysis/msd/value, T=%d, lags 1..%d: max |d|/sqrt(M_aa M_bb) = %.2e,"
               " diagonal max rel %.2e, lag 0 max |FFT| = %.1e; D_ij max rel %.2e   (target 1e-10: %s)"
               % (ma, mb, t, t - 1, rel.max(), reld, np.abs(A[0]).max(), relD, "met" if ok else "NOT met"))
     for t in sizes:
@@ -439,9 +439,9 @@ def main():
             continue
         j = times[("mda", t)][0][2]
         with h5py.File(ref32[t], "r") as f:
-            V32 = f["observables/msd/value"][()]
+            V32 = f["analysis/msd/value"][()]
         with h5py.File(out(t, "fft"), "r") as f:
-            V64 = f["observables/msd/value"][()]
+            V64 = f["analysis/msd/value"][()]
         lags, m = np.array(j["lags"]), np.array(j["msd_at"])
         tr32 = np.trace(V32[lags], axis1=1, axis2=2)
         tr64 = np.trace(V64[lags], axis1=1, axis2=2)

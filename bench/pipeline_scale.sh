@@ -243,7 +243,7 @@ awk '/Command terminated by signal/ {print "- " FILENAME ": " $0}' ./*.time || t
 # 6. The observables of both chains, compared exactly (bytes, shape, dtype).
 if ((compare)) && [[ -f r_pipe.h5 && -f r_file.h5 ]]; then
   # Every /observables dataset, links followed (h5py's visititems does not follow them).
-  echo "- /observables, pipe vs file chain: $(/usr/bin/python3 "$repo/tests/cli/compare_observables.py" r_pipe.h5 r_file.h5 --prefix /observables | tail -1)"
+  echo "- /analysis and /observables, pipe vs file chain: $(/usr/bin/python3 "$repo/tests/cli/compare_observables.py" r_pipe.h5 r_file.h5 --prefix /analysis --prefix /observables | tail -1)"
 elif ((compare)); then
   echo "- /observables not compared: r_pipe.h5 or r_file.h5 is missing"
 fi

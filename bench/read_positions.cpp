@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
     if (!carry.empty()) {
       const double k0 = wall();
       auto out = io::OutputDocument::create(carry);
-      io::copy_contents(in.file(), out.file(), {"observables/msd", "observables/diffusion"});
+      io::copy_contents(in.file(), out.file(), {"analysis/msd", "analysis/diffusion"});
       const double k1 = wall();
       out.commit();
       carry_s = std::to_string(k1 - k0);

@@ -17,7 +17,7 @@ import numpy as np  # noqa: E402
 
 doc, outdir = sys.argv[1], sys.argv[2]
 with h5py.File(doc, "r") as f:
-    m = f["observables/msd"]
+    m = f["analysis/msd"]
     s, v = m["lag_strain"][1:], m["value"][1:]
     unit = m["value"].attrs["unit"]
     fig, ax = plt.subplots(figsize=(5, 4))
@@ -35,7 +35,7 @@ with h5py.File(doc, "r") as f:
     fig.tight_layout()
     fig.savefig(f"{outdir}/msd.png", dpi=120)
 
-    p = f["observables/velocity/pdf"]
+    p = f["analysis/velocity/pdf"]
     x, dens = p["bin_center"][()], p["density"][()]
     fig, ax = plt.subplots(figsize=(5, 4))
     for d, name in enumerate("xyz"):
@@ -50,8 +50,8 @@ with h5py.File(doc, "r") as f:
     fig.tight_layout()
     fig.savefig(f"{outdir}/vpdf.png", dpi=120)
     figures = [f"{outdir}/msd.png", f"{outdir}/vpdf.png"]
-    if "observables/spectrum" in f:
-        sp = f["observables/spectrum"]
+    if "analysis/spectrum" in f:
+        sp = f["analysis/spectrum"]
         k, e, de = sp["k"][()], sp["E_normalised"][()], sp["E_normalised_error"][()]
         ok = sp["trusted"][()].astype(bool)
         fig, ax = plt.subplots(figsize=(5, 4))

@@ -16,6 +16,7 @@ add_library(grantraj
   src/io/carry.cpp
   src/io/analysis_input.cpp
   src/io/links.cpp
+  src/io/layout.cpp
   src/io/handoff.cpp
   src/io/temp_names.cpp
   src/shear_flow.cpp

@@ -61,6 +61,10 @@ set_tests_properties(python_h5py PROPERTIES LABELS "python;io")
 add_test(NAME python_carry COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_carry.py
   $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_carry PROPERTIES LABELS "python;carry")
+# MDAnalysis's H5MD reader opens what generate, import-lammps and unshear write; the earlier layout still reads.
+add_test(NAME python_h5md_readers COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_h5md_readers.py
+  $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(python_h5md_readers PROPERTIES LABELS "python;io")
 # GSD export (tools/export_gsd.py) read back with Debian's gsd module.
 add_test(NAME python_export_gsd COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_export_gsd.py
   $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})

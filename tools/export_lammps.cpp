@@ -8,6 +8,7 @@
 #include "grantraj/hdf5/h5.hpp"
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/h5md.hpp"
+#include "grantraj/io/layout.hpp"
 #include "grantraj/io/lammps_dump_writer.hpp"
 #include "grantraj/io/temp_names.hpp"
 #include "tool.hpp"
@@ -100,7 +101,7 @@ void ExportLammps::run() {
   std::vector<std::pair<size_t, size_t>> frames;
   h5::Handle q6_value;
   if (q6_) {
-    const std::string g = "/observables/q6";
+    const std::string g = io::result_group(in.file(), "q6");
     if (!h5::exists(in.file(), g + "/per_particle/value"))
       throw DataError("no per-particle q6: run `grantraj q6 --per-particle` first", in.name() + ":" + g);
     const auto used = h5::read_dataset<int64_t>(in.file(), g + "/frame");

@@ -81,7 +81,7 @@ the run and what to record; datasets/scenes/ holds the paper's state points.
 
 Output (docs/file-format.md): /particles/all (position, image, velocity, ...; the
 exact per-step non-affine displacement as nonaffine_displacement_exact if recorded),
-per-frame /observables/generator (pressure tensors, energies, coordination, ...),
+per-frame observables (pressure tensors, energies, coordination, ...) as H5MD elements /observables/NAME,
 /parameters/scene (canonical TOML, hash, every field). Units: d (diameter), m (mass
 of a grain of diameter 1), tau = sqrt(m/k_n). Same scene + seed give the same bytes,
 with any number of threads (each grain sums its contact forces in one fixed order).

@@ -47,7 +47,7 @@ Units: r and L in the trajectory's length (d); R in velocity^2 ((d/tau)^2).
 Errors: the frames (--frames, --every) are cut into --blocks contiguous blocks;
 error = standard deviation of the block values / sqrt(blocks).
 
-Output: the input document plus /observables/integral_length/{r [R], correlation
+Output: the input document plus /analysis/integral_length/{r [R], correlation
 [R][3][3] (R_aa(r e_i) at [j][i][a]), correlation_error, coefficient (R/R(0)),
 length [3][3] (L_ia), length_error, crossing [3][3], longitudinal [3],
 longitudinal_error [3], isotropic, isotropic_error, white_noise_length [3][3],
@@ -77,11 +77,11 @@ Example:
  private:
   void write(const fi::FieldRun& run, const IntegralLengthResult& r) const {
     const auto& grid = run.grid;
-    auto out = derive_output(run.in.document(), {"observables/integral_length"});
+    auto out = derive_output(run.in.document(), {"analysis/integral_length"});
     const std::string L = run.in.length_unit();
     const std::string v2 = "(" + run.in.velocity_unit() + ")^2";
     const hsize_t R = r.r.size();
-    h5::Handle g = h5::create_group(out.file(), "/observables/integral_length");
+    h5::Handle g = h5::create_group(out.file(), "/analysis/integral_length");
     h5::write_attr(g, "field",
                    "u = (1/rho) sum_i m_i dv_i W(x - x_i), rho = M/V (momentum over the mean density)");
     h5::write_attr(g, "source", fi::field_source(run.in));

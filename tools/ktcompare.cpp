@@ -8,6 +8,7 @@
 #include "grantraj/error.hpp"
 #include "grantraj/io/analysis_input.hpp"
 #include "grantraj/io/document.hpp"
+#include "grantraj/io/layout.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/kinetic_theory.hpp"
 #include "tool.hpp"
@@ -15,8 +16,6 @@
 namespace grantraj::cli {
 namespace {
 
-constexpr const char* kDiffusion = "/observables/diffusion";
-constexpr const char* kVelocity = "/observables/velocity";
 constexpr const char* kScene = "/parameters/scene";
 
 //! Accepts lo < x <= hi (or < hi): CLI11's Range is closed on both ends.
@@ -51,7 +50,8 @@ std::string where(const io::InputDocument& in, const std::string& path) { return
 
 std::string unit_of(const io::InputDocument& in, const std::string& path, const std::string& fallback) {
   h5::Handle d = h5::open_dataset(in.file(), path);
-  return h5::has_attr(d, "unit") ? h5::read_attr_string(d, "unit") : fallback;
+  const std::string u = h5::read_unit(d);
+  return u.empty() ? fallback : u;
 }
 
 //! Values must be finite; errors may be NaN (unknown, propagated) but not negative.
@@ -95,9 +95,9 @@ class KtCompare final : public Tool {
   }
   std::string description() const override {
     return R"(
-Reads the diffusion tensor D [3][3] +- D_error (/observables/diffusion, from
-msd-tensor) and the granular temperature T +- T_error (/observables/velocity, from
-vpdf: T = <|dv|^2>/3), and adds /observables/kinetic_theory:
+Reads the diffusion tensor D [3][3] +- D_error (/analysis/diffusion, from
+msd-tensor) and the granular temperature T +- T_error (/analysis/velocity, from
+vpdf: T = <|dv|^2>/3), and adds /analysis/kinetic_theory:
   g0                                radial distribution at contact g0(phi)  [1]
   D_KT, D_KT_error                  sqrt(pi)/(8 (1+e)) * d/(phi g0) * sqrt(T)
                                     [the unit of D]
@@ -132,7 +132,7 @@ Example:
   }
   void configure(CLI::App& app) override {
     app.add_option("INPUT", input_,
-                   "document with /observables/diffusion and /observables/velocity (- = stdin)")
+                   "document with /analysis/diffusion and /analysis/velocity (- = stdin)")
         ->capture_default_str();
     app.add_option("--phi", phi_, "solid fraction (default: /parameters/scene/phi, else from the trajectory)")
         ->check(interval(0, 1, false));
@@ -154,7 +154,7 @@ Example:
 
   void run() override {
     auto in = io::InputDocument::open(input_);
-    const std::string diff(kDiffusion), vel(kVelocity);
+    const std::string diff = io::result_group(in.file(), "diffusion"), vel = io::result_group(in.file(), "velocity");
     for (const char* ds : {"/D", "/D_error"}) require(in, diff + ds, "grantraj msd-tensor");
     for (const char* ds : {"/T", "/T_error"}) require(in, vel + ds, "grantraj vpdf");
     kt::TensorEstimate dt;
@@ -195,8 +195,8 @@ Example:
       throw DataError(ex.what(), in.name());
     }
 
-    auto out = derive_output(in, {"observables/kinetic_theory"});
-    h5::Handle k = h5::create_group(out.file(), "/observables/kinetic_theory");
+    auto out = derive_output(in, {"analysis/kinetic_theory"});
+    h5::Handle k = h5::create_group(out.file(), "/analysis/kinetic_theory");
     h5::write_scalar<double>(k, "g0", c.g0, "1");
     h5::write_scalar<double>(k, "D_KT", c.d_kt.value, d_unit);
     h5::write_scalar<double>(k, "D_KT_error", c.d_kt.error, d_unit);

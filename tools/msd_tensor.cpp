@@ -46,7 +46,7 @@ Error bars: the run is cut into --blocks B independent time blocks; D (and its
 eigenvalues and anisotropy) are fitted in each, error = std/sqrt(B). Not a bootstrap
 over grains: grains in a dense flow move collectively and are not independent.
 Anisotropy = sqrt(((D1-D2)^2+(D2-D3)^2+(D3-D1)^2) / (2 (D1^2+D2^2+D3^2))), D_k eigenvalues.
---diameter-bins K adds /observables/diffusion_by_diameter/{bin_edges, count, D, D_error}
+--diameter-bins K adds /analysis/diffusion_by_diameter/{bin_edges, count, D, D_error}
 for K equal-width bins of grain diameter (same window, same blocks).
 Units: M in length^2, D in length^2/time (d^2/tau in reduced units). Frames must be
 evenly spaced in time.
@@ -124,7 +124,7 @@ Example:
                       in.name());
     const diffusion::Fit fit = diffusion::fit(r, dt, lo, hi);
 
-    auto out = derive_output(in, {"observables/msd", "observables/diffusion", "observables/diffusion_by_diameter"});
+    auto out = derive_output(in, {"analysis/msd", "analysis/diffusion", "analysis/diffusion_by_diameter"});
     const std::string len = tr.unit(field_);
     const std::string tu = "tau";
     const std::string len2 = len + "^2";
@@ -144,7 +144,7 @@ Example:
         for (int b = 0; b < 3; ++b) value[i * 9 + static_cast<size_t>(3 * a + b)] = mt(a, b);
     }
     const auto alpha = diffusion::alpha(r.full, t, lags);
-    h5::Handle g = h5::create_group(out.file(), "/observables/msd");
+    h5::Handle g = h5::create_group(out.file(), "/analysis/msd");
     h5::write_attr(g, "method", std::string(direct_ ? "direct" : "fft"));
     h5::write_attr(g, "field", field_);
     h5::write_dataset(g, "lag_step", lag_step, {nl});
@@ -160,7 +160,7 @@ Example:
         for (int b = 0; b < 3; ++b) v[static_cast<size_t>(3 * a + b)] = m(a, b);
       return v;
     };
-    h5::Handle d = h5::create_group(out.file(), "/observables/diffusion");
+    h5::Handle d = h5::create_group(out.file(), "/analysis/diffusion");
     const std::string dunit = len2 + "/" + tu;
     h5::write_dataset(d, "D", mat(fit.D), {3, 3}, dunit);
     h5::write_dataset(d, "D_error", mat(fit.D_error), {3, 3}, dunit);
@@ -197,7 +197,7 @@ Example:
         for (double v : mat(fb.D)) Db.push_back(res.particles > 0 ? v : std::nan(""));
         for (double v : mat(fb.D_error)) Eb.push_back(v);
       }
-      h5::Handle gb = h5::create_group(out.file(), "/observables/diffusion_by_diameter");
+      h5::Handle gb = h5::create_group(out.file(), "/analysis/diffusion_by_diameter");
       h5::write_dataset(gb, "bin_edges", edges, {nbins + 1}, tr.unit("position"));
       h5::write_dataset(gb, "count", count, {nbins});
       h5::write_dataset(gb, "D", Db, {nbins, 3, 3}, dunit);

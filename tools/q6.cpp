@@ -43,7 +43,7 @@ box (362 grains, phi 0.55) 1.7-4x, i.e. Q6 = 0.025-0.06. A crystal keeps Q6 near
 values above; a crystallite of one orientation holding a fraction X of the grains
 adds about 0.57 X. Frames of 4096 particles or more run on --threads.
 
-Output: the input document plus /observables/q6/ (q<l>/ for --l other than 6):
+Output: the input document plus /analysis/q6/ (q<l>/ for --l other than 6):
   Q6 [T]           global Q_l                           1
   q6_mean [T]      mean of q_l(i) over particles        1
   q6_std [T]       its standard deviation over particles 1
@@ -92,9 +92,9 @@ Example:
     opt_.ids = tr.properties().id.size() == n ? tr.properties().id.data() : nullptr;
 
     const std::string l = std::to_string(opt_.l);
-    const std::string group = "/observables/q" + l;
+    const std::string group = "/analysis/q" + l;
     const hsize_t t = use.size();
-    auto out = derive_output(in.document(), {"observables/q" + l});
+    auto out = derive_output(in.document(), {"analysis/q" + l});
     h5::Handle g = h5::create_group(out.file(), group);
     h5::Handle per;
     if (per_particle_) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "grantraj/io/document.hpp"
+#include "grantraj/io/layout.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/io/links.hpp"
 #include "grantraj/io/table.hpp"
@@ -32,14 +33,16 @@ std::vector<double> values(hid_t f, const std::string& p, size_t n) {
 std::string unit_at(hid_t f, const std::string& p) {
   if (!h5::exists(f, p)) return "";
   h5::Handle d = h5::open_dataset(f, p);
-  return h5::has_attr(d, "unit") ? h5::read_attr_string(d, "unit") : "";
+  return h5::read_unit(d);
 }
 
 // The results of the analysis tools, as a table a person reads.
 void print_observables(hid_t f) {
   static const char* ax = "xyz";
-  if (h5::exists(f, "/observables/diffusion/D")) {
-    const std::string g = "/observables/diffusion/";
+  // Each result's group: /analysis/NAME/, or /observables/NAME/ in an earlier document.
+  const auto res = [f](const char* name) { return io::result_group(f, name) + "/"; };
+  if (h5::exists(f, res("diffusion") + "D")) {
+    const std::string g = res("diffusion");
     const auto D = values(f, g + "D", 9), E = values(f, g + "D_error", 9), w = values(f, g + "fit_strain", 2);
     std::printf("self-diffusion tensor [%s], fitted over lag strain %.3g..%.3g, %g blocks:\n",
                 unit_at(f, g + "D").c_str(), w[0], w[1], scalar(f, g + "blocks"));
@@ -49,9 +52,9 @@ void print_observables(hid_t f) {
     std::printf("  eigenvalues %.5g +- %.2g, %.5g +- %.2g, %.5g +- %.2g; anisotropy %.4g +- %.2g\n", ev[0], ee[0],
                 ev[1], ee[1], ev[2], ee[2], scalar(f, g + "anisotropy"), scalar(f, g + "anisotropy_error"));
   }
-  if (h5::exists(f, "/observables/msd/alpha")) {
-    const auto s = h5::read_dataset<double>(f, "/observables/msd/lag_strain");
-    const auto a = h5::read_dataset<double>(f, "/observables/msd/alpha");
+  if (h5::exists(f, res("msd") + "alpha")) {
+    const auto s = h5::read_dataset<double>(f, res("msd") + "lag_strain");
+    const auto a = h5::read_dataset<double>(f, res("msd") + "alpha");
     std::printf("local exponent alpha = d ln MSD / d ln lag (xx yy zz), mean over lag-strain ranges:\n");
     const double edges[] = {0, 0.2, 1, 3, 1e300};
     for (int r = 0; r < 4; ++r) {
@@ -68,8 +71,8 @@ void print_observables(hid_t f) {
                   sum[0] / n, sum[1] / n, sum[2] / n);
     }
   }
-  if (h5::exists(f, "/observables/velocity/T")) {
-    const std::string g = "/observables/velocity/";
+  if (h5::exists(f, res("velocity") + "T")) {
+    const std::string g = res("velocity");
     const auto v = values(f, g + "variance", 3), ve = values(f, g + "variance_error", 3);
     const auto vs = values(f, g + "variance_over_shear_scale", 3);
     const auto k = values(f, g + "excess_kurtosis", 3), ke = values(f, g + "excess_kurtosis_error", 3);
@@ -80,18 +83,19 @@ void print_observables(hid_t f) {
                   ax[d], v[d], ve[d], vs[d], k[d], ke[d], ts[d], te[d]);
     std::printf("  granular temperature T = %.5g +- %.2g\n", scalar(f, g + "T"), scalar(f, g + "T_error"));
   }
-  if (h5::exists(f, "/observables/kinetic_theory/xi")) {
-    const std::string g = "/observables/kinetic_theory/";
+  if (h5::exists(f, res("kinetic_theory") + "xi")) {
+    const std::string g = res("kinetic_theory");
     std::printf("kinetic theory: phi %.4g, e_n %.3g, g0 %.4g, D_KT %.5g +- %.2g, xi = D_yy/D_KT = %.4g +- %.2g,\n"
                 "  (tr D/3)/(0.05 gdot d^2) = %.4g +- %.2g\n",
                 scalar(f, g + "phi"), scalar(f, g + "restitution"), scalar(f, g + "g0"), scalar(f, g + "D_KT"),
                 scalar(f, g + "D_KT_error"), scalar(f, g + "xi"), scalar(f, g + "xi_error"),
                 scalar(f, g + "empirical_ratio"), scalar(f, g + "empirical_ratio_error"));
   }
-  if (h5::exists(f, "/observables/generator/coordination")) {
-    const std::string g = "/observables/generator/";
+  if (const std::string coord = io::generator_observable(f, "coordination"); !coord.empty()) {
     const auto mean = [&](const std::string& name, size_t stride, size_t at) {
-      const auto v = h5::read_dataset<double>(f, g + name);
+      const std::string path = io::generator_observable(f, name);
+      if (path.empty()) return std::nan("");
+      const auto v = h5::read_dataset<double>(f, path);
       double sum = 0;
       size_t n = 0;
       for (size_t k = at; k < v.size(); k += stride, ++n) sum += v[k];
@@ -99,10 +103,11 @@ void print_observables(hid_t f) {
     };
     std::printf("generator, mean over frames: coordination %.4g, pressure (virial) xx %.4g yy %.4g zz %.4g xz %.4g [%s]\n",
                 mean("coordination", 1, 0), mean("pressure_virial", 9, 0), mean("pressure_virial", 9, 4),
-                mean("pressure_virial", 9, 8), mean("pressure_virial", 9, 2), unit_at(f, g + "pressure_virial").c_str());
+                mean("pressure_virial", 9, 8), mean("pressure_virial", 9, 2),
+                unit_at(f, io::generator_observable(f, "pressure_virial")).c_str());
   }
-  if (h5::exists(f, "/observables/spectrum/E_normalised")) {
-    const std::string g = "/observables/spectrum/";
+  if (h5::exists(f, res("spectrum") + "E_normalised")) {
+    const std::string g = res("spectrum");
     const auto k = h5::read_dataset<double>(f, g + "k"), e = h5::read_dataset<double>(f, g + "E_normalised");
     const auto tr = h5::read_dataset<double>(f, g + "trusted");
     std::printf("energy spectrum E(k)/E(2 pi/L), k < %.3g [%s] trusted:", scalar(f, g + "k_trusted"),
@@ -111,15 +116,15 @@ void print_observables(hid_t f) {
       if (tr[i] != 0) std::printf("  %.3g: %.3g", k[i], e[i]);
     std::printf("\n");
   }
-  if (h5::exists(f, "/observables/integral_length/longitudinal")) {
-    const std::string g = "/observables/integral_length/";
+  if (h5::exists(f, res("integral_length") + "longitudinal")) {
+    const std::string g = res("integral_length");
     const auto l = values(f, g + "longitudinal", 3), le = values(f, g + "longitudinal_error", 3);
     std::printf("integral length [%s]: L_xx %.3g +- %.2g, L_yy %.3g +- %.2g, L_zz %.3g +- %.2g; isotropic %.3g +- %.2g\n",
                 unit_at(f, g + "longitudinal").c_str(), l[0], le[0], l[1], le[1], l[2], le[2], scalar(f, g + "isotropic"),
                 scalar(f, g + "isotropic_error"));
   }
-  if (h5::exists(f, "/observables/q6/Q6")) {
-    const auto q = h5::read_dataset<double>(f, "/observables/q6/Q6");
+  if (h5::exists(f, res("q6") + "Q6")) {
+    const auto q = h5::read_dataset<double>(f, res("q6") + "Q6");
     double sum = 0, hi = 0;
     for (double v : q) {
       sum += v;
@@ -127,7 +132,7 @@ void print_observables(hid_t f) {
     }
     std::printf("Steinhardt Q6 over %zu frames: mean %.3g, largest %.3g (fcc 0.5745; no order ~ %.2g)\n", q.size(),
                 q.empty() ? std::nan("") : sum / static_cast<double>(q.size()), hi,
-                scalar(f, "/observables/q6/Q6_random_scale"));
+                scalar(f, res("q6") + "Q6_random_scale"));
   }
 }
 
@@ -163,7 +168,7 @@ Example:
         const auto& t = tr.time();
         std::printf("  steps     %lld .. %lld\n", static_cast<long long>(s.front()), static_cast<long long>(s.back()));
         h5::Handle td = h5::open_dataset(doc.file(), "/particles/all/position/time");
-        const std::string tu = h5::has_attr(td, "unit") ? h5::read_attr_string(td, "unit") : "?";
+        const std::string tu = h5::read_unit(td).empty() ? "?" : h5::read_unit(td);
         std::printf("  time      %.10g .. %.10g [%s]\n", t.front(), t.back(), tu.c_str());
         for (size_t k : {size_t{0}, tr.frames() - 1}) {
           const Box& b = tr.boxes()[k];
@@ -189,7 +194,7 @@ Example:
     for (const auto& p : io::exportable_paths(doc.file())) {
       if (!all_) break;
       h5::Handle d = h5::open_dataset(doc.file(), p);
-      const std::string unit = h5::has_attr(d, "unit") ? " [" + h5::read_attr_string(d, "unit") + "]" : "";
+      const std::string unit = h5::read_unit(d).empty() ? "" : " [" + h5::read_unit(d) + "]";
       std::printf("  %-52s %s%s\n", p.c_str(), shape_string(h5::shape(d)).c_str(), unit.c_str());
     }
     const auto prov = read_provenance(doc.file());

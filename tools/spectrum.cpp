@@ -55,7 +55,7 @@ any N (not only powers of two). The grid must fit in memory (checked first).
 Errors: the frames (--frames, --every) are cut into --blocks contiguous blocks;
 error = standard deviation of the block means / sqrt(blocks).
 
-Output: the input document plus /observables/spectrum/{k, k_mean, n_modes, E, E_error,
+Output: the input document plus /analysis/spectrum/{k, k_mean, n_modes, E, E_error,
 E_component [3][K], E_component_error [3][K], E_normalised, E_normalised_error, E_raw,
 shot_noise, trusted, k_trusted, delta_k, grid, energy_*, empty_cell_fraction, ...},
 each with a `unit` attribute.
@@ -92,7 +92,7 @@ Example:
  private:
   void write(const fi::FieldRun& run, const SpectrumResult& r) const {
     const auto& grid = run.grid;
-    auto out = derive_output(run.in.document(), {"observables/spectrum"});
+    auto out = derive_output(run.in.document(), {"analysis/spectrum"});
     const std::string L = run.in.length_unit();
     const std::string v2 = "(" + run.in.velocity_unit() + ")^2";
     const std::string mass_unit = UnitSystem{}.mass;
@@ -100,7 +100,7 @@ Example:
     const std::string energy = mass_unit + "*" + v2;
     const std::string inv_l = "1/" + L;
     const hsize_t K = r.k.size();
-    h5::Handle g = h5::create_group(out.file(), "/observables/spectrum");
+    h5::Handle g = h5::create_group(out.file(), "/analysis/spectrum");
     h5::write_attr(g, "field",
                    "u = (1/rho) sum_i m_i dv_i W(x - x_i), rho = M/V (momentum over the mean density)");
     h5::write_attr(g, "source", fi::field_source(run.in));

@@ -22,7 +22,7 @@ Adds to the trajectory
                                          minus the centre-of-mass drift   [length]
   /particles/all/fluctuation_velocity    dv = v - rate (z - z0') x, z0' chosen per frame so
                                          that <dv_x> = 0 (needs velocities)   [velocity]
-  /observables/unshear/                  z0, the per-frame velocity-profile slope against the
+  /analysis/unshear/                  z0, the per-frame velocity-profile slope against the
                                          imposed rate, the removed drift
 x_u are the unwrapped positions (image flags, each frame's own tilts); the integral
 runs over frame intervals with rate*dt = the change of the box strain, so box flips and
@@ -53,7 +53,7 @@ Example:
       throw DataError("the trajectory has no shear history (/particles/all/lees_edwards)", in.name());
     auto out = derive_output(in.document());
     for (const char* old : {"/particles/all/nonaffine_displacement", "/particles/all/fluctuation_velocity",
-                            "/observables/unshear"})
+                            "/analysis/unshear"})
       if (h5::exists(out.file(), old)) H5Ldelete(out.file(), old, H5P_DEFAULT);
 
     const size_t n = tr.particles(), t = tr.frames();
@@ -85,7 +85,7 @@ Example:
     u_out.link_time(out.file());
     if (dv_out) dv_out->link_time(out.file());
 
-    h5::Handle g = h5::create_group(out.file(), "/observables/unshear");
+    h5::Handle g = h5::create_group(out.file(), "/analysis/unshear");
     h5::write_attr(g, "quadrature", quadrature_);
     h5::write_scalar<double>(g, "z0_integral", z0, len_unit);
     h5::write_dataset(g, "drift", un.drift(), {t, 3}, len_unit);

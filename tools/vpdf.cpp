@@ -50,7 +50,7 @@ beyond are counted in n_outside), normalised to unit integral over the bins:
                     bin |x| < range/100, then bins/2 per side; centres are geometric means
 Two passes over the frames (sigma first), memory of one frame.
 
-Output: the input document plus /observables/velocity/{variance, variance_error,
+Output: the input document plus /analysis/velocity/{variance, variance_error,
 variance_over_shear_scale, excess_kurtosis, excess_kurtosis_error, T, T_error,
 tail_slope, tail_slope_error, n_samples, mean, n_tail, n_outside, n_frames,
 shear_rate, mean_diameter, pdf/..., pdf_log/...}, each with a `unit` attribute.
@@ -114,10 +114,10 @@ Example:
     const double d = io::mean_diameter_termwise(in.reader().properties().diameter);
     const auto scaled = variance_over_shear_scale(mr.variance, rate, d);
     const std::string& vel_unit = in.velocity_unit();
-    auto out = derive_output(in.document(), {"observables/velocity"});
+    auto out = derive_output(in.document(), {"analysis/velocity"});
     const std::string v2 = "(" + vel_unit + ")^2";
     const std::string len_unit = in.length_unit();
-    h5::Handle g = h5::create_group(out.file(), "/observables/velocity");
+    h5::Handle g = h5::create_group(out.file(), "/analysis/velocity");
     h5::write_attr(g, "source", in.fluctuation_stored() ? "/particles/all/fluctuation_velocity"
                                                         : "velocity and position, per-frame z0");
     h5::write_attr(g, "frames", frames.range());
@@ -141,8 +141,8 @@ Example:
     h5::write_scalar<int64_t>(g, "n_frames", static_cast<int64_t>(mr.frames), "1");
     h5::write_scalar<double>(g, "shear_rate", rate, UnitSystem{}.rate());
     h5::write_scalar<double>(g, "mean_diameter", d, len_unit);
-    write_pdf(out.file(), "/observables/velocity/pdf", dr.linear);
-    write_pdf(out.file(), "/observables/velocity/pdf_log", dr.log);
+    write_pdf(out.file(), "/analysis/velocity/pdf", dr.linear);
+    write_pdf(out.file(), "/analysis/velocity/pdf_log", dr.log);
     finish_output(out, in.document().identity());
   }
   static void write_pdf(hid_t file, const std::string& path, const Histogram& h) {

@@ -17,7 +17,7 @@ def block_mean(x):
 
 rows = []
 with h5py.File(f"{work}/grantraj.vpdf.h5") as g, h5py.File(f"{work}/lammps.vpdf.h5") as l:
-    vg, vl = g["/observables/velocity"], l["/observables/velocity"]
+    vg, vl = g["/analysis/velocity"], l["/analysis/velocity"]
     for i, c in enumerate("xyz"):
         rows.append((f"<dv_{c}^2>", vg["variance"][i], vg["variance_error"][i], vl["variance"][i], vl["variance_error"][i]))
     for i, c in enumerate("xyz"):
@@ -25,10 +25,10 @@ with h5py.File(f"{work}/grantraj.vpdf.h5") as g, h5py.File(f"{work}/lammps.vpdf.
                      vl["excess_kurtosis"][i], vl["excess_kurtosis_error"][i]))
 
 with h5py.File(f"{work}/grantraj.h5") as g:
-    obs = g["/observables/generator"]
-    pg = obs["pressure_virial"][...].reshape(-1, 9)[:, [0, 4, 8, 2]]  # xx yy zz xz
-    cg = obs["coordination"][...]
-    steps_g = obs["step"][...]
+    obs = g["/observables"]  # one H5MD element per observable
+    pg = obs["pressure_virial/value"][...].reshape(-1, 9)[:, [0, 4, 8, 2]]  # xx yy zz xz
+    cg = obs["coordination/value"][...]
+    steps_g = obs["coordination/step"][...]
 lmp = np.loadtxt(f"{work}/deck/observables.lammps", comments="#")
 lmp = lmp[np.isin(lmp[:, 0], steps_g)]  # the production frames only
 pl = lmp[:, [1, 2, 3, 5]]

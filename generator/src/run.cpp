@@ -39,7 +39,8 @@ const std::string kPressureUnit = "m/(d*tau^2)";
 const std::string kEnergyUnit = "m*d^2/tau^2";
 
 // ---------------------------------------------------------------------------------
-// Per-frame observables: one column per dataset of /observables/generator.
+// Per-frame observables: one column each; in the finished file one H5MD element each,
+// /observables/NAME (in the in-progress file and checkpoints, datasets of kObs).
 
 struct Column {
   const char* name;
@@ -186,6 +187,32 @@ void write_observables(hid_t loc, const Observables& obs) {
     for (hsize_t d : row_dims(c)) dims.push_back(d);
     h5::write_dataset(loc, c.name, c.values, dims, c.unit);
     describe(loc, c.name, c.description);
+  }
+}
+
+//! The finished file's observables as H5MD elements /observables/NAME/{step, time, value}
+//! (what H5MD readers such as MDAnalysis expect); the first holds step and time, the
+//! others hard-link to them.
+void write_observable_elements(hid_t file, const Observables& obs) {
+  const hsize_t t = obs.rows();
+  const auto time = std::find_if(obs.cols.begin(), obs.cols.end(), [](const Column& c) { return c.name == std::string("time"); });
+  h5::Handle root = h5::require_group(file, "/observables");
+  std::string first;
+  for (const Column& c : obs.cols) {
+    if (!c.on || &c == &*time) continue;
+    h5::Handle g = h5::create_group(root, c.name);
+    if (first.empty()) {
+      h5::write_dataset(g, "step", obs.step, {t});
+      h5::write_dataset(g, "time", time->values, {t}, time->unit);
+      first = c.name;
+    } else {
+      h5::hard_link(root, first + "/step", std::string(c.name) + "/step");
+      h5::hard_link(root, first + "/time", std::string(c.name) + "/time");
+    }
+    std::vector<hsize_t> dims{t};
+    for (hsize_t d : row_dims(c)) dims.push_back(d);
+    h5::write_dataset(g, "value", c.values, dims, c.unit);
+    describe(g, "value", c.description);
   }
 }
 
@@ -677,12 +704,7 @@ void write_final(const std::string& part, const RunOptions& opt, const Scene& sc
     }
   }
   write_parameters(out.file(), sc, facts, plan);
-  {
-    h5::Handle g = h5::require_group(out.file(), kObs);
-    h5::write_attr(g, "description",
-                   std::string("per-frame observables of the generator run (docs/file-format.md)"));
-    write_observables(g, obs);
-  }
+  write_observable_elements(out.file(), obs);
   h5::write_scalar<int64_t>(h5::open_group(out.file(), "/parameters/generator"), "neighbour_list_rebuilds",
                             rebuilds, "1");
   if (opt.commit)

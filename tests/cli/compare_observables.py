@@ -1,10 +1,10 @@
 #!/usr/bin/python3
 """Compares the datasets under some groups of two HDF5 documents, bit for bit.
 
-  compare_observables.py A.h5 B.h5 [--prefix /observables ...] [--attrs]
+  compare_observables.py A.h5 B.h5 [--prefix /analysis ...] [--attrs]
 
-Every dataset under each prefix (default /observables, /particles/all/nonaffine_displacement,
-/particles/all/fluctuation_velocity) must exist in both with the same shape, type and
+Every dataset under each prefix (default /analysis, /observables,
+/particles/all/nonaffine_displacement, /particles/all/fluctuation_velocity) must exist in both with the same shape, type and
 values; NaN equals NaN (same positions), other values compare exactly. --attrs also
 compares the datasets' and groups' attributes. Prints the count of datasets compared;
 exit 1 on any difference (each listed), 2 on a usage error.
@@ -15,7 +15,7 @@ import sys
 import h5py
 import numpy as np
 
-DEFAULT_PREFIXES = ["/observables", "/particles/all/nonaffine_displacement", "/particles/all/fluctuation_velocity"]
+DEFAULT_PREFIXES = ["/analysis", "/observables", "/particles/all/nonaffine_displacement", "/particles/all/fluctuation_velocity"]
 
 
 def objects(f, prefix):

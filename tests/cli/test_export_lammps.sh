@@ -60,7 +60,7 @@ fi
 $PY - q.h5 q.dump <<'PYEOF' && ok || bad "the q6 column"
 import sys, h5py, numpy as np
 f = h5py.File(sys.argv[1], "r")
-q = f["observables/q6/per_particle/value"][()]
+q = f["analysis/q6/per_particle/value"][()]
 frames = [l for l in open(sys.argv[2]) if l.startswith("ITEM: TIMESTEP")]
 assert len(frames) == q.shape[0], (len(frames), q.shape)
 values, atoms = [], False

@@ -28,15 +28,18 @@ if grep -qE '^grantraj generate: 225 grains, 12000 steps \(250 preparation\), 29
 if [[ ! -e $T/a/run.h5.part && ! -e $T/a/run.h5.ckpt ]]; then ok; else bad "in-progress files left after a finished run"; fi
 out=$("$G" show "$T/a/run.h5")
 if grep -q "trajectory: 225 particles, $FRAMES frames" <<<"$out" && grep -q 'strain 0.056 .. 2.4, 2 flips' <<<"$out" &&
-  grep -q '/observables/generator/pressure_virial  *\[294\]\[3\]\[3\] \[m/(d\*tau^2)\]' <<<"$out" &&
+  grep -q '/observables/pressure_virial/value  *\[294\]\[3\]\[3\] \[m/(d\*tau^2)\]' <<<"$out" &&
   grep -q 'generate' <<<"$out"; then ok; else bad "show: $out"; fi
-if [[ $("$G" export "$T/a/run.h5" generator/coordination | wc -l) -eq $((FRAMES + 2)) ]]; then ok; else bad "export generator/coordination"; fi
+if [[ $("$G" export "$T/a/run.h5" coordination | wc -l) -eq $((FRAMES + 2)) ]]; then ok; else bad "export coordination"; fi
 if "$PY" - "$T/a/run.h5" "$S" <<'EOF'; then ok; else bad "h5py cross-check of the generated file"; fi
 import sys
 import h5py
 import numpy as np
 f = h5py.File(sys.argv[1], "r")
-pa, ob, sc = f["/particles/all"], f["/observables/generator"], f["/parameters/scene"]
+pa, sc = f["/particles/all"], f["/parameters/scene"]
+# One H5MD element per observable: /observables/NAME/{step, time, value}, sharing step and time.
+ob = {n: f["/observables"][n]["value"] for n in f["/observables"]}
+ob["step"], ob["time"] = f["/observables/coordination/step"], f["/observables/coordination/time"]
 bad = []
 def need(cond, what):
     if not cond:
@@ -45,7 +48,7 @@ T, N = 294, 225
 for name in ("position", "image", "velocity", "angular_velocity", "nonaffine_displacement_exact"):
     need(pa[name + "/value"].shape == (T, N, 3), name + " shape")
 need("force" not in pa, "force is not recorded by this scene")
-need(pa["position/value"].attrs["unit"] == "d" and pa["velocity/value"].attrs["unit"] == "d/tau", "units")
+need(pa["position/value"].attrs["grantraj_unit"] == "d" and pa["velocity/value"].attrs["grantraj_unit"] == "d/tau", "units")
 step = pa["position/step"][()]
 need(np.array_equal(step, 280 + 40 * np.arange(T)), "steps 280, 320, ...")
 need(np.allclose(pa["position/time"][()], 0.02 * step, rtol=1e-14), "time = step dt")

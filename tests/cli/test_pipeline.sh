@@ -48,8 +48,8 @@ def check(cond, what):
         failed.append(what)
         print("FAIL:", what, file=sys.stderr)
 
-D = f["observables/diffusion/D"][()]
-E = f["observables/diffusion/D_error"][()]
+D = f["analysis/diffusion/D"][()]
+E = f["analysis/diffusion/D_error"][()]
 print("D =", D.tolist(), "+-", E.tolist(), file=sys.stderr)
 # Each inequality must hold by more than the combined error bars (not by luck).
 def above(a, b, ea, eb):
@@ -57,7 +57,7 @@ def above(a, b, ea, eb):
 check(above(D[0, 0], D[2, 2], E[0, 0], E[2, 2]), "D_xx > D_zz")
 check(above(D[2, 2], D[1, 1], E[2, 2], E[1, 1]), "D_zz > D_yy")
 check(above(D[1, 1], abs(D[0, 2]), E[1, 1], E[0, 2]), "D_yy > |D_xz|")
-m = f["observables/msd"]
+m = f["analysis/msd"]
 s, a = m["lag_strain"][()], m["alpha"][()]
 early = a[(s > 0.04) & (s <= 0.2), 1].mean()
 late = a[(s >= 1) & (s <= 8)][:, 1:].mean()
@@ -65,9 +65,9 @@ print(f"alpha_yy(strain<0.2) = {early:.3f}, alpha_yy,zz(1..8) = {late:.3f}", fil
 check(1.5 < early < 2.0, "alpha_yy near 1.8 below strain 0.2")
 check(abs(late - 1.0) < 0.15, "alpha near 1 beyond strain 1")
 check(bool(np.all(np.isfinite(E))) and bool(np.all(E[np.diag_indices(3)] > 0)), "error bars finite and positive")
-kt = f["observables/kinetic_theory"]
+kt = f["analysis/kinetic_theory"]
 xi = kt["xi"][()]
-print(f"xi = {xi:.3f} +- {kt['xi_error'][()]:.3f}, T = {f['observables/velocity/T'][()]:.3g}", file=sys.stderr)
+print(f"xi = {xi:.3f} +- {kt['xi_error'][()]:.3f}, T = {f['analysis/velocity/T'][()]:.3g}", file=sys.stderr)
 check(0.3 < xi < 10, "xi = D_yy/D_KT of order one (paper: 1..3)")
 prov = [f[f"parameters/provenance/{i}"].attrs["tool"] for i in range(len(f["parameters/provenance"]))]
 check(prov == ["import-lammps", "unshear", "vpdf", "msd-tensor", "ktcompare"], f"provenance chain {prov}")

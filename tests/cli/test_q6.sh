@@ -42,7 +42,7 @@ import sys
 import h5py
 import numpy as np
 f = h5py.File(sys.argv[1], "r")
-g = f["/observables/q6"]
+g = f["/analysis/q6"]
 Q, s, qm = g["Q6"][()], g["Q6_random_scale"][()], g["q6_mean"][()]
 bad = []
 n = f["/particles/all/id"].shape[0]
@@ -84,7 +84,7 @@ except ImportError:
     print("scipy missing: brute-force cross-check skipped", file=sys.stderr)
     sys.exit(0)
 f = h5py.File(sys.argv[1], "r")
-g, pa = f["/observables/q6"], f["/particles/all"]
+g, pa = f["/analysis/q6"], f["/particles/all"]
 bad = []
 shifts = np.array([(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)], float)
 for k in (0, 10, 11):
@@ -148,7 +148,7 @@ if [[ $fr == "5 15 25 35 45 55 " ]]; then ok; else bad "--frames 5:60 --every 10
 expect 0 '' "--cutoff" -- "$G" q6 "$T/run.h5" --cutoff 1.3 -o "$T/q3.h5"
 pycheck "--cutoff attributes and bond counts" - "$T/q3.h5" <<'EOF'
 import sys, h5py
-g = h5py.File(sys.argv[1], "r")["/observables/q6"]
+g = h5py.File(sys.argv[1], "r")["/analysis/q6"]
 nb = g["n_bonds_mean"][()]
 bad = []
 if g.attrs["cutoff"] != 1.3 or g.attrs["neighbours"] != 0: bad.append("attributes")
@@ -162,9 +162,9 @@ if "$G" export "$T/q4.h5" q4 | sed -n 2p | grep -q '^Q4\[1\].*q4_mean'; then ok;
 out=$("$G" export "$T/q.h5" q6/per_particle --frame 3)
 if [[ $(wc -l <<<"$out") -eq 364 ]] && sed -n 2p <<<"$out" | grep -q $'^id\tper_particle\\[1\\]'; then ok; else bad "export q6/per_particle --frame 3: $(head -3 <<<"$out")"; fi
 out=$("$G" show "$T/q.h5")
-if grep -q '/observables/q6/Q6  *\[101\] \[1\]' <<<"$out" && grep -q '/observables/q6/per_particle/value  *\[101\]\[362\] \[1\]' <<<"$out" &&
+if grep -q '/analysis/q6/Q6  *\[101\] \[1\]' <<<"$out" && grep -q '/analysis/q6/per_particle/value  *\[101\]\[362\] \[1\]' <<<"$out" &&
   grep -q 'grantraj q6' <<<"$out"; then ok; else bad "show lists q6 and its provenance: $out"; fi
-# Running q6 on its own output replaces /observables/q6.
+# Running q6 on its own output replaces /analysis/q6.
 expect 0 '' "q6 of a q6 output" -- "$G" q6 "$T/q.h5" --frames :2 -o "$T/q5.h5"
 if [[ $("$G" export "$T/q5.h5" q6/Q6 | wc -l) -eq 4 ]]; then ok; else bad "q6 replaces its observables"; fi
 

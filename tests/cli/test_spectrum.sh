@@ -91,7 +91,7 @@ from ref import grains, modes, power
 
 path, first, last, scheme, deconvolve, subtract = sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5], sys.argv[6] == "1", sys.argv[7] == "1"
 f = h5py.File(path, "r")
-ob = f["/observables/spectrum"]
+ob = f["/analysis/spectrum"]
 grid = ob["grid"][()]
 last = min(last, f["/particles/all/position/value"].shape[0])
 E0 = f["/particles/all/box/edges/value"][first]
@@ -155,7 +155,7 @@ from ref import grains, modes, power
 path, first, last = sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 f = h5py.File(path, "r")
 last = min(last, f["/particles/all/position/value"].shape[0])
-ob = f["/observables/integral_length"]
+ob = f["/analysis/integral_length"]
 grid = ob["grid"][()]
 r = ob["r"][()]
 bad = []
@@ -225,7 +225,7 @@ expect 0 '' "spectrum --keep-shot-noise --every 5" -- "$G" spectrum "$T/u.h5" --
 n=$("$G" export "$T/s_keep.h5" spectrum/n_frames | tail -n 1)
 if [[ $n == 10 ]]; then ok; else bad "--frames 0:50 --every 5 uses 10 frames, not $n"; fi
 out=$("$G" show "$T/s.h5")
-if grep -q '/observables/spectrum/E  *\[14\] \[m\*(d/tau)^2\*d\]' <<<"$out" && grep -q 'trajectory: 362 particles, 101 frames' <<<"$out"; then
+if grep -q '/analysis/spectrum/E  *\[14\] \[m\*(d/tau)^2\*d\]' <<<"$out" && grep -q 'trajectory: 362 particles, 101 frames' <<<"$out"; then
   ok
 else
   bad "show: trajectory carried, E with its unit: $out"
@@ -237,7 +237,7 @@ if [[ $(sed -n 2p <<<"$out") == 'E_normalised[1]' && $(sed -n 3p <<<"$out") == 1
 "$G" import-lammps -q "$DUMP_GZ" | "$G" spectrum -o "$T/s_direct.h5"
 same=$("$PY" -c "
 import h5py, numpy as np, sys
-a, b = (h5py.File(p, 'r')['/observables/spectrum'] for p in sys.argv[1:])
+a, b = (h5py.File(p, 'r')['/analysis/spectrum'] for p in sys.argv[1:])
 print(int(np.array_equal(a['E'][()], b['E'][()])), b.attrs['source'])" "$T/s.h5" "$T/s_direct.h5")
 if [[ $same == "1 velocity and position"* ]]; then ok; else bad "spectrum without unshear: $same"; fi
 # The corrected spectrum is a property of the grains, not of the grid: on the trusted
@@ -249,7 +249,7 @@ if [[ $same == "1 velocity and position"* ]]; then ok; else bad "spectrum withou
 "$G" spectrum "$T/u.h5" --grid 21 --assignment tsc -o "$T/g21.h5"
 gridcheck=$("$PY" -c "
 import h5py, numpy as np, sys
-a, b = (h5py.File(p, 'r')['/observables/spectrum'] for p in sys.argv[1:])
+a, b = (h5py.File(p, 'r')['/analysis/spectrum'] for p in sys.argv[1:])
 E = np.abs(a['E'][:2] - b['E'][:2]) / np.abs(a['E'][:2])
 R = np.abs(a['E_raw'][:2] - b['E_raw'][:2]) / np.abs(a['E_raw'][:2])
 print('ok' if E.max() < 0.02 and R.max() > 0.05 else f'E differs by {E}, E_raw by {R}')" "$T/g10.h5" "$T/g21.h5")

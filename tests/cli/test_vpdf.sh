@@ -25,7 +25,7 @@ import numpy as np
 
 path, first, last, skip, blocks, u, scale = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4]), int(sys.argv[5]), float(sys.argv[6]), float(sys.argv[7])
 f = h5py.File(path, "r")
-pa, ob = f["/particles/all"], f["/observables/velocity"]
+pa, ob = f["/particles/all"], f["/analysis/velocity"]
 le = pa["lees_edwards"]
 flow, grad = int(le["direction"][()]), int(le["normal"][()])
 rate, strain = le["shear_rate/value"][()], le["strain/value"][()]
@@ -117,7 +117,7 @@ expect 2 'grantraj vpdf: .*--bins' "bad --bins" -- "$G" vpdf --bins 1
 if "$G" import-lammps "$DUMP_GZ" | "$G" vpdf -o "$T/v.h5" 2>"$T/err"; then ok; else bad "import | vpdf: $(cat "$T/err")"; fi
 pycheck "numpy cross-check, all frames" "$T/v.h5" 0 1000000 0 10 2 1
 out=$("$G" show "$T/v.h5")
-if grep -q '/observables/velocity/variance  *\[3\] \[(d/tau)^2\]' <<<"$out" && grep -q 'vpdf' <<<"$out" &&
+if grep -q '/analysis/velocity/variance  *\[3\] \[(d/tau)^2\]' <<<"$out" && grep -q 'vpdf' <<<"$out" &&
   grep -q 'trajectory: 362 particles, 101 frames' <<<"$out"; then ok; else bad "show: trajectory carried, variance with unit, provenance: $out"; fi
 
 out=$("$G" import-lammps "$DUMP_GZ" | "$G" vpdf | "$G" export - velocity/pdf)
@@ -162,10 +162,10 @@ with h5py.File(sys.argv[2], "r+") as f:
 EOF
 expect 0 '' "vpdf of a stored fluctuation_velocity" -- "$G" vpdf "$T/dv.h5" -o "$T/v6.h5"
 pycheck "numpy cross-check, stored fluctuation_velocity" "$T/v6.h5" 0 1000000 0 10 2 2
-src=$("$PY" -c "import h5py, sys; print(h5py.File(sys.argv[1], 'r')['/observables/velocity'].attrs['source'])" "$T/v6.h5")
+src=$("$PY" -c "import h5py, sys; print(h5py.File(sys.argv[1], 'r')['/analysis/velocity'].attrs['source'])" "$T/v6.h5")
 if [[ $src == /particles/all/fluctuation_velocity ]]; then ok; else bad "source attribute: $src"; fi
 
-# Running vpdf on its own output replaces /observables/velocity (no duplicate, no error).
+# Running vpdf on its own output replaces /analysis/velocity (no duplicate, no error).
 expect 0 '' "vpdf of a vpdf output" -- "$G" vpdf "$T/v.h5" --bins 11 -o "$T/v7.h5"
 if [[ $("$G" export "$T/v7.h5" velocity/pdf | wc -l) -eq 13 ]]; then ok; else bad "vpdf replaces its observables"; fi
 

@@ -58,9 +58,9 @@ PYEOF
   /usr/bin/python3 - "$name/chain.h5" <<'PYEOF' && ok || bad "$name: results"
 import sys, h5py, numpy as np
 f = h5py.File(sys.argv[1], "r")
-D = f["observables/diffusion/D"][()]
+D = f["analysis/diffusion/D"][()]
 assert np.isfinite(D).all() and (np.diag(D) > 0).all(), D
-assert np.isfinite(f["observables/velocity/T"][()])
+assert np.isfinite(f["analysis/velocity/T"][()])
 PYEOF
 }
 deck pour pour/in.pour -e 's/pour 3000 1/pour 400 1/' -e 's/^run\t\t25000/run\t\t2000/' && check pour 0.2,0.4  # a frame every 0.1 tau

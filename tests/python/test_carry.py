@@ -116,7 +116,8 @@ with tempfile.TemporaryDirectory() as tmp:
               "h5py reads u two links away")
         check(same(fr["particles/all/nonaffine_displacement/step"][()], f0["particles/all/position/step"][()]),
               "the new element shares step with position (soft link through the reference)")
-        obs_r, obs_c, obs_p = datasets(fr["observables"]), datasets(fc["observables"]), datasets(fp["observables"])
+        obs_r, obs_c, obs_p = (datasets(f["analysis"], "analysis") | datasets(f["observables"], "observables")
+                               for f in (fr, fc, fp))
         check(len(obs_r) > 40 and sorted(obs_r) == sorted(obs_c) == sorted(obs_p),
               f"the same observables ({len(obs_r)}, {len(obs_c)}, {len(obs_p)})")
         diff = [k for k in obs_r if k in obs_c and k in obs_p and not (same(obs_r[k], obs_c[k]) and same(obs_r[k], obs_p[k]))]
@@ -160,7 +161,7 @@ with tempfile.TemporaryDirectory() as tmp:
     # The packed copy stands alone.
     with h5py.File(os.path.join(ana, "packed.h5"), "r") as fk, h5py.File(os.path.join(ana, cop[-1]), "r") as fc:
         check(external_links(fk) == [], "pack leaves no links")
-        obs_k, obs_c = datasets(fk["observables"]), datasets(fc["observables"])
+        obs_k, obs_c = (datasets(f["analysis"], "analysis") | datasets(f["observables"], "observables") for f in (fk, fc))
         check(all(same(obs_k[k], obs_c[k]) for k in obs_c) and len(obs_k) == len(obs_c), "pack keeps the observables")
         check(fk["particles/all/position/value"].shape[0] > 100, "pack holds the positions")
 

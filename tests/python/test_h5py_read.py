@@ -63,8 +63,10 @@ with tempfile.TemporaryDirectory() as tmp:
         p = f["particles/all"]
         pos = p["position/value"]
         check(pos.shape == (101, 362, 3), "position shape [T][N][3]")
-        check(pos.attrs["unit"] == "d", "position unit")
-        check(p["velocity/value"].attrs["unit"] == "d/tau", "velocity unit")
+        # The units MDAnalysis would refuse are grantraj_unit on the datasets it converts.
+        check(pos.attrs["grantraj_unit"] == "d" and "unit" not in pos.attrs, "position unit")
+        check(p["velocity/value"].attrs["grantraj_unit"] == "d/tau", "velocity unit")
+        check(p["position/time"].attrs["grantraj_unit"] == "tau", "time unit")
         check(np.array_equal(p["id"][()], cols["id"][0].astype(np.int64)), "ids sorted ascending")
         check(np.array_equal(pos[()][..., 0], cols["x"]) and np.array_equal(pos[()][..., 2], cols["z"]),
               "positions equal the dump text exactly")

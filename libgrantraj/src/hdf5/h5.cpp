@@ -236,6 +236,12 @@ std::vector<hsize_t> shape(hid_t dataset) {
   return dims;
 }
 
+std::string read_unit(hid_t obj) {
+  for (const char* name : {"unit", "grantraj_unit"})
+    if (has_attr(obj, name)) return read_attr_string(obj, name);
+  return {};
+}
+
 void hard_link(hid_t loc, const std::string& target, const std::string& link) {
   check(H5Lcreate_hard(loc, target.c_str(), loc, link.c_str(), H5P_DEFAULT, H5P_DEFAULT),
         "cannot link " + target, loc, link);

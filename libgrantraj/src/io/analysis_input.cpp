@@ -92,7 +92,7 @@ void AnalysisInput::open_fluctuation() {
     if (dims.size() != 3 || dims[0] != tr_.frames() || dims[1] != n || dims[2] != 3)
       throw DataError("fluctuation_velocity is not a [T][N][3] element of this trajectory",
                       name() + ":" + kFluctuationVelocity);
-    if (h5::has_attr(dv_set_, "unit")) velocity_unit_ = h5::read_attr_string(dv_set_, "unit");
+    if (const std::string u = h5::read_unit(dv_set_); !u.empty()) velocity_unit_ = u;
   } else {
     if (!tr_.has("velocity"))
       throw DataError("the trajectory has no velocities; dump vx vy vz in LAMMPS and import again",
@@ -117,7 +117,8 @@ std::string AnalysisInput::time_unit() const {
   constexpr const char* kTime = "/particles/all/position/time";
   if (!h5::exists(doc_.file(), kTime)) return UnitSystem{}.time;
   h5::Handle td = h5::open_dataset(doc_.file(), kTime);
-  return h5::has_attr(td, "unit") ? h5::read_attr_string(td, "unit") : UnitSystem{}.time;
+  const std::string u = h5::read_unit(td);
+  return u.empty() ? UnitSystem{}.time : u;
 }
 
 std::vector<double> AnalysisInput::masses() const {

@@ -57,7 +57,7 @@ void copy_attributes(hid_t from, hid_t to) {
 bool is_container(const std::string& path) {
   const auto slash = path.rfind('/');
   return path == "/" || path == "/particles" || path == "/parameters" || path == "/parameters/provenance" ||
-         path == "/observables" || (slash != 0 && path.substr(0, slash) == "/particles");
+         path == "/observables" || path == "/analysis" || (slash != 0 && path.substr(0, slash) == "/particles");
 }
 
 struct LinkPlan {
@@ -171,7 +171,7 @@ void copy_contents(hid_t from, hid_t to, const std::vector<std::string>& skip, b
   };
   for (const auto& name : member_names(from, "/")) {
     if (listed(skip, name)) continue;
-    if (name != "parameters" && name != "observables") {
+    if (name != "parameters" && name != "observables" && name != "analysis") {
       copy(from, name, to, "/" + name);
       continue;
     }

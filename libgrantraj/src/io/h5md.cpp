@@ -61,6 +61,21 @@ TrajectoryWriter::TrajectoryWriter(hid_t file, const ParticleProperties& props, 
     elements_.emplace_back(file_, "angular_velocity", H5T_NATIVE_DOUBLE, n_, units_.angular_velocity(), chunk_);
 }
 
+namespace {
+// H5MD readers (MDAnalysis) convert the units of position, velocity, force and the
+// particles' time, and refuse any they do not know, as they do grantraj's reduced d and
+// tau: on those the unit is grantraj_unit; everywhere else it is H5MD's unit.
+constexpr const char* kReaderUnit = "grantraj_unit";
+const char* unit_attribute(const std::string& element) {
+  return element == "position" || element == "velocity" || element == "force" ? kReaderUnit : "unit";
+}
+void write_time_unit(hid_t group, const std::string& unit) {
+  if (unit.empty()) return;
+  h5::Handle t = h5::open_dataset(group, "time");
+  h5::write_attr(t, kReaderUnit, unit);
+}
+}  // namespace
+
 ElementWriter::ElementWriter(hid_t file, std::string name, hid_t type, size_t n, const std::string& unit,
                              Chunking chunk)
     : name_(std::move(name)), type_(type), n_(n) {
@@ -82,7 +97,7 @@ ElementWriter::ElementWriter(hid_t file, std::string name, hid_t type, size_t n,
   const hid_t d = H5Dcreate2(g, "value", type, space, H5P_DEFAULT, dcpl, dapl);
   if (d < 0) throw DataError("cannot create dataset", element_path(name_) + "/value");
   value_ = h5::Handle(d);
-  if (!unit.empty()) h5::write_attr(value_, "unit", unit);
+  if (!unit.empty()) h5::write_attr(value_, unit_attribute(name_), unit);
 }
 
 void ElementWriter::append(const void* data) {
@@ -196,7 +211,8 @@ void TrajectoryWriter::write_incrementally(const ShearHistory& shear) {
   h5::write_attr(h5::open_group(file_, kRoot), kCompleteFrames, int64_t{0});
   h5::Handle pos = h5::open_group(file_, element_path("position"));
   series_.emplace_back(pos, "step", H5T_NATIVE_INT64, std::vector<hsize_t>{}, "");
-  series_.emplace_back(pos, "time", H5T_NATIVE_DOUBLE, std::vector<hsize_t>{}, units_.time);
+  series_.emplace_back(pos, "time", H5T_NATIVE_DOUBLE, std::vector<hsize_t>{}, "");
+  write_time_unit(pos, units_.time);
   write_time_elements(shear, [&](hid_t g, size_t k) {
     const TimeElement& e = time_elements()[k];
     series_.emplace_back(g, "value", e.integral ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE, e.row, time_element_unit(k));
@@ -274,7 +290,8 @@ void TrajectoryWriter::finish(const ShearHistory& shear) {
   const hsize_t t = steps_.size();
   h5::Handle pos = h5::open_group(file_, element_path("position"));
   h5::write_dataset(pos, "step", steps_, {t});
-  h5::write_dataset(pos, "time", times_, {t}, units_.time);
+  h5::write_dataset(pos, "time", times_, {t});
+  write_time_unit(pos, units_.time);
   auto sized = [&](auto v, auto fill) {
     if (v.size() != t) v.assign(t, fill);
     return v;
@@ -377,7 +394,7 @@ bool TrajectoryReader::has(const std::string& field) const {
 
 std::string TrajectoryReader::unit(const std::string& field) const {
   h5::Handle d = h5::open_dataset(file_, element_path(field + "/value"));
-  return h5::has_attr(d, "unit") ? h5::read_attr_string(d, "unit") : std::string();
+  return h5::read_unit(d);
 }
 
 hid_t TrajectoryReader::open_value(const std::string& field) const {

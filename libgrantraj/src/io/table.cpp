@@ -11,7 +11,7 @@ namespace grantraj::io {
 
 namespace {
 
-std::string unit_of(hid_t d) { return h5::has_attr(d, "unit") ? h5::read_attr_string(d, "unit") : std::string(); }
+std::string unit_of(hid_t d) { return h5::read_unit(d); }
 
 std::string suffix(const std::vector<hsize_t>& inner, size_t flat) {
   static const char* xyz = "xyz";
@@ -60,9 +60,9 @@ std::string resolve(hid_t file, const std::string& p) {
     if (!h5::exists(file, p)) throw DataError("no dataset or group " + p, h5::path_of(file));
     return p;
   }
-  for (const std::string prefix : {"/observables/", "/particles/all/", "/parameters/", "/"})
+  for (const std::string prefix : {"/analysis/", "/observables/", "/particles/all/", "/parameters/", "/"})
     if (h5::exists(file, prefix + p)) return prefix + p;
-  throw DataError("no dataset or group '" + p + "' (looked under /observables, /particles/all, /parameters)",
+  throw DataError("no dataset or group '" + p + "' (looked under /analysis, /observables, /particles/all, /parameters)",
                   h5::path_of(file));
 }
 

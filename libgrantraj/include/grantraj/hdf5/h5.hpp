@@ -82,6 +82,9 @@ Handle require_group(hid_t loc, const std::string& path);  //!< open or create
 Handle open_dataset(hid_t loc, const std::string& path);
 std::vector<hsize_t> shape(hid_t dataset);
 void hard_link(hid_t loc, const std::string& target, const std::string& link);
+//! An object's unit: its `unit` attribute, else `grantraj_unit` (where H5MD readers
+//! would refuse a reduced unit: docs/file-format.md, "Units"), else "".
+std::string read_unit(hid_t obj);
 
 // Attributes (scalar or 1-D).
 void write_attr(hid_t loc, const std::string& name, const std::string& value);

@@ -24,7 +24,7 @@ struct Table {
 
 struct TableRequest {
   std::string path;                 //!< dataset, element group or group; short names are
-                                    //!< looked up under /observables and /particles/all
+                                    //!< looked up under /analysis, /observables and /particles/all
   std::optional<size_t> frame;      //!< for [T][N][...] data: rows are particles of this frame
   std::optional<int64_t> particle;  //!< for [T][N][...] data: rows are frames of this particle id
 };
