@@ -59,7 +59,7 @@ Example:
     app.add_option("--frames", frames_, "dump frames A:B (0-based, B excluded; A: or :B)");
     app.add_option("--steps", steps_, "frames with timesteps A:B (both included; A: or :B)");
     app.add_option("--every", every_, "every K-th of the selected frames")->check(CLI::PositiveNumber);
-    app.add_option("--type", types_, "only atoms of these types: T[,T..]")->delimiter(',');
+    app.add_option("--type", types_text_, "only atoms of these types: T[,T..]");
     app.add_option("--chunk-frames", chunk_frames_, "HDF5 chunk: frames per chunk (default: measured rule)");
     app.add_option("--chunk-particles", chunk_particles_, "HDF5 chunk: particles per chunk (default: measured rule)");
   }
@@ -84,7 +84,19 @@ Example:
     }
     if (!steps_.empty()) std::tie(opt.select.step_lo, opt.select.step_hi) = parse_range(steps_, "--steps");
     opt.select.every = every_;
-    opt.select.types = types_;
+    for (size_t a = 0, b; !types_text_.empty() && a <= types_text_.size(); a = b + 1) {
+      b = std::min(types_text_.find(',', a), types_text_.size());
+      const std::string t = types_text_.substr(a, b - a);
+      size_t used = 0;
+      int v = 0;
+      try {
+        v = std::stoi(t, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (t.empty() || used != t.size()) throw UsageError("--type: expected atom types like 1 or 1,3, got '" + types_text_ + "'");
+      opt.select.types.push_back(static_cast<int32_t>(v));
+    }
     opt.chunking = {chunk_frames_, chunk_particles_};
     opt.parse_thread = common_.threads != 1;
     Progress progress("import-lammps");
@@ -167,7 +179,7 @@ Example:
   double shear_rate_ = std::nan("");
   std::string require_, frames_, steps_;
   size_t every_ = 1;
-  std::vector<int32_t> types_;
+  std::string types_text_;
   bool repair_ = false;
   hsize_t chunk_frames_ = 0, chunk_particles_ = 0;
 };

@@ -83,6 +83,9 @@ expect 2 "--frames: expected A:B" "--frames without a colon" -- "$G" import-lamm
 expect 2 "--steps: the range '9:2' is empty" "an empty --steps" -- "$G" import-lammps --dt 0.02 --steps 9:2 "$T/small.dump" -o "$T/o6b.h5"
 expect 1 "no frame of the dump is in the selection" "nothing selected" -- "$G" import-lammps --dt 0.02 --frames 7: "$T/small.dump" -o "$T/o6b.h5"
 no_output "$T/o6b.h5" "selections"
+expect 0 "" "--type before the input" -- "$G" import-lammps -q --dt 0.02 --type 1 "$T/small.dump" -o "$T/o6c.h5"
+expect 2 "--type: expected atom types like 1 or 1,3, got '1,x'" "a bad --type" -- \
+  "$G" import-lammps --dt 0.02 --type 1,x "$T/small.dump" -o "$T/o6b.h5"
 cp "$T/small.dump.gz" "$T/corrupt.dump.gz"
 printf '\xde\xad\xbe\xef\xde\xad\xbe\xef' | dd of="$T/corrupt.dump.gz" bs=1 seek=20000 conv=notrunc status=none
 expect 1 'gzip.*corrupt.dump.gz' "corrupt gzip" -- "$G" import-lammps --dt 0.02 "$T/corrupt.dump.gz" -o "$T/o7.h5"
