@@ -52,23 +52,22 @@ set_tests_properties(lammps_example_decks PROPERTIES LABELS "lammps;io")
 add_test(NAME pipeline_lammps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_pipeline.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(pipeline_lammps PROPERTIES LABELS "lammps;diffusion")
 
-# h5py reads what we write (Debian's python3 with python3-h5py).
+# The Python tests run on Debian's python3 (python3-h5py and friends), each as
+# `python3 SCRIPT GRANTRAJ SOURCE_DIR`.
 find_program(GRANTRAJ_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-add_test(NAME python_h5py COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_h5py_read.py
-  $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(python_h5py PROPERTIES LABELS "python;io")
+function(grantraj_python_test name script labels)
+  add_test(NAME ${name} COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/${script}
+    $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}")
+endfunction()
+# h5py reads what we write.
+grantraj_python_test(python_h5py test_h5py_read.py "python;io")
 # Documents carried by reference: every tool, h5py, moved and deleted sources, pack.
-add_test(NAME python_carry COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_carry.py
-  $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(python_carry PROPERTIES LABELS "python;carry")
+grantraj_python_test(python_carry test_carry.py "python;carry")
 # MDAnalysis's H5MD reader opens what generate, import-lammps and unshear write; the earlier layout still reads.
-add_test(NAME python_h5md_readers COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_h5md_readers.py
-  $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(python_h5md_readers PROPERTIES LABELS "python;io")
+grantraj_python_test(python_h5md_readers test_h5md_readers.py "python;io")
 # GSD export (tools/export_gsd.py) read back with Debian's gsd module.
-add_test(NAME python_export_gsd COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_export_gsd.py
-  $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(python_export_gsd PROPERTIES LABELS "python;io")
+grantraj_python_test(python_export_gsd test_export_gsd.py "python;io")
 # Piped documents through a spool: each stage's memory stays far below the document's size.
 add_test(NAME cli_pipe_memory COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_pipe_memory.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_pipe_memory PROPERTIES LABELS "cli;carry")

@@ -1,5 +1,6 @@
 // grantraj import-lammps: a LAMMPS text dump (plain or gzip) -> H5MD trajectory.
 #include <algorithm>
+#include <climits>
 #include <optional>
 #include <sstream>
 #include <tuple>
@@ -86,16 +87,10 @@ Example:
     opt.select.every = every_;
     for (size_t a = 0, b; !types_text_.empty() && a <= types_text_.size(); a = b + 1) {
       b = std::min(types_text_.find(',', a), types_text_.size());
-      const std::string t = types_text_.substr(a, b - a);
-      size_t used = 0;
-      int v = 0;
-      try {
-        v = std::stoi(t, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (t.empty() || used != t.size()) throw UsageError("--type: expected atom types like 1 or 1,3, got '" + types_text_ + "'");
-      opt.select.types.push_back(static_cast<int32_t>(v));
+      const auto t = integer(types_text_.substr(a, b - a));
+      if (!t || *t < INT32_MIN || *t > INT32_MAX)
+        throw UsageError("--type: expected atom types like 1 or 1,3, got '" + types_text_ + "'");
+      opt.select.types.push_back(static_cast<int32_t>(*t));
     }
     opt.chunking = {chunk_frames_, chunk_particles_};
     opt.parse_thread = common_.threads != 1;
@@ -152,23 +147,26 @@ Example:
     }
   }
   bool shear_rate_set() const { return shear_rate_ == shear_rate_; }
+  //! The whole of `t` as an integer; nullopt if it is not one.
+  static std::optional<int64_t> integer(const std::string& t) {
+    size_t used = 0;
+    try {
+      const int64_t v = std::stoll(t, &used);
+      if (used == t.size()) return v;
+    } catch (const std::exception&) {
+    }
+    return std::nullopt;
+  }
   //! "A:B", "A:" or ":B" (integers).
   static std::pair<std::optional<int64_t>, std::optional<int64_t>> parse_range(const std::string& s, const char* flag) {
     const size_t colon = s.find(':');
-    auto number = [&](const std::string& t) -> std::optional<int64_t> {
-      if (t.empty()) return std::nullopt;
-      size_t used = 0;
-      int64_t v = 0;
-      try {
-        v = std::stoll(t, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != t.size()) throw UsageError(std::string(flag) + ": expected A:B with integers, got '" + s + "'");
-      return v;
-    };
     if (colon == std::string::npos) throw UsageError(std::string(flag) + ": expected A:B, A: or :B, got '" + s + "'");
-    auto range = std::make_pair(number(s.substr(0, colon)), number(s.substr(colon + 1)));
+    auto end = [&](const std::string& t) -> std::optional<int64_t> {
+      if (t.empty()) return std::nullopt;
+      if (const auto v = integer(t)) return v;
+      throw UsageError(std::string(flag) + ": expected A:B with integers, got '" + s + "'");
+    };
+    auto range = std::make_pair(end(s.substr(0, colon)), end(s.substr(colon + 1)));
     if (range.first && range.second && *range.second < *range.first)
       throw UsageError(std::string(flag) + ": the range '" + s + "' is empty");
     return range;

@@ -15,18 +15,9 @@ import tempfile
 
 import h5py
 import numpy as np
+from harness import check, finish  # tests/python/harness.py
 
 grantraj, src = sys.argv[1], sys.argv[2]
-failures, passes = [], 0
-
-
-def check(cond, what):
-    global passes
-    if cond:
-        passes += 1
-    else:
-        failures.append(what)
-        print("FAIL:", what, file=sys.stderr)
 
 
 def run(args, cwd, rc=0, shell=False):
@@ -165,5 +156,4 @@ with tempfile.TemporaryDirectory() as tmp:
         check(all(same(obs_k[k], obs_c[k]) for k in obs_c) and len(obs_k) == len(obs_c), "pack keeps the observables")
         check(fk["particles/all/position/value"].shape[0] > 100, "pack holds the positions")
 
-print(f"{passes} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+finish()

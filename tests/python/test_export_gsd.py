@@ -15,19 +15,10 @@ import tempfile
 import gsd.hoomd
 import h5py
 import numpy as np
+from harness import check, finish  # tests/python/harness.py
 
 grantraj, src = sys.argv[1], sys.argv[2]
 script = os.path.join(src, "tools", "export_gsd.py")
-failures, passes = [], 0
-
-
-def check(cond, what):
-    global passes
-    if cond:
-        passes += 1
-    else:
-        failures.append(what)
-        print("FAIL:", what, file=sys.stderr)
 
 
 with tempfile.TemporaryDirectory() as tmp:
@@ -71,5 +62,4 @@ with tempfile.TemporaryDirectory() as tmp:
         check(p.returncode == rc and what in p.stderr, f"{args}: exit {p.returncode}, {p.stderr.strip()}")
     check(not [n for n in os.listdir(tmp) if n.startswith("bad.gsd")], "output left behind")
 
-print(f"{passes} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+finish()

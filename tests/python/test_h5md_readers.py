@@ -21,18 +21,9 @@ import numpy as np
 warnings.simplefilter("ignore")  # MDAnalysis 2.4 imports deprecated modules on Python 3.11
 from MDAnalysis.coordinates.H5MD import H5MDReader  # noqa: E402
 from MDAnalysis.lib.mdamath import triclinic_box  # noqa: E402
+from harness import check, finish  # tests/python/harness.py
 
 grantraj, src = sys.argv[1], sys.argv[2]
-failures, passes = [], 0
-
-
-def check(cond, what):
-    global passes
-    if cond:
-        passes += 1
-    else:
-        failures.append(what)
-        print("FAIL:", what, file=sys.stderr)
 
 
 def run(args, cwd):
@@ -110,5 +101,4 @@ with tempfile.TemporaryDirectory() as tmp:
         check(np.array_equal(a["analysis/kinetic_theory/xi"][()], b["analysis/kinetic_theory/xi"][()]),
               "ktcompare reads D and T from the earlier layout")
 
-print(f"{passes} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+finish()

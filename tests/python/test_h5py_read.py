@@ -11,20 +11,10 @@ import tempfile
 
 import h5py
 import numpy as np
+from harness import check, finish  # tests/python/harness.py
 
 grantraj, src = sys.argv[1], sys.argv[2]
 dump_gz = os.path.join(src, "datasets/lammps/sheared_box/dump.sheared.gz")
-failures = []
-passes = 0
-
-
-def check(cond, what):
-    global passes
-    if cond:
-        passes += 1
-    else:
-        failures.append(what)
-        print("FAIL:", what, file=sys.stderr)
 
 
 def read_dump(path, n_frames):
@@ -100,5 +90,4 @@ with tempfile.TemporaryDirectory() as tmp:
     listing = subprocess.run(["h5ls", "-r", out], capture_output=True, text=True, check=True).stdout
     check("/particles/all/position/value Dataset {101/Inf, 362, 3}" in listing, "h5ls -r shows the trajectory")
 
-print(f"{passes} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+finish()
