@@ -44,8 +44,13 @@ void print_observables(hid_t f) {
   if (h5::exists(f, res("diffusion") + "D")) {
     const std::string g = res("diffusion");
     const auto D = values(f, g + "D", 9), E = values(f, g + "D_error", 9), w = values(f, g + "fit_strain", 2);
-    std::printf("self-diffusion tensor [%s], fitted over lag strain %.3g..%.3g, %g blocks:\n",
-                unit_at(f, g + "D").c_str(), w[0], w[1], scalar(f, g + "blocks"));
+    // An unsheared run has no strain: its window is in lag time.
+    const auto wt = values(f, g + "fit_time", 2);
+    const bool strained = w[1] > 0;
+    std::printf("self-diffusion tensor [%s], fitted over lag %s %.3g..%.3g%s, %g blocks:\n",
+                unit_at(f, g + "D").c_str(), strained ? "strain" : "time", strained ? w[0] : wt[0],
+                strained ? w[1] : wt[1], strained ? "" : (" [" + unit_at(f, g + "fit_time") + "]").c_str(),
+                scalar(f, g + "blocks"));
     for (auto [a, b] : {std::pair{0, 0}, {2, 2}, {1, 1}, {0, 2}, {0, 1}, {1, 2}})
       std::printf("  D_%c%c  %12.5g +- %.2g\n", ax[a], ax[b], D[3 * a + b], E[3 * a + b]);
     const auto ev = values(f, g + "eigenvalues", 3), ee = values(f, g + "eigenvalues_error", 3);

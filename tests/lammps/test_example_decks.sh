@@ -55,6 +55,8 @@ assert np.isfinite(x[()]).all()
 PYEOF
   "$G" unshear -q "$name/run.h5" | "$G" vpdf -q | "$G" msd-tensor -q --blocks 2 --fit-time "$fit" |
     "$G" q6 -q -o "$name/chain.h5" || { bad "$name: the chain"; return; }
+  "$G" show --brief "$name/chain.h5" | grep -q "fitted over lag time .* \[tau\]" && ok ||
+    bad "$name: show does not give the window in lag time: $("$G" show --brief "$name/chain.h5" | grep fitted)"
   /usr/bin/python3 - "$name/chain.h5" <<'PYEOF' && ok || bad "$name: results"
 import sys, h5py, numpy as np
 f = h5py.File(sys.argv[1], "r")
