@@ -18,6 +18,7 @@ add_library(grantraj
   src/io/links.cpp
   src/io/layout.cpp
   src/io/handoff.cpp
+  src/io/posix.cpp
   src/io/temp_names.cpp
   src/shear_flow.cpp
   src/velocity_stats.cpp

@@ -8,6 +8,7 @@ add_executable(grantraj_cli
   show.cpp
   export.cpp
   export_lammps.cpp
+  text_output.cpp
   pack.cpp
   vpdf.cpp
   ktcompare.cpp

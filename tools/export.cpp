@@ -1,11 +1,11 @@
 // grantraj export: any dataset, element or observable group as TSV/CSV.
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "grantraj/error.hpp"
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/table.hpp"
+#include "text_output.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -52,18 +52,9 @@ Examples:
       if (particle_opt_->count() > 0) req.particle = particle_;
       io::write_table(io::make_table(doc.file(), doc.name(), req), text, csv_ ? ',' : '\t');
     }
-    const std::string s = text.str();
-    if (output_ == "-") {
-      io::write_all_stdout(s.data(), s.size());
-      return;
-    }
-    const std::string tmp = output_ + ".tmp";
-    {
-      std::ofstream f(tmp, std::ios::binary);
-      f << s;
-      if (!f.flush()) throw DataError("cannot write", tmp);
-    }
-    if (std::rename(tmp.c_str(), output_.c_str()) != 0) throw DataError("cannot rename into place", output_);
+    TextOutput out(output_);
+    out.write(text.str());
+    out.commit();
   }
 
  private:

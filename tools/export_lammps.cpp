@@ -1,6 +1,4 @@
 // grantraj export-lammps: a trajectory and its per-particle results as a LAMMPS text dump.
-#include <unistd.h>
-
 #include <cstdio>
 #include <optional>
 
@@ -10,47 +8,11 @@
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/io/layout.hpp"
 #include "grantraj/io/lammps_dump_writer.hpp"
-#include "grantraj/io/temp_names.hpp"
+#include "text_output.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
 namespace {
-
-//! Text output: a temporary beside the target, renamed when whole; or stdout.
-class TextOutput {
- public:
-  explicit TextOutput(const std::string& path) : path_(path) {
-    if (path_ == "-") return;
-    temp_ = path_ + ".tmp-" + std::to_string(::getpid());
-    f_ = std::fopen(temp_.c_str(), "wb");
-    if (!f_) throw DataError("cannot create", temp_);
-    io::temp_names::add(temp_);
-  }
-  ~TextOutput() {
-    if (f_) std::fclose(f_);
-    if (!temp_.empty()) {
-      std::remove(temp_.c_str());
-      io::temp_names::remove(temp_);
-    }
-  }
-  void write(const std::string& s) {
-    if (!f_) return io::write_all_stdout(s.data(), s.size());
-    if (std::fwrite(s.data(), 1, s.size(), f_) != s.size()) throw h5::write_error("cannot write", path_);
-  }
-  void commit() {
-    if (!f_) return;
-    const bool ok = std::fclose(f_) == 0;
-    f_ = nullptr;
-    if (!ok) throw h5::write_error("cannot write", path_);
-    if (std::rename(temp_.c_str(), path_.c_str()) != 0) throw DataError("cannot rename into place", path_);
-    io::temp_names::remove(temp_);
-    temp_.clear();
-  }
-
- private:
-  std::string path_, temp_;
-  std::FILE* f_ = nullptr;
-};
 
 class ExportLammps final : public Tool {
  public:

@@ -173,7 +173,8 @@ Example:
         const auto& t = tr.time();
         std::printf("  steps     %lld .. %lld\n", static_cast<long long>(s.front()), static_cast<long long>(s.back()));
         h5::Handle td = h5::open_dataset(doc.file(), "/particles/all/position/time");
-        const std::string tu = h5::read_unit(td).empty() ? "?" : h5::read_unit(td);
+        std::string tu = h5::read_unit(td);
+        if (tu.empty()) tu = "?";
         std::printf("  time      %.10g .. %.10g [%s]\n", t.front(), t.back(), tu.c_str());
         for (size_t k : {size_t{0}, tr.frames() - 1}) {
           const Box& b = tr.boxes()[k];
@@ -199,7 +200,8 @@ Example:
     for (const auto& p : io::exportable_paths(doc.file())) {
       if (!all_) break;
       h5::Handle d = h5::open_dataset(doc.file(), p);
-      const std::string unit = h5::read_unit(d).empty() ? "" : " [" + h5::read_unit(d) + "]";
+      std::string unit = h5::read_unit(d);
+      if (!unit.empty()) unit = " [" + unit + "]";
       std::printf("  %-52s %s%s\n", p.c_str(), shape_string(h5::shape(d)).c_str(), unit.c_str());
     }
     const auto prov = read_provenance(doc.file());

@@ -211,6 +211,20 @@ std::vector<Partial> analyse_block(const double* buf, size_t np, size_t p0, size
         for (size_t j = 0; j < nt; ++j)
           for (size_t d = 0; d < 3; ++d) tile[(j * 3 + d) * frames + k] = row[j * 3 + d];
       }
+      if (opt.direct) {  // the O(T^2) sums, on each particle's interleaved series
+        for (size_t j = 0; j < nt; ++j) {
+          const int g = group[p0 + i0 + j];
+          if (g < 0) continue;
+          const size_t gi = static_cast<size_t>(g);
+          const double* x = &tile[j * 3 * frames];
+          for (size_t k = 0; k < frames; ++k)
+            for (size_t d = 0; d < 3; ++d) series[3 * k + d] = x[d * frames + k];
+          add_direct(series.data(), frames, mine.full[gi].data());
+          for (size_t b = 0; b < nb; ++b)
+            add_direct(&series[3 * b * block_frames], block_frames, mine.blocks[gi][b].data());
+        }
+        continue;
+      }
       // The whole run for the tile, then each time block for the tile: one transform's
       // sums stay in cache for the tile's particles.
       for (size_t b = 0; b <= nb; ++b) {
@@ -220,17 +234,9 @@ std::vector<Partial> analyse_block(const double* buf, size_t np, size_t p0, size
           const size_t gi = static_cast<size_t>(g);
           const double* x = &tile[j * 3 * frames];
           const double *y = x + frames, *z = y + frames;
-          if (opt.direct) {
-            for (size_t k = 0; k < frames; ++k)
-              for (size_t d = 0; d < 3; ++d) series[3 * k + d] = x[d * frames + k];
-            if (b == 0) add_direct(series.data(), frames, mine.full[gi].data());
-            else add_direct(&series[3 * (b - 1) * block_frames], block_frames, mine.blocks[gi][b - 1].data());
-          } else if (b == 0) {
-            whole(gi).accumulate(x, y, z);
-          } else {
-            const size_t o = (b - 1) * block_frames;
-            block(gi, b - 1).accumulate(x + o, y + o, z + o);
-          }
+          const size_t o = b == 0 ? 0 : (b - 1) * block_frames;
+          TensorFFT& f = b == 0 ? whole(gi) : block(gi, b - 1);
+          f.accumulate(x + o, y + o, z + o);
         }
       }
     }

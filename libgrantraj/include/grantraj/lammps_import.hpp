@@ -23,7 +23,6 @@ struct ImportSelection {
   std::optional<int64_t> step_lo, step_hi;
   size_t every = 1;
   std::vector<int32_t> types;
-  bool frames_selected() const { return first > 0 || last || step_lo || step_hi || every > 1; }
 };
 
 struct ImportOptions {

@@ -1,7 +1,6 @@
 #include "grantraj/io/document.hpp"
 
 #include <fcntl.h>
-#include <sys/sendfile.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -17,10 +16,15 @@
 #include "grantraj/io/links.hpp"
 #include "grantraj/io/temp_names.hpp"
 #include "handoff.hpp"
+#include "posix.hpp"
 
 namespace grantraj::io {
 
 namespace fs = std::filesystem;
+using posix::copy_fd;
+using posix::is_pipe;
+using posix::os_error;
+using posix::write_all;
 
 namespace {
 constexpr char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
@@ -59,22 +63,6 @@ h5::Handle file_access(bool strong) {
   return fapl;
 }
 
-DataError os_error(const std::string& what, const std::string& where) {
-  return DataError(what + ": " + std::strerror(errno), where);
-}
-
-void write_all(int fd, const char* data, size_t n, const std::string& where) {
-  while (n > 0) {
-    const ssize_t w = ::write(fd, data, n);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      throw os_error("cannot write", where);
-    }
-    data += w;
-    n -= static_cast<size_t>(w);
-  }
-}
-
 //! The directory a path lies in ("." for a bare name).
 fs::path directory_of(const std::string& path) {
   const fs::path p(path);
@@ -111,8 +99,7 @@ int make_spool(std::string& name) {
 
 //! Bigger pipe buffers: fewer system calls for gigabytes through a pipe (best effort).
 void widen_pipe(int fd) {
-  struct stat st {};
-  if (::fstat(fd, &st) == 0 && S_ISFIFO(st.st_mode)) ::fcntl(fd, F_SETPIPE_SZ, 1 << 20);
+  if (is_pipe(fd)) ::fcntl(fd, F_SETPIPE_SZ, 1 << 20);
 }
 
 size_t spool_stdin(int fd, const std::string& spool) {
@@ -142,35 +129,6 @@ size_t spool_stdin(int fd, const std::string& spool) {
     total += static_cast<size_t>(n);
   }
   return total;
-}
-
-//! Copies all of `from` (from its start) to `to`: sendfile where the kernel can.
-void copy_fd(int from, int to, const std::string& where) {
-  off_t off = 0;
-  for (;;) {
-    const ssize_t n = ::sendfile(to, from, &off, 1 << 30);
-    if (n == 0) return;
-    if (n > 0) continue;
-    if (errno == EINTR) continue;
-    if (errno == EINVAL || errno == ENOSYS) break;
-    throw os_error("cannot write", where);
-  }
-  std::vector<char> block(1 << 20);
-  for (;;) {
-    const ssize_t n = ::pread(from, block.data(), block.size(), off);
-    if (n == 0) return;
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw os_error("cannot read back the spool", where);
-    }
-    write_all(to, block.data(), static_cast<size_t>(n), where);
-    off += n;
-  }
-}
-
-bool is_pipe(int fd) {
-  struct stat st {};
-  return ::fstat(fd, &st) == 0 && S_ISFIFO(st.st_mode);
 }
 
 //! After a hand-off the spool's name holds the writer's file: this process's descriptor

@@ -14,41 +14,25 @@
 #include "grantraj/error.hpp"
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/temp_names.hpp"
+#include "posix.hpp"
 
 namespace grantraj::io::handoff {
 
 namespace fs = std::filesystem;
+using posix::copy_fd;
+using posix::os_error;
+using posix::pipe_inode;
+using posix::write_all;
 
 namespace {
 constexpr char kMagic[] = "\x89GRANTRAJ-HANDOFF ";
 constexpr size_t kMagicSize = sizeof(kMagic) - 1;
 
-//! The pipe on `fd`'s inode number, or 0 if `fd` is not a pipe.
-unsigned long long pipe_inode(int fd) {
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISFIFO(st.st_mode)) return 0;
-  return static_cast<unsigned long long>(st.st_ino);
-}
-
 std::string marker_path(unsigned long long inode) {
   return (fs::path(spool_directory()) / ("grantraj-pipe-" + std::to_string(inode))).string();
 }
 
-DataError os_error(const std::string& what, const std::string& where) {
-  return DataError(what + ": " + std::strerror(errno), where);
-}
-
-void write_all(int fd, const char* data, size_t n, const std::string& where) {
-  while (n > 0) {
-    const ssize_t w = ::write(fd, data, n);
-    if (w < 0 && errno == EINTR) continue;
-    if (w < 0) throw os_error("cannot write", where);
-    data += w;
-    n -= static_cast<size_t>(w);
-  }
-}
-
-//! Copies `from` onto `to` (same size afterwards) in the kernel where it can.
+//! Copies `from` onto `to` (the reader's spool, which exists).
 void copy_file(const std::string& from, const std::string& to) {
   const int in = ::open(from.c_str(), O_RDONLY | O_CLOEXEC);
   if (in < 0) throw os_error("cannot read back the spool", from);
@@ -57,29 +41,15 @@ void copy_file(const std::string& from, const std::string& to) {
     ::close(in);
     throw os_error("cannot write the piped document", to);
   }
-  bool ok = true;
-  for (;;) {
-    const ssize_t n = ::copy_file_range(in, nullptr, out, nullptr, size_t{1} << 30, 0);
-    if (n > 0) continue;
-    if (n < 0 && errno == EINTR) continue;
-    if (n == 0) break;
-    if (errno != EXDEV && errno != ENOSYS && errno != EINVAL && errno != EOPNOTSUPP) ok = false;
-    break;
+  try {
+    copy_fd(in, out, to);
+  } catch (...) {
+    ::close(in);
+    ::close(out);
+    throw;
   }
-  // A kernel without copy_file_range across these filesystems: through user space from
-  // wherever it stopped.
-  std::string block(size_t{1} << 20, '\0');
-  for (ssize_t n; ok && (n = ::read(in, block.data(), block.size())) != 0;) {
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) ok = false;
-    else write_all(out, block.data(), static_cast<size_t>(n), to);
-  }
-  const int saved = errno;
   ::close(in);
-  if (::close(out) != 0 || !ok) {
-    errno = ok ? errno : saved;
-    throw os_error("cannot write the piped document", to);
-  }
+  if (::close(out) != 0) throw os_error("cannot write the piped document", to);
 }
 }  // namespace
 
