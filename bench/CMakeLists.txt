@@ -2,6 +2,7 @@
 #   bench_h5md_layout           chunk shapes of the H5MD [T][N][3] datasets
 #   bench_read_positions        reading a [T][N][3] element in particle blocks, as msd-tensor does; its phases
 #   bench_msd_fft               msd-tensor's FFT work alone: the current scheme against proposals
+#   bench_fft_sizes             one FFTW r2c per size msd-tensor may pad to (FFTW_ESTIMATE)
 #   bench_spectrum_cost         spectrum per frame (deposition + FFT + shells) against a bare FFTW r2c of the grid
 #   bench_q6_scaling            q6 (12 nearest neighbours, cell list) time against N: linear
 #   bench_cpu_stream            a load/store stream and a multiply chain, to compare CPUs (taskset)
@@ -22,5 +23,7 @@ add_executable(bench_sync_cost sync_cost.cpp)
 target_link_libraries(bench_sync_cost PRIVATE grantraj::generator CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
 add_executable(bench_cpu_stream cpu_stream.cpp)
 target_link_libraries(bench_cpu_stream PRIVATE grantraj_warnings)
+add_executable(bench_fft_sizes fft_sizes.cpp)
+target_link_libraries(bench_fft_sizes PRIVATE grantraj::grantraj CLI11::CLI11 grantraj_warnings)
 add_executable(bench_spectrum_cost spectrum_cost.cpp)
 target_link_libraries(bench_spectrum_cost PRIVATE grantraj::grantraj CLI11::CLI11 grantraj_warnings)

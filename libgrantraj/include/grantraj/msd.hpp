@@ -20,7 +20,8 @@ namespace grantraj::msd {
 inline constexpr std::array<std::array<int, 2>, 6> kPairs = {{{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}}};
 
 //! Smallest M >= n of the form 2^a 3^b: FFTW's fastest sizes (at T = 2001 and its
-//! 250-frame blocks, 4096 and 512 points ran 5-25 % faster than 4032 and 500).
+//! 250-frame blocks, 4096 and 512 points ran 4-37 % faster than 4032 and 500:
+//! bench/fft_sizes.cpp).
 size_t fft_size(size_t n);
 
 //! FFT evaluation for series of length T; one instance per thread (owns plans and buffers).

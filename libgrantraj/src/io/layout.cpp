@@ -10,7 +10,7 @@ std::string result_group(hid_t file, const std::string& name) {
 }
 
 std::string generator_observable(hid_t file, const std::string& name) {
-  for (const std::string p : {"/observables/" + name + "/value", "/observables/generator/" + name})
+  for (const std::string& p : {"/observables/" + name + "/value", "/observables/generator/" + name})
     if (h5::exists(file, p)) return p;
   return {};
 }
