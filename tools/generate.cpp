@@ -8,6 +8,7 @@
 #include "grantraj/error.hpp"
 #include "grantraj/generator/run.hpp"
 #include "grantraj/generator/scene.hpp"
+#include "scene_options.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -78,6 +79,8 @@ would (physics.md j): an overlap-free initial packing, preparation strain, then
 production strain with a frame every run.snapshot_every steps. The scene file
 (TOML, every field with its unit and range: docs/scenes.md) fixes the state point,
 the run and what to record; datasets/scenes/ holds the paper's state points.
+--set KEY=VALUE replaces one key of it (--set run.prod_strain=20 --set box.L=10); the
+document's /parameters/scene records the scene that ran.
 
 Output (docs/file-format.md): /particles/all (position, image, velocity, ...; the
 exact per-step non-affine displacement as nonaffine_displacement_exact if recorded),
@@ -100,14 +103,14 @@ Examples:
   grantraj generate demo.toml | grantraj unshear | grantraj msd-tensor -o msd.h5)";
   }
   void configure(CLI::App& app) override {
-    app.add_option("SCENE", scene_, "scene file (TOML, docs/scenes.md; - = stdin)")->required();
+    scene_.add(app);
     app.add_flag("--resume", resume_, "continue an interrupted run from OUTPUT.ckpt (needs -o FILE)");
   }
   void run() override {
     if (resume_ && common_.output == "-")
       throw UsageError("--resume needs -o FILE: checkpoints live beside the output");
-    const gen::Scene scene = gen::load_scene(scene_);
-    const std::string source = scene_ == "-" ? "stdin" : scene_;
+    const gen::Scene scene = scene_.load();
+    const std::string source = scene_.where();
     gen::RunOptions opt;
     opt.output = common_.output;
     opt.resume = resume_;
@@ -142,7 +145,7 @@ Examples:
             "grantraj generate: stopped by %s at step %lld of %lld (strain %.6g), %zu frames: checkpoint "
             "written to %s; continue with: grantraj generate %s -o %s --resume\n",
             sname, static_cast<long long>(rep.last_step), static_cast<long long>(rep.total_steps), strain,
-            rep.frames, rep.checkpoint_path.c_str(), scene_.c_str(), common_.output.c_str());
+            rep.frames, rep.checkpoint_path.c_str(), scene_.arguments().c_str(), common_.output.c_str());
       std::fflush(stderr);
       // Die of the signal (exit status 128 + signal in the shell), so that callers see
       // an interruption, not a failure or a success.
@@ -164,7 +167,7 @@ Examples:
   }
 
  private:
-  std::string scene_;
+  SceneOptions scene_;
   bool resume_ = false;
 };
 

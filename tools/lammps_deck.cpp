@@ -8,6 +8,7 @@
 #include "grantraj/generator/initial_state.hpp"
 #include "grantraj/generator/plan.hpp"
 #include "grantraj/generator/scene.hpp"
+#include "scene_options.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -41,14 +42,14 @@ Example:
   }
   bool writes_document() const override { return false; }
   void configure(CLI::App& app) override {
-    app.add_option("SCENE", scene_, "scene file (TOML, docs/scenes.md; - = stdin)")->required();
+    scene_.add(app);
     app.add_option("-o,--output", dir_, "directory to create for the deck")->required();
     app.add_flag("--force", force_,
                  "write into an existing, non-empty directory (replacing the deck's files)");
   }
   void run() override {
-    const gen::Scene scene = gen::load_scene(scene_);
-    const std::string where = scene_ == "-" ? "stdin" : scene_;
+    const gen::Scene scene = scene_.load();
+    const std::string where = scene_.where();
     if (scene.method != gen::ShearMethod::deform)
       throw DataError("run.method = \"lees-edwards\" has no LAMMPS equivalent: the deck needs \"deform\"",
                       where);
@@ -77,7 +78,7 @@ Example:
   }
 
  private:
-  std::string scene_;
+  SceneOptions scene_;
   std::string dir_;
   bool force_ = false;
 };

@@ -122,13 +122,14 @@ class Parser {
  public:
   explicit Parser(std::string where) : where_(where.empty() ? "scene" : std::move(where)) {}
 
-  Scene parse(const std::string& text) {
+  Scene parse(const std::string& text, const std::vector<SceneOverride>& overrides) {
     toml::table root;
     try {
       root = toml::parse(text, where_);
     } catch (const toml::parse_error& e) {
       throw DataError("TOML syntax error: " + std::string(e.description()), at(e.source().begin));
     }
+    for (const SceneOverride& o : overrides) apply(root, o);
     Scene s;
     bool en_given = false, gamma_given = false;
     read_table(
@@ -202,12 +203,39 @@ class Parser {
  private:
   std::string where_;
   std::map<std::string, toml::source_position, std::less<>> given_;  //!< key path -> its position
+  std::map<std::string, std::string, std::less<>> overridden_;       //!< key path -> the override's where
+
+  //! Sets root[key] (a dotted path; tables created as needed) to the override's value: a TOML
+  //! value, or the text itself as a string when it is not one (so run.method=deform works).
+  void apply(toml::table& root, const SceneOverride& o) {
+    if (o.key.empty() || o.key.front() == '.' || o.key.back() == '.' || o.key.find("..") != std::string::npos)
+      throw DataError("not a key path (section.key): \"" + o.key + "\"", o.where);
+    toml::table* t = &root;
+    size_t from = 0;
+    for (size_t dot = o.key.find('.'); dot != std::string::npos; dot = o.key.find('.', from)) {
+      const std::string part = o.key.substr(from, dot - from);
+      auto it = t->emplace<toml::table>(part).first;
+      t = it->second.as_table();
+      if (!t) throw DataError(o.key.substr(0, dot) + " is not a table", o.where);
+      from = dot + 1;
+    }
+    toml::table parsed;
+    try {
+      parsed = toml::parse("v = " + o.value);
+    } catch (const toml::parse_error&) {
+      parsed.insert_or_assign("v", o.value);
+    }
+    if (parsed.size() != 1) parsed = toml::table{{"v", o.value}};
+    t->insert_or_assign(o.key.substr(from), std::move(*parsed.get("v")));
+    overridden_[o.key] = o.where;
+  }
 
   std::string at(const toml::source_position& p) const {
     if (p.line == 0) return where_;
     return where_ + ":" + std::to_string(p.line) + ":" + std::to_string(p.column);
   }
   std::string at(std::string_view path) const {
+    if (auto o = overridden_.find(path); o != overridden_.end()) return o->second;
     auto it = given_.find(path);
     return it == given_.end() ? where_ : at(it->second);
   }
@@ -418,23 +446,24 @@ double Scene::damping() const {
   return 2 * std::sqrt(omega0_sq(*this, 1.0)) * a / std::sqrt(kPi * kPi + a * a);
 }
 
-Scene parse_scene(const std::string& toml_text, const std::string& where) {
-  return Parser(where).parse(toml_text);
+Scene parse_scene(const std::string& toml_text, const std::string& where,
+                  const std::vector<SceneOverride>& overrides) {
+  return Parser(where).parse(toml_text, overrides);
 }
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path, const std::vector<SceneOverride>& overrides) {
   std::string text;
   if (path == "-") {
     text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
     if (std::cin.bad()) throw DataError("cannot read the scene from stdin", "-");
-    return parse_scene(text, "stdin");
+    return parse_scene(text, "stdin", overrides);
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw DataError(std::string("cannot open the scene file: ") + std::strerror(errno), path);
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw DataError("cannot read the scene file", path);
-  return parse_scene(ss.str(), path);
+  return parse_scene(ss.str(), path, overrides);
 }
 
 std::string to_toml(const Scene& s) {

@@ -348,3 +348,36 @@ TEST(Scene, LoadNamesTheFile) {
   }
   fs::remove_all(dir);
 }
+
+TEST(Scene, OverridesReplaceKeysBeforeValidation) {
+  const std::string file = "[box]\nL = 20\n[run]\nprod_strain = 200\nmethod = \"deform\"\n";
+  const Scene s = parse_scene(file, "f.toml",
+                              {{"run.prod_strain", "20", "o1"},
+                               {"run.method", "lees-edwards", "o2"},  // a bare word is a string
+                               {"record.nonaffine", "true", "o3"},    // a table the file lacks
+                               {"run.prod_strain", "25", "o4"}});     // the last one wins
+  EXPECT_EQ(s.L, 20.0);
+  EXPECT_EQ(s.prod_strain, 25.0);
+  EXPECT_EQ(s.method, ShearMethod::lees_edwards);
+  EXPECT_TRUE(s.record_nonaffine);
+  // The scene that ran is the scene with the override: the same as writing it in the file.
+  EXPECT_TRUE(parse_scene(file, "f.toml", {{"box.L", "10", "o"}}) ==
+              parse_scene("[box]\nL = 10\n[run]\nprod_strain = 200\n", "g.toml"));
+  struct BadOverride {
+    SceneOverride o;
+    std::string what;
+  };
+  for (const BadOverride& b : std::vector<BadOverride>{{{"run.dt", "-1", "--set run.dt=-1"}, "run.dt"},
+                                                       {{"run.foo", "1", "--set run.foo=1"}, "unknown key \"run.foo\""},
+                                                       {{"box", "3", "--set box=3"}, "box must be a table"},
+                                                       {{"box.L.x", "3", "--set box.L.x=3"}, "box.L is not a table"},
+                                                       {{"run..dt", "1", "--set run..dt=1"}, "not a key path"}}) {
+    try {
+      parse_scene(file, "f.toml", {b.o});
+      ADD_FAILURE() << b.o.where << ": no error";
+    } catch (const DataError& e) {
+      EXPECT_EQ(e.where(), b.o.where);
+      EXPECT_NE(std::string(e.what()).find(b.what), std::string::npos) << e.what();
+    }
+  }
+}

@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace grantraj::gen {
 
@@ -51,9 +52,16 @@ struct Scene {
   bool operator==(const Scene&) const = default;  //!< field by field (round trips, resume checks)
 };
 
+//! One key of the scene file replaced before validation, e.g. {"run.prod_strain", "20"}; the
+//! value is TOML (a bare word is taken as a string). Errors about the key name `where`.
+struct SceneOverride {
+  std::string key, value, where;
+};
+
 //! Parses and validates a scene; errors name the file and the key (DataError).
-Scene load_scene(const std::string& path);
-Scene parse_scene(const std::string& toml_text, const std::string& where);
+Scene load_scene(const std::string& path, const std::vector<SceneOverride>& overrides = {});
+Scene parse_scene(const std::string& toml_text, const std::string& where,
+                  const std::vector<SceneOverride>& overrides = {});
 //! Canonical TOML of every field (what /parameters/scene stores) and its hash.
 std::string to_toml(const Scene& s);
 std::string scene_hash(const Scene& s);  //!< hex FNV-1a 64 of to_toml(s)
