@@ -66,6 +66,8 @@ grantraj_python_test(python_h5py test_h5py_read.py "python;io")
 grantraj_python_test(python_carry test_carry.py "python;carry")
 # MDAnalysis's H5MD reader opens what generate, import-lammps and unshear write; the earlier layout still reads.
 grantraj_python_test(python_h5md_readers test_h5md_readers.py "python;io")
+# msd-tensor --frames/--every against a direct numpy MSD of the same frames.
+grantraj_python_test(python_msd_selection test_msd_selection.py "python;analysis")
 # GSD export (tools/export_gsd.py) read back with Debian's gsd module.
 grantraj_python_test(python_export_gsd test_export_gsd.py "python;io")
 # Piped documents through a spool: each stage's memory stays far below the document's size.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <tuple>
 
 #include "grantraj/diffusion.hpp"
 #include "grantraj/error.hpp"
@@ -10,6 +11,7 @@
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/msd.hpp"
 #include "grantraj/progress.hpp"
+#include "frame_options.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -49,7 +51,9 @@ Anisotropy = sqrt(((D1-D2)^2+(D2-D3)^2+(D3-D1)^2) / (2 (D1^2+D2^2+D3^2))), D_k e
 --diameter-bins K adds /analysis/diffusion_by_diameter/{bin_edges, count, D, D_error}
 for K equal-width bins of grain diameter (same window, same blocks).
 Units: M in length^2, D in length^2/time (d^2/tau in reduced units). Frames must be
-evenly spaced in time.
+evenly spaced in time. --frames A:B and --every K analyse part of the run (the first
+strain S, a longer frame interval) from the same displacements; /analysis/msd then
+has attributes frames and every.
 
 Example:
   grantraj import-lammps dump.gz | grantraj unshear | grantraj msd-tensor -o msd.h5
@@ -70,6 +74,8 @@ Example:
     app.add_flag("--direct", direct_, "O(T^2) direct sum instead of FFT (for checking)");
     app.add_option("--diameter-bins", diameter_bins_, "also D per bin of K equal-width diameter bins")
         ->check(CLI::Range(1, 100));
+    frames_.add_frames(app);
+    frames_.add_every(app, "use every K-th frame of those (a longer frame interval)");
     app.add_option("--memory", memory_, "memory for the particle blocks (two: one read while one is analysed), e.g. 512M, 2G")
         ->capture_default_str();
   }
@@ -79,9 +85,24 @@ Example:
     io::TrajectoryReader tr(in.file(), in.name());
     if (!tr.has(field_))
       throw DataError("no /particles/all/" + field_ + ": run `grantraj unshear` first", in.name());
-    const size_t t = tr.frames();
-    if (t < 4) throw DataError("need at least 4 frames, found " + std::to_string(t), in.name());
-    const auto& time = tr.time();
+    size_t first = 0, last = 0;
+    try {
+      std::tie(first, last) = io::parse_frames(frames_.sel.range, tr.frames());
+    } catch (const UsageError& e) {
+      throw UsageError("--frames: " + std::string(e.what()));
+    }
+    const size_t every = frames_.sel.every;
+    const size_t t = last > first ? (last - first + every - 1) / every : 0;
+    if (t < 4)
+      throw DataError("need at least 4 frames, found " + std::to_string(t) +
+                          (t == tr.frames() ? "" : " selected by --frames/--every"),
+                      in.name());
+    std::vector<double> time(t);
+    std::vector<int64_t> step(t);
+    for (size_t k = 0; k < t; ++k) {
+      time[k] = tr.time()[first + k * every];
+      step[k] = tr.step()[first + k * every];
+    }
     const double dt = (time.back() - time.front()) / static_cast<double>(t - 1);
     for (size_t k = 1; k < t; ++k)
       if (std::abs((time[k] - time[k - 1]) - dt) > 1e-6 * std::abs(dt))
@@ -97,7 +118,7 @@ Example:
     opt.threads = common_.threads;
     Progress progress("msd-tensor");
     const msd::Result r = msd::compute(
-        t, tr.particles(), [&](size_t p0, size_t p1, double* out) { tr.read_particles(field_, p0, p1, out); }, opt,
+        t, tr.particles(), [&](size_t p0, size_t p1, double* out) { tr.read_particles(field_, first, t, every, p0, p1, out); }, opt,
         [&](double f) { progress.update(f, "particles"); });
     progress.finish();
 
@@ -132,7 +153,7 @@ Example:
     const size_t nl = lags.size();
     std::vector<int64_t> lag_step(nl), n_origins(nl);
     std::vector<double> lag_time(nl), lag_strain(nl), value(nl * 9);
-    const double step_per_frame = static_cast<double>(tr.step().back() - tr.step().front()) / static_cast<double>(t - 1);
+    const double step_per_frame = static_cast<double>(step.back() - step.front()) / static_cast<double>(t - 1);
     for (size_t i = 0; i < nl; ++i) {
       const size_t m = lags[i];
       lag_step[i] = static_cast<int64_t>(std::llround(static_cast<double>(m) * step_per_frame));
@@ -153,6 +174,10 @@ Example:
     h5::write_dataset(g, "value", value, {nl, 3, 3}, len2);
     h5::write_dataset(g, "alpha", alpha, {nl, 3}, "1");
     h5::write_dataset(g, "n_origins", n_origins, {nl});
+    if (t != tr.frames()) {
+      h5::write_attr(g, "frames", std::to_string(first) + ":" + std::to_string(last));
+      h5::write_attr(g, "every", static_cast<int64_t>(every));
+    }
 
     auto mat = [](const Eigen::Matrix3d& m) {
       std::vector<double> v(9);
@@ -186,7 +211,7 @@ Example:
         group[i] = static_cast<int>(std::min(nbins - 1, static_cast<size_t>(w * static_cast<double>(nbins))));
       }
       const auto per_bin = msd::compute_groups(
-          t, tr.particles(), [&](size_t p0, size_t p1, double* o) { tr.read_particles(field_, p0, p1, o); }, opt,
+          t, tr.particles(), [&](size_t p0, size_t p1, double* o) { tr.read_particles(field_, first, t, every, p0, p1, o); }, opt,
           group, nbins);
       std::vector<double> Db, Eb;
       std::vector<int64_t> count;
@@ -221,6 +246,7 @@ Example:
   size_t blocks_ = 8, log_lags_ = 0, diameter_bins_ = 0;
   std::vector<double> fit_strain_, fit_time_;
   bool direct_ = false;
+  FrameOptions frames_;
 };
 
 }  // namespace

@@ -402,9 +402,10 @@ std::vector<T> read_dataset(hid_t loc, const std::string& name, std::vector<hsiz
 
 template <class T>
 void read_slab(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
-               T* out) {
+               T* out, const std::vector<hsize_t>& stride) {
   Handle fspace(H5Dget_space(dataset));
-  check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+  check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), stride.empty() ? nullptr : stride.data(),
+                            count.data(), nullptr),
         "bad hyperslab", dataset);
   Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr));
   check(H5Dread(dataset, native_type<T>(), mspace, fspace, H5P_DEFAULT, out), "cannot read",
@@ -427,7 +428,8 @@ void write_slab(hid_t dataset, const std::vector<hsize_t>& start, const std::vec
                                  const std::vector<hsize_t>&, const std::string&);              \
   template void write_scalar<T>(hid_t, const std::string&, T, const std::string&);              \
   template std::vector<T> read_dataset<T>(hid_t, const std::string&, std::vector<hsize_t>*, int); \
-  template void read_slab<T>(hid_t, const std::vector<hsize_t>&, const std::vector<hsize_t>&, T*); \
+  template void read_slab<T>(hid_t, const std::vector<hsize_t>&, const std::vector<hsize_t>&, T*, \
+                             const std::vector<hsize_t>&);                                     \
   template void write_slab<T>(hid_t, const std::vector<hsize_t>&, const std::vector<hsize_t>&,   \
                               const T*);
 GRANTRAJ_H5_INSTANTIATE(double)

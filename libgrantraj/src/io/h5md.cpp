@@ -431,6 +431,16 @@ void TrajectoryReader::read_particles(const std::string& field, size_t p0, size_
   h5::read_slab(open_value(field), {0, p0, 0}, {frames_, p1 - p0, 3}, out);
 }
 
+void TrajectoryReader::read_particles(const std::string& field, size_t first, size_t count, size_t every,
+                                      size_t p0, size_t p1, double* out) const {
+  if (p1 <= p0 || count == 0) return;
+  if (every == 0 || first + (count - 1) * every >= frames_)
+    throw DataError("frames " + std::to_string(first) + " + k " + std::to_string(every) + ", k < " +
+                        std::to_string(count) + ", are not all in the trajectory's " + std::to_string(frames_),
+                    where_);
+  h5::read_slab(open_value(field), {first, p0, 0}, {count, p1 - p0, 3}, out, {every, 1, 1});
+}
+
 size_t TrajectoryReader::particle_chunk(const std::string& field) const {
   h5::Handle dcpl(H5Dget_create_plist(open_value(field)));
   hsize_t chunk[3] = {0, 0, 0};

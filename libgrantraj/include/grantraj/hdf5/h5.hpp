@@ -117,10 +117,11 @@ template <class T>
 std::vector<T> read_dataset(hid_t loc, const std::string& name, std::vector<hsize_t>* dims = nullptr,
                             int rank = -1);
 
-//! Reads the hyperslab [start, start+count) of a dataset into `out` (row-major).
+//! Reads the hyperslab [start, start+count) of a dataset into `out` (row-major); with
+//! `stride`, every stride[i]-th element along dimension i from start (count of them).
 template <class T>
 void read_slab(hid_t dataset, const std::vector<hsize_t>& start, const std::vector<hsize_t>& count,
-               T* out);
+               T* out, const std::vector<hsize_t>& stride = {});
 //! Writes the hyperslab [start, start+count) from `in`.
 template <class T>
 void write_slab(hid_t dataset, const std::vector<hsize_t>& start,

@@ -131,6 +131,9 @@ class TrajectoryReader {
   //! Particles [p0, p1) over all frames into out[T][p1-p0][3].
   void read_particles(const std::string& field, size_t p0, size_t p1, double* out) const;
   void read_particles(const std::string& field, size_t p0, size_t p1, int32_t* out) const;
+  //! Particles [p0, p1) of `count` frames first, first + every, ... into out[count][p1-p0][3].
+  void read_particles(const std::string& field, size_t first, size_t count, size_t every, size_t p0, size_t p1,
+                      double* out) const;
   //! Particles per chunk of a field (N if it is not chunked): blocks of whole chunks read fastest.
   size_t particle_chunk(const std::string& field) const;
   //! Reads frame k whole (position, image and whatever else exists).
