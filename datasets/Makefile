@@ -1,10 +1,15 @@
 # Regenerates the demo's document, tables and figures (`make -C datasets`), and the
 # shipped LAMMPS dump (`make -C datasets dump`). Outputs of the demo go to ../out/.
 OUT ?= ../out
+G ?= ../build/tools/grantraj
+PYTHON ?= /usr/bin/python3
 
-.PHONY: all dump clean
+.PHONY: all demo dump clean
 
-all: $(OUT)/msd.png
+include paper.mk tradeoffs.mk
+
+all: demo
+demo: $(OUT)/msd.png
 
 $(OUT)/msd.png $(OUT)/vpdf.png $(OUT)/demo.h5: demo.sh plot_demo.py lammps/sheared_box/in.lammps
 	bash demo.sh $(OUT)

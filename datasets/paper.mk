@@ -1,0 +1,77 @@
+# The paper's campaign (`make -C datasets paper`): the 15 state points of datasets/scenes/
+# through generate -> unshear -> vpdf -> msd-tensor -> ktcompare, and spectrum,
+# integral-length and q6 beside them, then one table and the five figures.
+# Results are keyed by the run setting, so STRAIN=200 does not overwrite the default's:
+#   $(PAPER_WORK)/strain$(STRAIN)_every$(EVERY)/<scene>/{run,u,v,msd,kt,spectrum,length,q6}.h5
+# Trajectories stay in PAPER_WORK (about 1 GB a scene at the default); the table and the
+# figures go to datasets/paper/.
+
+# Production strain (the paper: 200) and steps between frames (500: strain 0.01 at the
+# paper's rate 1e-3 with dt 0.02); preparation strain (the scene files' 5; the paper: 200).
+STRAIN ?= 20
+EVERY ?= 500
+PREP ?= 5
+# D's fit window in lag strain, the same for every STRAIN; time blocks for the error bars
+# (each must hold the window: STRAIN/BLOCKS >= 2).
+FIT ?= 1,2
+BLOCKS ?= 8
+# q6 on every Q6_EVERY-th frame; threads per process (parallelism comes from make -j).
+Q6_EVERY ?= 20
+THREADS ?= 1
+PAPER_WORK ?= $(OUT)/paper
+PHIS := 0.49 0.52 0.55 0.57 0.586
+ENS := 0.5 0.7 0.9
+SCENES := $(foreach p,$(PHIS),$(foreach e,$(ENS),phi$(p)_en$(e)))
+SETTING := strain$(STRAIN)_every$(EVERY)
+RUNS := $(PAPER_WORK)/$(SETTING)
+PAPER_DIR := paper
+
+# generate SCENE_FILE OUTPUT [--set ...]: resumes from OUTPUT.ckpt after an interruption.
+define generate
+	mkdir -p $(dir $(2))
+	$(G) generate $(1) -q --threads $(THREADS) $(3) -o $(2) $$(test -e $(2).ckpt && echo --resume)
+endef
+
+$(RUNS)/%/run.h5: scenes/%.toml
+	$(call generate,$<,$@,--set run.prod_strain=$(STRAIN) --set run.snapshot_every=$(EVERY) --set run.prep_strain=$(PREP))
+
+.PHONY: paper-runs
+paper-runs: $(foreach s,$(SCENES),$(RUNS)/$(s)/run.h5)
+
+# The analyses of one scene. Each reads a file and writes kilobytes that refer to it.
+$(RUNS)/%/u.h5: $(RUNS)/%/run.h5
+	$(G) unshear -q --threads $(THREADS) $< -o $@
+$(RUNS)/%/v.h5: $(RUNS)/%/u.h5
+	$(G) vpdf -q --threads $(THREADS) $< -o $@
+$(RUNS)/%/msd.h5: $(RUNS)/%/v.h5
+	$(G) msd-tensor -q --threads $(THREADS) --fit-strain $(FIT) --blocks $(BLOCKS) $< -o $@
+$(RUNS)/%/kt.h5: $(RUNS)/%/msd.h5
+	$(G) ktcompare -q $< -o $@
+$(RUNS)/%/spectrum.h5: $(RUNS)/%/u.h5
+	$(G) spectrum -q --threads $(THREADS) $< -o $@
+$(RUNS)/%/length.h5: $(RUNS)/%/u.h5
+	$(G) integral-length -q --threads $(THREADS) $< -o $@
+$(RUNS)/%/q6.h5: $(RUNS)/%/u.h5
+	$(G) q6 -q --threads $(THREADS) --every $(Q6_EVERY) $< -o $@
+# The estimator choices the paper leaves open (docs/results.md): D's window moving with
+# the blocks (msd-tensor's default), the spectrum as the paper computes it.
+$(RUNS)/%/msd_moving.h5: $(RUNS)/%/v.h5
+	$(G) msd-tensor -q --threads $(THREADS) --blocks $(BLOCKS) $< -o $@
+$(RUNS)/%/spectrum_paper.h5: $(RUNS)/%/u.h5
+	$(G) spectrum -q --threads $(THREADS) --keep-shot-noise --no-deconvolve $< -o $@
+
+ANALYSES := kt spectrum length q6 msd_moving spectrum_paper
+SCENE_RESULTS := $(foreach s,$(SCENES),$(foreach a,$(ANALYSES),$(RUNS)/$(s)/$(a).h5))
+FIGURES := $(foreach n,1 2 3 4 5,$(PAPER_DIR)/fig$(n).png $(PAPER_DIR)/fig$(n).pdf)
+
+.SECONDARY:
+.PHONY: paper
+paper: $(PAPER_DIR)/results.tsv $(FIGURES)
+
+# One row per state point: every measured quantity with its error (paper_table.py).
+$(PAPER_DIR)/results.tsv $(PAPER_DIR)/results.md &: $(SCENE_RESULTS) paper_table.py
+	mkdir -p $(PAPER_DIR)
+	$(PYTHON) paper_table.py $(RUNS) $(PAPER_DIR) $(SCENES)
+
+$(FIGURES) &: $(PAPER_DIR)/results.tsv plot_paper.py
+	$(PYTHON) plot_paper.py $(RUNS) $(PAPER_DIR)

@@ -1,0 +1,132 @@
+"""The campaign's table: one row per state point, every measured quantity with its error.
+
+usage: /usr/bin/python3 paper_table.py RUNS OUT_DIR SCENE...
+Reads RUNS/SCENE/{kt,msd_moving,spectrum,spectrum_paper,length,q6}.h5 (datasets/paper.mk)
+and writes OUT_DIR/results.tsv (all columns, units in docs/results.md) and
+OUT_DIR/results.md (the main columns as a Markdown table).
+"""
+import math
+import os
+import sys
+
+import h5py
+import numpy as np
+
+AX = "xyz"
+PAIRS = [(0, 0), (1, 1), (2, 2), (0, 2)]
+
+
+def power_law_slope(x, y, lo, hi):
+    """Least-squares slope of log y against log x over lo <= x <= hi."""
+    m = (x >= lo) & (x <= hi) & (y > 0)
+    return float(np.polyfit(np.log(x[m]), np.log(y[m]), 1)[0]) if m.sum() >= 2 else math.nan
+
+
+def spectrum_peak(g):
+    """k of the largest E over the trusted shells, and E there over E(2 pi/L)."""
+    k, e, trusted = g["k"][()], g["E_normalised"][()], g["trusted"][()].astype(bool)
+    i = int(np.argmax(np.where(trusted, e, -np.inf)))
+    return float(k[i]), float(e[i])
+
+
+def scene_row(runs, scene):
+    d = os.path.join(runs, scene)
+    row = {"scene": scene}
+    with h5py.File(os.path.join(d, "kt.h5")) as f:
+        kt, dif, vel, msd = f["analysis/kinetic_theory"], f["analysis/diffusion"], f["analysis/velocity"], f["analysis/msd"]
+        row["phi"] = float(kt["phi"][()])
+        row["e_n"] = float(kt["restitution"][()])
+        row["N"] = f["particles/all/position/value"].shape[1]
+        row["frames"] = f["particles/all/position/value"].shape[0]
+        strain = f["observables/strain/value"][()]
+        row["strain"] = float(strain[-1] - strain[0])
+        row["shear_rate"] = float(kt["shear_rate"][()])
+        row["coordination"] = float(np.mean(f["observables/coordination/value"][()]))
+        p = f["observables/pressure_virial/value"][()] + f["observables/pressure_kinetic/value"][()]
+        row["pressure"] = float(np.mean(np.trace(p, axis1=-2, axis2=-1)) / 3)
+        D, De = dif["D"][()], dif["D_error"][()]
+        Ds, Dse = kt["D_over_shear_scale"][()], kt["D_over_shear_scale_error"][()]
+        Dt, Dte = kt["D_over_temperature_scale"][()], kt["D_over_temperature_scale_error"][()]
+        for a, b in PAIRS:
+            n = AX[a] + AX[b]
+            row[f"D_{n}"], row[f"D_{n}_err"] = D[a, b], De[a, b]
+            row[f"D_{n}/gd2"], row[f"D_{n}/gd2_err"] = Ds[a, b], Dse[a, b]
+            row[f"D_{n}/dsqrtT"], row[f"D_{n}/dsqrtT_err"] = Dt[a, b], Dte[a, b]
+        row["anisotropy"], row["anisotropy_err"] = float(dif["anisotropy"][()]), float(dif["anisotropy_error"][()])
+        lag, m = msd["lag_strain"][()], msd["value"][()]
+        for i, c in enumerate(AX):
+            row[f"alpha_{c}{c}_short"] = power_law_slope(lag, m[:, i, i], 0.01, 0.1)
+            row[f"alpha_{c}{c}_long"] = power_law_slope(lag, m[:, i, i], 1.0, 5.0)
+        for i, c in enumerate(AX):
+            row[f"var_{c}/(gd)2"] = float(vel["variance_over_shear_scale"][i])
+            row[f"var_{c}/(gd)2_err"] = float(vel["variance_error"][i] / vel["variance"][i] * vel["variance_over_shear_scale"][i])
+        for i, c in enumerate(AX):
+            row[f"kurtosis_{c}"], row[f"kurtosis_{c}_err"] = float(vel["excess_kurtosis"][i]), float(vel["excess_kurtosis_error"][i])
+        for i, c in enumerate(AX):
+            row[f"tail_slope_{c}"], row[f"tail_slope_{c}_err"] = float(vel["tail_slope"][i]), float(vel["tail_slope_error"][i])
+        row["T"], row["T_err"] = float(vel["T"][()]), float(vel["T_error"][()])
+        row["g0"] = float(kt["g0"][()])
+        row["D_KT"], row["D_KT_err"] = float(kt["D_KT"][()]), float(kt["D_KT_error"][()])
+        row["xi"], row["xi_err"] = float(kt["xi"][()]), float(kt["xi_error"][()])
+        row["trD/3/(0.05gd2)"], row["trD/3/(0.05gd2)_err"] = float(kt["empirical_ratio"][()]), float(kt["empirical_ratio_error"][()])
+    with h5py.File(os.path.join(d, "msd_moving.h5")) as f:
+        dif = f["analysis/diffusion"]
+        row["D_yy_moving"], row["D_yy_moving_err"] = dif["D"][1, 1], dif["D_error"][1, 1]
+        row["moving_fit_hi"] = float(dif["fit_strain"][1])
+    for name, key in (("spectrum", ""), ("spectrum_paper", "_paper")):
+        with h5py.File(os.path.join(d, name + ".h5")) as f:
+            row[f"k_peak{key}"], row[f"E_peak{key}"] = spectrum_peak(f["analysis/spectrum"])
+    with h5py.File(os.path.join(d, "length.h5")) as f:
+        g = f["analysis/integral_length"]
+        for i, c in enumerate(AX):
+            row[f"L_{c}{c}"], row[f"L_{c}{c}_err"] = float(g["longitudinal"][i]), float(g["longitudinal_error"][i])
+        row["L_iso"], row["L_iso_err"] = float(g["isotropic"][()]), float(g["isotropic_error"][()])
+    with h5py.File(os.path.join(d, "q6.h5")) as f:
+        g = f["analysis/q6"]
+        q, scale = g["Q6"][()], g["Q6_random_scale"][()]
+        row["Q6"], row["Q6/random"] = float(np.mean(q)), float(np.mean(q / scale))
+    return row
+
+
+def fmt(v):
+    if isinstance(v, str):
+        return v
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    return f"{float(v):.6g}"
+
+
+def pm(r, key, digits=3):
+    v, e = r[key], r.get(key + "_err")
+    return f"{v:.{digits}g} ± {e:.2g}" if e is not None else f"{v:.{digits}g}"
+
+
+def main():
+    runs, out, scenes = sys.argv[1], sys.argv[2], sys.argv[3:]
+    rows = [scene_row(runs, s) for s in scenes]
+    cols = list(rows[0].keys())
+    with open(os.path.join(out, "results.tsv"), "w") as f:
+        f.write(f"# {len(rows)} state points from datasets/paper.mk ({os.path.basename(os.path.normpath(runs))}); "
+                "units and definitions: docs/results.md\n")
+        f.write("\t".join(cols) + "\n")
+        for r in rows:
+            f.write("\t".join(fmt(r[c]) for c in cols) + "\n")
+    main_cols = [("φ", lambda r: f"{r['phi']:.3f}"), ("e_n", lambda r: f"{r['e_n']:.1f}"),
+                 ("D_xx/γ̇d²", lambda r: pm(r, "D_xx/gd2")), ("D_zz/γ̇d²", lambda r: pm(r, "D_zz/gd2")),
+                 ("D_yy/γ̇d²", lambda r: pm(r, "D_yy/gd2")), ("D_xz/γ̇d²", lambda r: pm(r, "D_xz/gd2")),
+                 ("α_yy short/long", lambda r: f"{r['alpha_yy_short']:.2f} / {r['alpha_yy_long']:.2f}"),
+                 ("T/(γ̇d)²", lambda r: f"{r['T'] / (r['shear_rate']) ** 2:.3g}"),
+                 ("G2 x/y/z", lambda r: f"{r['kurtosis_x']:.2f} / {r['kurtosis_y']:.2f} / {r['kurtosis_z']:.2f}"),
+                 ("ξ", lambda r: pm(r, "xi")), ("trD/3 / 0.05γ̇d²", lambda r: pm(r, "trD/3/(0.05gd2)")),
+                 ("L_iso [d]", lambda r: pm(r, "L_iso")), ("Z", lambda r: f"{r['coordination']:.2f}")]
+    with open(os.path.join(out, "results.md"), "w") as f:
+        f.write(f"The campaign's main columns ({len(rows)} state points, `make -C datasets paper`; every column "
+                "with its error in results.tsv, definitions in docs/results.md).\n\n")
+        f.write("| " + " | ".join(c for c, _ in main_cols) + " |\n")
+        f.write("|" + "---|" * len(main_cols) + "\n")
+        for r in rows:
+            f.write("| " + " | ".join(fn(r) for _, fn in main_cols) + " |\n")
+
+
+if __name__ == "__main__":
+    main()
