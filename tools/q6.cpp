@@ -37,9 +37,14 @@ Reference values, perfect crystals:
 Disorder: the LOCAL q6 does not vanish. 12 random bonds give q6 ~ 0.28 (<q6^2> = 1/N_b),
 and a liquid or sheared dense packing 0.29-0.4, so q6_mean is NOT a crystallinity
 sign. The GLOBAL Q6 is: bond orientations of a disordered state cancel and Q6 falls
-to a small multiple of 1/sqrt(N N_b) (Q6_random_scale, per frame): an ideal gas
-gives 1.3x with 12 nn (mutual bonds count twice), the shipped dense sheared LAMMPS
-box (362 grains, phi 0.55) 1.7-4x, i.e. Q6 = 0.025-0.06. A crystal keeps Q6 near the
+to a small multiple of 1/sqrt(N N_b) (Q6_random_scale, per frame). The level of no
+order is Q6_random = sqrt(E[Q6^2]) for uniform, independent bond directions over the
+frame's own neighbour lists: a bond listed both ways (mutual) enters twice, so it is
+sqrt(1 + f) Q6_random_scale for a fraction f of mutual bonds (1.3x with 12 nn in an
+ideal gas, sqrt 2 with --cutoff). An ideal gas gives <Q6^2>/Q6_random^2 = 0.93-0.97
+(what the lists' own correlations leave; one frame scatters as chi^2 with 13 degrees
+of freedom: Q6/Q6_random from 0.7 to 1.3 in 90 % of frames); the shipped dense sheared LAMMPS box
+(362 grains, phi 0.55) gives Q6 = 0.025-0.06. A crystal keeps Q6 near the
 values above; a crystallite of one orientation holding a fraction X of the grains
 adds about 0.57 X. Frames of 4096 particles or more run on --threads.
 
@@ -48,6 +53,7 @@ Output: the input document plus /analysis/q6/ (q<l>/ for --l other than 6):
   q6_mean [T]      mean of q_l(i) over particles        1
   q6_std [T]       its standard deviation over particles 1
   Q6_random_scale [T]  1/sqrt(N <N_b>)                   1
+  Q6_random [T]    sqrt(E[Q6^2]) of random bond directions on these lists  1
   n_bonds_mean [T] mean N_b; n_isolated [T] particles with no neighbour (--cutoff;
                    left out of the means and of Q6)
   frame [T], step [T], time [T], strain [T] (if the trajectory has a shear history)
@@ -108,7 +114,7 @@ Example:
       h5::write_attr(per, "unit", "1");
     }
 
-    std::vector<double> Q(t), qmean(t), qstd(t), scale(t), bonds(t), time(t), strain(t);
+    std::vector<double> Q(t), qmean(t), qstd(t), scale(t), random(t), bonds(t), time(t), strain(t);
     std::vector<int64_t> frame(t), step(t), isolated(t);
     const auto& sh = tr.shear();
     const bool has_strain = in.has_strain_history();
@@ -128,6 +134,7 @@ Example:
       qstd[i] = r.q_std;
       bonds[i] = r.bonds_mean;
       scale[i] = 1 / std::sqrt(static_cast<double>(r.counted) * r.bonds_mean);
+      random[i] = r.Q_random;
       isolated[i] = static_cast<int64_t>(r.isolated);
       frame[i] = static_cast<int64_t>(k);
       step[i] = tr.step()[k];
@@ -153,6 +160,7 @@ Example:
     h5::write_dataset(g, "q" + l + "_mean", qmean, {t}, "1");
     h5::write_dataset(g, "q" + l + "_std", qstd, {t}, "1");
     h5::write_dataset(g, "Q" + l + "_random_scale", scale, {t}, "1");
+    h5::write_dataset(g, "Q" + l + "_random", random, {t}, "1");
     h5::write_dataset(g, "n_bonds_mean", bonds, {t}, "1");
     h5::write_dataset(g, "n_isolated", isolated, {t}, "1");
     h5::write_dataset(g, "frame", frame, {t}, "1");

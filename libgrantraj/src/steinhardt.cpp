@@ -66,6 +66,27 @@ double steinhardt_norm(int l, const std::complex<double>* qlm) {
   return std::sqrt(4 * std::numbers::pi / (2.0 * l + 1) * s);
 }
 
+namespace {
+
+// sum over bonded pairs of (w_ij +- w_ji)^2, w_ij = 1/N_b(i) when j is a partner of i:
+// counted^2 E[Q_l^2] when the bond directions are uniform and independent. A bond i-j in
+// both lists enters q_lm twice, with Y(-r) = (-1)^l Y(r). Row order: the same bits always.
+double random_bond_q2(const std::vector<std::vector<uint32_t>>& partners, const std::vector<uint32_t>& nb, int l) {
+  const double sign = l % 2 == 0 ? 1.0 : -1.0;
+  double e = 0;
+  for (size_t i = 0; i < partners.size(); ++i)
+    for (const uint32_t j : partners[i]) {
+      const auto& pj = partners[j];
+      const bool mutual = std::binary_search(pj.begin(), pj.end(), static_cast<uint32_t>(i));
+      if (mutual && j < i) continue;  // the pair once
+      const double w = 1.0 / nb[i] + (mutual ? sign / nb[j] : 0.0);
+      e += w * w;
+    }
+  return e;
+}
+
+}  // namespace
+
 SteinhardtResult steinhardt(const Box& box, const double* positions, size_t n, const SteinhardtOptions& opt) {
   if (opt.l < 0 || opt.l > 128) throw std::invalid_argument("steinhardt: l must be in 0..128");
   const bool by_cutoff = opt.cutoff > 0;
@@ -91,6 +112,7 @@ SteinhardtResult steinhardt(const Box& box, const double* positions, size_t n, c
   std::vector<std::complex<double>> qlm(n * w);
   res.q.assign(n, std::numeric_limits<double>::quiet_NaN());
   res.bonds.assign(n, 0);
+  std::vector<std::vector<uint32_t>> partners(n);  // for the random baseline
   std::atomic<size_t> coincident{n};  // lowest row with a zero-length bond
 
   // Threads only where they pay: waking them costs more than a small frame's work.
@@ -125,6 +147,9 @@ SteinhardtResult steinhardt(const Box& box, const double* positions, size_t n, c
         }
         res.bonds[i] = static_cast<uint32_t>(bonds.size());
         if (bonds.empty()) continue;
+        partners[i].reserve(bonds.size());
+        for (const Bond& bd : bonds) partners[i].push_back(static_cast<uint32_t>(bd.j));
+        std::sort(partners[i].begin(), partners[i].end());
         const double inv = 1.0 / static_cast<double>(bonds.size());
         for (size_t m = 0; m < w; ++m) out[m] *= inv;
         res.q[i] = steinhardt_norm(opt.l, out);
@@ -172,6 +197,7 @@ SteinhardtResult steinhardt(const Box& box, const double* positions, size_t n, c
     for (size_t i = 0; i < n; ++i)
       if (res.bonds[i] > 0) v += (res.q[i] - res.q_mean) * (res.q[i] - res.q_mean);
     res.q_std = res.counted > 1 ? std::sqrt(v / (c - 1)) : 0.0;
+    res.Q_random = std::sqrt(random_bond_q2(partners, res.bonds, opt.l)) / c;
   }
   if (opt.keep_qlm) res.qlm = std::move(qlm);
   return res;

@@ -48,11 +48,15 @@ bad = []
 n = f["/particles/all/id"].shape[0]
 if len(Q) != 101: bad.append(f"{len(Q)} frames, not 101")
 if not np.allclose(s, 1 / np.sqrt(n * 12), rtol=1e-14): bad.append(f"Q6_random_scale {s[0]} vs 1/sqrt(12 N)")
+# The baseline over the frame's lists: sqrt(1 + f) times the scale, f in (0, 1] the mutual bonds;
+# a dense packing's 12 nearest are mostly mutual (f ~ 0.7-0.9).
+r = g["Q6_random"][()] / s
+if not (np.all(r > 1.2) and np.all(r < np.sqrt(2) + 1e-12)): bad.append(f"Q6_random/scale {r.min()}..{r.max()} outside 1.2-sqrt2")
 if not Q.max() < 0.1: bad.append(f"max Q6 {Q.max()} >= 0.1: crystalline order?")
 if not Q.mean() < 0.06: bad.append(f"mean Q6 {Q.mean()} >= 0.06")
 if not Q.min() > 1 / np.sqrt(12 * n): bad.append(f"min Q6 {Q.min()} below 1/sqrt(N N_b), less than a gas?")
 if not (0.29 < qm.min() and qm.max() < 0.42): bad.append(f"q6_mean {qm.min()}..{qm.max()} outside 0.29-0.42")
-for name in ("Q6", "q6_mean", "q6_std", "Q6_random_scale", "n_bonds_mean", "frame", "step", "strain"):
+for name in ("Q6", "q6_mean", "q6_std", "Q6_random_scale", "Q6_random", "n_bonds_mean", "frame", "step", "strain"):
     if g[name].attrs["unit"] != "1": bad.append(f"{name} unit {g[name].attrs['unit']}")
 if g["time"].attrs["unit"] != "tau": bad.append("time unit")
 if not np.array_equal(g["step"][()], f["/particles/all/position/step"][()]): bad.append("step")
@@ -137,8 +141,9 @@ with open(sys.argv[1], "w") as out:
         for i, p in enumerate(x):
             out.write(f"{i + 1} 1 {p[0]:.17g} {p[1]:.17g} {p[2]:.17g} 0 0 0\n")
 EOF
+# columns: Q6 Q6_random Q6_random_scale frame n_bonds_mean n_isolated q6_mean ...
 out=$("$G" import-lammps -q --dt 0.01 "$T/fcc.dump" | "$G" q6 | "$G" export - q6)
-if awk -F'\t' 'NR > 2 {n++; d = $1 - 0.57452426; if (d < -1e-9 || d > 1e-9) bad = 1; d = $6 - 0.57452426; if (d < -1e-9 || d > 1e-9) bad = 1}
+if awk -F'\t' 'NR > 2 {n++; d = $1 - 0.57452426; if (d < -1e-9 || d > 1e-9) bad = 1; d = $7 - 0.57452426; if (d < -1e-9 || d > 1e-9) bad = 1}
      END {exit !(n == 2 && !bad)}' <<<"$out"; then ok; else bad "fcc in a tilted cell: Q6, q6_mean should be 0.5745: $out"; fi
 
 # --- options ---

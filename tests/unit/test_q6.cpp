@@ -351,6 +351,7 @@ TEST(Steinhardt, IdealGas) {
           e += w * w;
         }
       e /= static_cast<double>(r.counted) * static_cast<double>(r.counted);
+      EXPECT_NEAR(r.Q_random * r.Q_random, e, 1e-12 * e) << "the library's baseline is this sum";
       ratio.push_back(r.Q * r.Q / e);
       scaled.push_back(r.Q * std::sqrt(static_cast<double>(kN) * r.bonds_mean));
       for (size_t i = 0; i < kN; ++i) {

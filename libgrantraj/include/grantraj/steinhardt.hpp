@@ -58,6 +58,10 @@ struct SteinhardtResult {
   double q_mean = std::numeric_limits<double>::quiet_NaN();      //!< mean of q_l(i)
   double q_std = std::numeric_limits<double>::quiet_NaN();       //!< its standard deviation over particles
   double bonds_mean = std::numeric_limits<double>::quiet_NaN();  //!< mean N_b over counted particles
+  //! sqrt(E[Q_l^2]) for uniform, independent bond directions over these neighbour lists: the
+  //! level of no order. sqrt(1 + f)/sqrt(N N_b) for N_b nearest with a fraction f of the bonds
+  //! mutual (listed both ways), sqrt(2/(N N_b)) for a cutoff (even l).
+  double Q_random = std::numeric_limits<double>::quiet_NaN();
   size_t counted = 0;   //!< particles with at least one neighbour (the averages run over these)
   size_t isolated = 0;  //!< particles with none (cutoff mode only)
 };
