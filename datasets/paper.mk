@@ -59,8 +59,10 @@ $(RUNS)/%/msd_moving.h5: $(RUNS)/%/v.h5
 	$(G) msd-tensor -q --threads $(THREADS) --blocks $(BLOCKS) $< -o $@
 $(RUNS)/%/spectrum_paper.h5: $(RUNS)/%/u.h5
 	$(G) spectrum -q --threads $(THREADS) --keep-shot-noise --no-deconvolve $< -o $@
+$(RUNS)/%/spectrum_mode.h5: $(RUNS)/%/u.h5
+	$(G) spectrum -q --threads $(THREADS) --shells mode-mean $< -o $@
 
-ANALYSES := kt spectrum length q6 msd_moving spectrum_paper
+ANALYSES := kt spectrum length q6 msd_moving spectrum_paper spectrum_mode
 SCENE_RESULTS := $(foreach s,$(SCENES),$(foreach a,$(ANALYSES),$(RUNS)/$(s)/$(a).h5))
 FIGURES := $(foreach n,1 2 3 4 5,$(PAPER_DIR)/fig$(n).png $(PAPER_DIR)/fig$(n).pdf)
 

@@ -1,7 +1,7 @@
 """The campaign's table: one row per state point, every measured quantity with its error.
 
 usage: /usr/bin/python3 paper_table.py RUNS OUT_DIR SCENE...
-Reads RUNS/SCENE/{kt,msd_moving,spectrum,spectrum_paper,length,q6}.h5 (datasets/paper.mk)
+Reads RUNS/SCENE/{kt,msd_moving,spectrum,spectrum_paper,spectrum_mode,length,q6}.h5 (datasets/paper.mk)
 and writes OUT_DIR/results.tsv (all columns, units in docs/results.md) and
 OUT_DIR/results.md (the main columns as a Markdown table).
 """
@@ -73,7 +73,7 @@ def scene_row(runs, scene):
         dif = f["analysis/diffusion"]
         row["D_yy_moving"], row["D_yy_moving_err"] = dif["D"][1, 1], dif["D_error"][1, 1]
         row["moving_fit_hi"] = float(dif["fit_strain"][1])
-    for name, key in (("spectrum", ""), ("spectrum_paper", "_paper")):
+    for name, key in (("spectrum", ""), ("spectrum_paper", "_paper"), ("spectrum_mode", "_mode")):
         with h5py.File(os.path.join(d, name + ".h5")) as f:
             row[f"k_peak{key}"], row[f"E_peak{key}"] = spectrum_peak(f["analysis/spectrum"])
     with h5py.File(os.path.join(d, "length.h5")) as f:
@@ -83,7 +83,7 @@ def scene_row(runs, scene):
         row["L_iso"], row["L_iso_err"] = float(g["isotropic"][()]), float(g["isotropic_error"][()])
     with h5py.File(os.path.join(d, "q6.h5")) as f:
         g = f["analysis/q6"]
-        q, scale = g["Q6"][()], g["Q6_random_scale"][()]
+        q, scale = g["Q6"][()], g["Q6_random"][()]
         row["Q6"], row["Q6/random"] = float(np.mean(q)), float(np.mean(q / scale))
     return row
 

@@ -45,6 +45,11 @@ leaves every |k|). Per mode and component a, w = 2 pi m/N per fractional index:
 E(k) dk is the kinetic energy per grain in the shell: sum E_raw dk + energy_mean =
 energy_field = (1/2) mbar <|u|^2>_grid, which is (1/2) <m dv^2> for equal masses on the
 nodes (Parseval; the k = 0 mean is left out of the shells).
+--shells mode-mean: E_a(k) = (mean of (1/2) mbar P_a over the shell's modes) times
+4 pi k^2 dk V/(2 pi)^3, the count of a continuum shell, frame by frame. The sum's count
+moves with the tilt (shell 1 of a cube holds 18 modes untilted, 12 at some tilts), so
+its E(2 pi/L) depends on which tilts were sampled; the mean's does not. The energy sum
+then no longer equals Parseval's.
 Units: k in 1/length (1/d), E in mass velocity^2 length (m (d/tau)^2 d), E_normalised
 = E / E(k = 2 pi/L) dimensionless.
 Trusted: only k < pi/d (d = mean diameter) describes the flow; beyond it the grains'
@@ -73,8 +78,12 @@ Example:
     app.add_option("--blocks", opt_.blocks, "contiguous blocks of frames for the error bars (>= 2)")
         ->check(CLI::Range(size_t{2}, size_t{1} << 24))
         ->capture_default_str();
+    app.add_option("--shells", shells_, "a shell's E from the sum over its modes, or their mean times the continuum count")
+        ->check(CLI::IsMember({"sum", "mode-mean"}))
+        ->capture_default_str();
   }
   void run() override {
+    opt_.shells = shells_ == "mode-mean" ? ShellNorm::mode_mean : ShellNorm::sum;
     fi::FieldRun run(io_, 0.5, opt_.blocks);
     const double d = run.d;
     opt_.field.assignment = run.assignment;
@@ -107,6 +116,7 @@ Example:
     h5::write_attr(g, "assignment", std::string(to_string(opt_.field.assignment)));
     h5::write_attr(g, "deconvolved", static_cast<int64_t>(opt_.field.deconvolve));
     h5::write_attr(g, "shot_noise_subtracted", static_cast<int64_t>(opt_.field.subtract_shot_noise));
+    if (opt_.shells == ShellNorm::mode_mean) h5::write_attr(g, "shells", std::string("mode-mean"));
     h5::write_attr(g, "frames", io_.frames.sel.range);
     h5::write_attr(g, "every", static_cast<int64_t>(io_.frames.sel.every));
     h5::write_dataset(g, "k", r.k, {K}, inv_l);
@@ -141,6 +151,7 @@ Example:
 
   fi::GridOptions io_;
   SpectrumOptions opt_;
+  std::string shells_ = "sum";
 };
 
 }  // namespace

@@ -540,6 +540,22 @@ void add_into(std::vector<double>& acc, const std::vector<double>& v) {
 }
 double at(const std::vector<double>& v, size_t i) { return i < v.size() ? v[i] : 0.0; }
 
+// Each shell's sums times (continuum modes)/(modes present): the mean mode's power times
+// 4 pi k^2 dk V/(2 pi)^3 at k = n dk. n_modes keeps the count present.
+void per_mode(ShellSums& s, double volume) {
+  const double density = volume / std::pow(2 * std::numbers::pi, 3);
+  for (size_t i = 0; i < s.shells(); ++i) {
+    if (s.n_modes[i] == 0) continue;
+    const double k = static_cast<double>(i + 1) * s.dk;
+    const double f = 4 * std::numbers::pi * k * k * s.dk * density / s.n_modes[i];
+    for (size_t a = 0; a < 3; ++a) {
+      s.energy[3 * i + a] *= f;
+      s.raw[3 * i + a] *= f;
+    }
+    s.shot[i] *= f;
+  }
+}
+
 }  // namespace
 
 std::pair<double, double> block_stats(const std::vector<double>& x) {
@@ -562,7 +578,8 @@ void SpectrumEstimator::add(const VelocityField& field) {
       dk_ = 2 * std::numbers::pi / std::max({e(0, 0), e(1, 1), e(2, 2)});
     }
   }
-  const ShellSums s = field.shells(opt_.field, dk_);
+  ShellSums s = field.shells(opt_.field, dk_);
+  if (opt_.shells == ShellNorm::mode_mean) per_mode(s, std::abs(field.box().edges.determinant()));
   const size_t b = added_ * blocks_ / frames_;
   // Summed as ShellSums lays them out ([K][3]); result() reorders to [3][K].
   add_into(energy_[b], s.energy);

@@ -313,6 +313,47 @@ TEST(Spectrum, GaussianRandomFieldRecoveredInTiltedCell) {
   EXPECT_GT(chi2_wrong / static_cast<double>(dof), 10.0) << "the test would not see a 10% error in k";
 }
 
+// --shells mode-mean: a shell's E is its sum over modes times (4 pi k^2 dk V/(2 pi)^3)/n_modes,
+// frame by frame. A cube's first shell holds 18 modes untilted and fewer tilted, so the sum
+// changes with the tilt where the mean does not.
+TEST(Spectrum, ModeMeanShellsScaleBytheContinuumCount) {
+  const Grid g{12, 12, 12};
+  const double L = 6;
+  std::vector<size_t> first_shell;
+  for (const double tilt : {0.0, 0.5 * L}) {
+    const Box b = make_box(L, L, L, 0, tilt, 0);
+    const auto x = lattice(b, g);
+    const auto rb = reciprocal(b);
+    Mode md{rb[0] + rb[2], Eigen::Vector3d(0, 1, 0), 0.7, 0.3};
+    const auto dv = mode_velocity(b, x, md);
+    FieldOptions opt = raw_options();
+    const auto sum = spectrum_of(b, g, x, dv, opt);
+    VelocityField f(g, opt.assignment, 1);
+    const std::vector<double> m(x.size() / 3, 1.0);
+    f.compute(b, x.data(), dv.data(), m.data(), m.size());
+    SpectrumOptions so;
+    so.field = opt;
+    so.shells = ShellNorm::mode_mean;
+    SpectrumEstimator est(so, 1);
+    est.add(f);
+    const auto mean = est.result();
+    ASSERT_EQ(sum.E.size(), mean.E.size());
+    const double density = L * L * L / std::pow(2 * kPi, 3);
+    size_t nonzero = 0;
+    for (size_t s = 0; s < sum.E.size(); ++s) {
+      const double k = static_cast<double>(s + 1) * sum.dk;
+      const double want = sum.E[s] * 4 * kPi * k * k * sum.dk * density / sum.n_modes[s];
+      EXPECT_NEAR(mean.E[s], want, 1e-12 * std::abs(sum.E[s]) + 1e-300) << "shell " << s + 1;
+      EXPECT_EQ(mean.n_modes[s], sum.n_modes[s]);
+      nonzero += sum.E[s] != 0;
+    }
+    EXPECT_GE(nonzero, 1u);
+    first_shell.push_back(static_cast<size_t>(sum.n_modes[0]));
+  }
+  EXPECT_EQ(first_shell[0], 18u) << "|m| = 1 and sqrt 2 round to shell 1 of a cube";
+  EXPECT_NE(first_shell[0], first_shell[1]) << "the tilt changes the first shell's count";
+}
+
 // ---- uncorrelated grains: window deconvolution and shot noise ----
 
 struct WhiteRun {

@@ -147,8 +147,14 @@ class VelocityField {
   mutable std::vector<double> sums_;      //!< per-chunk mode sums (shells, correlations)
 };
 
+//! How a shell's modes make E(k): their sum (the modes a frame's cell happens to put in
+//! the shell), or their mean times the continuum count 4 pi k^2 dk V/(2 pi)^3, which does
+//! not change with the tilt (shell 1 of a cube holds 18 modes untilted, 12 at some tilts).
+enum class ShellNorm { sum, mode_mean };
+
 struct SpectrumOptions {
   FieldOptions field;
+  ShellNorm shells = ShellNorm::sum;
   double dk = 0;       //!< shell width (1/length); 0: 2 pi / max(Lx, Ly, Lz) of the first frame
   size_t blocks = 10;  //!< contiguous blocks of frames for the error bars
   double k_trusted = std::numeric_limits<double>::infinity();  //!< trusted below (pi/d)
