@@ -54,15 +54,20 @@ $(RUNS)/%/length.h5: $(RUNS)/%/u.h5
 $(RUNS)/%/q6.h5: $(RUNS)/%/u.h5
 	$(G) q6 -q --threads $(THREADS) --every $(Q6_EVERY) $< -o $@
 # The estimator choices the paper leaves open (docs/results.md): D's window moving with
-# the blocks (msd-tensor's default), the spectrum as the paper computes it.
+# the blocks (msd-tensor's default), the spectrum as the paper computes it and with shells
+# normalised per mode, dv about each frame's measured mean field.
 $(RUNS)/%/msd_moving.h5: $(RUNS)/%/v.h5
 	$(G) msd-tensor -q --threads $(THREADS) --blocks $(BLOCKS) $< -o $@
 $(RUNS)/%/spectrum_paper.h5: $(RUNS)/%/u.h5
 	$(G) spectrum -q --threads $(THREADS) --keep-shot-noise --no-deconvolve $< -o $@
+$(RUNS)/%/u_measured.h5: $(RUNS)/%/run.h5
+	$(G) unshear -q --threads $(THREADS) --mean-flow measured $< -o $@
+$(RUNS)/%/v_measured.h5: $(RUNS)/%/u_measured.h5
+	$(G) vpdf -q --threads $(THREADS) $< -o $@
 $(RUNS)/%/spectrum_mode.h5: $(RUNS)/%/u.h5
 	$(G) spectrum -q --threads $(THREADS) --shells mode-mean $< -o $@
 
-ANALYSES := kt spectrum length q6 msd_moving spectrum_paper spectrum_mode
+ANALYSES := kt spectrum length q6 msd_moving spectrum_paper spectrum_mode v_measured
 SCENE_RESULTS := $(foreach s,$(SCENES),$(foreach a,$(ANALYSES),$(RUNS)/$(s)/$(a).h5))
 FIGURES := $(foreach n,1 2 3 4 5,$(PAPER_DIR)/fig$(n).png $(PAPER_DIR)/fig$(n).pdf)
 

@@ -1,7 +1,7 @@
 """The campaign's table: one row per state point, every measured quantity with its error.
 
 usage: /usr/bin/python3 paper_table.py RUNS OUT_DIR SCENE...
-Reads RUNS/SCENE/{kt,msd_moving,spectrum,spectrum_paper,spectrum_mode,length,q6}.h5 (datasets/paper.mk)
+Reads RUNS/SCENE/{kt,v_measured,msd_moving,spectrum,spectrum_paper,spectrum_mode,length,q6}.h5 (datasets/paper.mk)
 and writes OUT_DIR/results.tsv (all columns, units in docs/results.md) and
 OUT_DIR/results.md (the main columns as a Markdown table).
 """
@@ -69,6 +69,12 @@ def scene_row(runs, scene):
         row["D_KT"], row["D_KT_err"] = float(kt["D_KT"][()]), float(kt["D_KT_error"][()])
         row["xi"], row["xi_err"] = float(kt["xi"][()]), float(kt["xi_error"][()])
         row["trD/3/(0.05gd2)"], row["trD/3/(0.05gd2)_err"] = float(kt["empirical_ratio"][()]), float(kt["empirical_ratio_error"][()])
+    with h5py.File(os.path.join(d, "v_measured.h5")) as f:
+        vel = f["analysis/velocity"]
+        for i, c in enumerate(AX):
+            row[f"kurtosis_{c}_measured"] = float(vel["excess_kurtosis"][i])
+            row[f"kurtosis_{c}_measured_err"] = float(vel["excess_kurtosis_error"][i])
+        row["T_measured"], row["T_measured_err"] = float(vel["T"][()]), float(vel["T_error"][()])
     with h5py.File(os.path.join(d, "msd_moving.h5")) as f:
         dif = f["analysis/diffusion"]
         row["D_yy_moving"], row["D_yy_moving_err"] = dif["D"][1, 1], dif["D_error"][1, 1]

@@ -27,6 +27,11 @@ Adds to the trajectory
 x_u are the unwrapped positions (image flags, each frame's own tilts); the integral
 runs over frame intervals with rate*dt = the change of the box strain, so box flips and
 a varying rate are handled; z0 = zlo of the first frame (LAMMPS's stream reference).
+--mean-flow measured: dv is taken about each frame's measured mean field instead (the
+paper's "instantaneous mean field"): after the imposed profile, each of --slabs equal
+slabs along z (default: about 2 mean diameters thick) has its own mean dv removed,
+component by component. Slabs of 2 d hold enough grains that their means do not eat
+the fluctuations (a slab of n grains removes about 1/n of the variance).
 Quadrature: trapezoid (default; biases D_xx by rate^2 Delta^2 D_zz / 12 for a snapshot
 interval Delta) or hermite (adds Delta^2 (vz_a - vz_b)/12; exact for cubic z(t), helps
 only while Delta is shorter than the velocity decorrelation time).
@@ -40,12 +45,21 @@ Example:
         ->check(CLI::IsMember({"trapezoid", "hermite"}))
         ->capture_default_str();
     app.add_flag("!--keep-drift", remove_drift_, "do not remove the centre-of-mass drift");
+    app.add_option("--mean-flow", mean_flow_, "dv about the imposed profile or each frame's measured one")
+        ->check(CLI::IsMember({"imposed", "measured"}))
+        ->capture_default_str();
+    app.add_option("--slabs", slabs_, "with --mean-flow measured: slabs along z (default: about 2 d thick)")
+        ->check(CLI::Range(1, 100000));
   }
   void run() override {
     io::AnalysisInput in(input_);
     const io::TrajectoryReader& tr = in.reader();
     const Quadrature q = quadrature_ == "hermite" ? Quadrature::hermite : Quadrature::trapezoid;
     const bool have_v = tr.has("velocity");
+    const bool measured = mean_flow_ == "measured";
+    if (measured && !have_v)
+      throw DataError("--mean-flow measured needs velocities, and the trajectory has none", in.name());
+    if (slabs_ > 0 && !measured) throw UsageError("--slabs needs --mean-flow measured");
     if (q == Quadrature::hermite && !have_v)
       throw DataError("--quadrature hermite needs velocities, and the trajectory has none", in.name());
     const ShearHistory& sh = tr.shear();
@@ -65,6 +79,11 @@ Example:
     if (have_v) dv_out.emplace(out.file(), "fluctuation_velocity", H5T_NATIVE_DOUBLE, n, vel_unit, io::Chunking{});
     const double z0 = t > 0 ? tr.boxes()[0].origin[sh.gradient_axis] : 0.0;
     Unshear un(tr.properties(), sh.flow_axis, sh.gradient_axis, z0, q, remove_drift_);
+    size_t slabs = slabs_;
+    if (measured && slabs == 0 && t > 0) {
+      const double lz = tr.boxes()[0].edges(sh.gradient_axis, sh.gradient_axis);
+      slabs = std::max<size_t>(1, static_cast<size_t>(std::lround(lz / (2 * io::mean_diameter(tr.properties().diameter)))));
+    }
     std::vector<double> u, z0s, slopes, rates;
     Progress progress("unshear");
     for (size_t k = 0; k < t; ++k) {
@@ -73,7 +92,8 @@ Example:
       u_out.append(u.data());
       if (have_v) {
         const double rate = in.shear_rate(k);
-        const FluctuationFrame fl = fluctuation_velocity(f, rate, sh.flow_axis, sh.gradient_axis);
+        FluctuationFrame fl = fluctuation_velocity(f, rate, sh.flow_axis, sh.gradient_axis);
+        if (measured) remove_slab_means(f, slabs, fl.velocity, sh.gradient_axis);
         dv_out->append(fl.velocity.data());
         z0s.push_back(fl.z0);
         slopes.push_back(fl.profile_slope);
@@ -87,6 +107,10 @@ Example:
 
     h5::Handle g = h5::create_group(out.file(), "/analysis/unshear");
     h5::write_attr(g, "quadrature", quadrature_);
+    if (measured) {
+      h5::write_attr(g, "mean_flow", mean_flow_);
+      h5::write_attr(g, "slabs", static_cast<int64_t>(slabs));
+    }
     h5::write_scalar<double>(g, "z0_integral", z0, len_unit);
     h5::write_dataset(g, "drift", un.drift(), {t, 3}, len_unit);
     if (have_v) {
@@ -105,7 +129,8 @@ Example:
 
  private:
   std::string input_ = "-";
-  std::string quadrature_ = "trapezoid";
+  std::string quadrature_ = "trapezoid", mean_flow_ = "imposed";
+  size_t slabs_ = 0;
   bool remove_drift_ = true;
 };
 

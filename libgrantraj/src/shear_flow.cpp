@@ -1,5 +1,7 @@
 #include "grantraj/shear_flow.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace grantraj {
@@ -38,6 +40,28 @@ FluctuationFrame fluctuation_velocity(const Frame& f, double rate, int flow, int
   for (size_t i = 0; i < n; ++i)
     for (int d = 0; d < 3; ++d) out.velocity[3 * i + d] -= mean[d];
   return out;
+}
+
+void remove_slab_means(const Frame& f, size_t slabs, std::vector<double>& dv, int grad) {
+  const size_t n = f.position.size() / 3;
+  if (slabs == 0) throw std::invalid_argument("remove_slab_means: no slabs");
+  if (dv.size() != 3 * n) throw std::invalid_argument("remove_slab_means: dv is not [N][3]");
+  // The gradient coordinate depends on the last fractional coordinate only (edges are
+  // lower triangular: row 2 is (xz, yz, lz)).
+  const double lo = f.box.origin[grad], len = f.box.edges(grad, grad);
+  std::vector<size_t> slab(n);
+  std::vector<double> sum(3 * slabs, 0.0), count(slabs, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    double s = (f.position[3 * i + grad] - lo) / len;
+    s -= std::floor(s);
+    slab[i] = std::min(slabs - 1, static_cast<size_t>(s * static_cast<double>(slabs)));
+    count[slab[i]] += 1;
+    for (int d = 0; d < 3; ++d) sum[3 * slab[i] + d] += dv[3 * i + d];
+  }
+  for (size_t b = 0; b < slabs; ++b)
+    for (int d = 0; d < 3; ++d) sum[3 * b + d] = count[b] > 0 ? sum[3 * b + d] / count[b] : 0.0;
+  for (size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) dv[3 * i + d] -= sum[3 * slab[i] + d];
 }
 
 }  // namespace grantraj

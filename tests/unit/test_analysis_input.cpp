@@ -174,3 +174,45 @@ TEST(AnalysisInput, StoredFluctuationMustMatchTheTrajectory) {
   io::AnalysisInput in(path);
   EXPECT_THROW(in.open_fluctuation(), DataError);
 }
+
+// The measured mean field: a per-slab offset on top of random fluctuations is removed
+// exactly (slab means of the result vanish), in a tilted cell with grains outside [zlo, zhi)
+// that belong to their images' slabs; with one slab it is the global mean.
+TEST(ShearFlow, SlabMeansRemoveAMeasuredProfile) {
+  Frame f;
+  f.box = Box::from_lammps(0, 6, 0, 6, -1, 7, 0, 3, 0);  // zlo -1, Lz 8, tilt xz 3
+  const size_t n = 400, slabs = 4;
+  std::vector<double> dv(3 * n), offset_free(3 * n);
+  uint64_t state = 12345;
+  auto uni = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  std::vector<size_t> slab_of(n);
+  for (size_t i = 0; i < n; ++i) {
+    const double s = uni();
+    const int image = static_cast<int>(i % 3) - 1;  // some grains one cell up or down
+    f.position.insert(f.position.end(), {6 * uni(), 6 * uni(), -1 + 8 * (s + image)});
+    slab_of[i] = static_cast<size_t>(s * slabs);
+    for (int d = 0; d < 3; ++d) {
+      offset_free[3 * i + d] = uni() - 0.5;
+      dv[3 * i + d] = offset_free[3 * i + d] + 0.3 * static_cast<double>(slab_of[i]) * (d + 1);
+    }
+  }
+  std::vector<double> a = dv, b = offset_free;
+  remove_slab_means(f, slabs, a);
+  remove_slab_means(f, slabs, b);
+  for (size_t i = 0; i < 3 * n; ++i) EXPECT_NEAR(a[i], b[i], 1e-12) << "the offsets go, whatever they are";
+  std::vector<double> mean(3 * slabs, 0.0), count(slabs, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    count[slab_of[i]] += 1;
+    for (int d = 0; d < 3; ++d) mean[3 * slab_of[i] + d] += a[3 * i + d];
+  }
+  for (size_t k = 0; k < 3 * slabs; ++k) EXPECT_NEAR(mean[k] / count[k / 3], 0.0, 1e-14);
+  std::vector<double> one = dv;
+  remove_slab_means(f, 1, one);
+  double m0 = 0;
+  for (size_t i = 0; i < n; ++i) m0 += dv[3 * i] / n;
+  EXPECT_NEAR(one[0], dv[0] - m0, 1e-12);
+  EXPECT_THROW(remove_slab_means(f, 0, one), std::invalid_argument);
+}

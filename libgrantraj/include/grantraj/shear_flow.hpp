@@ -19,4 +19,11 @@ struct FluctuationFrame {
 //! Mass-weighting is not used: every grain counts once (as in the paper).
 FluctuationFrame fluctuation_velocity(const Frame& frame, double rate, int flow_axis = 0, int gradient_axis = 2);
 
+//! The measured mean field instead of the imposed one: subtracts from dv ([N][3], the
+//! imposed profile already removed) its own mean in each of `slabs` equal slabs of the
+//! cell along the gradient axis (positions taken modulo the cell), component by component.
+//! What remains is the fluctuation about this frame's measured profile, a piecewise
+//! correction to the linear one; an empty slab is left alone.
+void remove_slab_means(const Frame& frame, size_t slabs, std::vector<double>& dv, int gradient_axis = 2);
+
 }  // namespace grantraj
