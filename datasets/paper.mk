@@ -18,6 +18,7 @@ BLOCKS ?= 8
 # q6 on every Q6_EVERY-th frame; threads per process (parallelism comes from make -j).
 Q6_EVERY ?= 20
 THREADS ?= 1
+TIME ?= /usr/bin/time
 PAPER_WORK ?= $(OUT)/paper
 PHIS := 0.49 0.52 0.55 0.57 0.586
 ENS := 0.5 0.7 0.9
@@ -26,10 +27,12 @@ SETTING := strain$(STRAIN)_every$(EVERY)
 RUNS := $(PAPER_WORK)/$(SETTING)
 PAPER_DIR := paper
 
-# generate SCENE_FILE OUTPUT [--set ...]: resumes from OUTPUT.ckpt after an interruption.
+# generate SCENE_FILE OUTPUT [--set ...]: resumes from OUTPUT.ckpt after an interruption;
+# OUTPUT.time gets wall, user and system seconds and the peak RSS in kB (GNU time).
 define generate
 	mkdir -p $(dir $(2))
-	$(G) generate $(1) -q --threads $(THREADS) $(3) -o $(2) $$(test -e $(2).ckpt && echo --resume)
+	$(TIME) -f "%e %U %S %M" -o $(2).time \
+	  $(G) generate $(1) -q --threads $(THREADS) $(3) -o $(2) $$(test -e $(2).ckpt && echo --resume)
 endef
 
 $(RUNS)/%/run.h5: scenes/%.toml

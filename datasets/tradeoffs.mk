@@ -25,3 +25,62 @@ $(TRADE_WORK)/%/run.h5: $(TRADE_SCENE)
 
 .PHONY: tradeoff-runs
 tradeoff-runs: $(foreach v,$(TRADE_VARIANTS),$(TRADE_WORK)/$(v)/run.h5)
+
+# Every analysis below is timed: TARGET.time holds wall, user, system s and peak RSS kB.
+timed = $(TIME) -f "%e %U %S %M" -o $@.time
+TW := $(TRADE_WORK)
+# Frames of strain S at a frame every strain 0.01: the first S/0.01 + 1.
+TRADE_STRAINS := 5 10 20
+frames_of = 0:$(shell echo $$(( $(1) * 100 + 1 )))
+blocks_of = $(if $(filter 5,$(1)),2,$(if $(filter 10,$(1)),4,8))
+
+$(TW)/%/u.h5: $(TW)/%/run.h5
+	$(timed) $(G) unshear -q $< -o $@
+$(TW)/%/v.h5: $(TW)/%/u.h5
+	$(timed) $(G) vpdf -q $< -o $@
+$(TW)/%/msd.h5: $(TW)/%/v.h5
+	$(timed) $(G) msd-tensor -q --fit-strain $(FIT) --blocks $(if $(filter fine%,$*),2,$(BLOCKS)) $< -o $@
+$(TW)/%/kt.h5: $(TW)/%/msd.h5
+	$(timed) $(G) ktcompare -q $< -o $@
+$(TW)/%/spectrum.h5: $(TW)/%/u.h5
+	$(timed) $(G) spectrum -q $< -o $@
+# Production strain: the reference's first 5, 10 and 20 strain units.
+$(TW)/ref/v_S%.h5: $(TW)/ref/u.h5
+	$(timed) $(G) vpdf -q --frames $(call frames_of,$*) $< -o $@
+$(TW)/ref/msd_S%.h5: $(TW)/ref/v_S%.h5
+	$(timed) $(G) msd-tensor -q --fit-strain $(FIT) --blocks $(call blocks_of,$*) --frames $(call frames_of,$*) $< -o $@
+$(TW)/ref/kt_S%.h5: $(TW)/ref/msd_S%.h5
+	$(timed) $(G) ktcompare -q $< -o $@
+$(TW)/ref/spectrum_S%.h5: $(TW)/ref/u.h5
+	$(timed) $(G) spectrum -q --frames $(call frames_of,$*) $< -o $@
+# unshear's quadrature against the exact integral recorded by the generator.
+$(TW)/%/msd_exact.h5: $(TW)/%/v.h5
+	$(timed) $(G) msd-tensor -q --field nonaffine_displacement_exact --fit-strain $(FIT) --blocks $(if $(filter fine%,$*),2,$(BLOCKS)) $< -o $@
+# Frame intervals of 500, 2500 and 5000 steps from the 100-step run: the trajectory
+# itself thinned (through a LAMMPS dump, bit for bit), then unshear's quadrature on it;
+# and the exact displacement thinned.
+$(TW)/fine_every%/run.h5: $(TW)/fine/run.h5
+	mkdir -p $(dir $@)
+	$(G) export-lammps -q --every $* $< | $(G) import-lammps -q -o $@
+$(TW)/fine/msd_exact_every%.h5: $(TW)/fine/v.h5
+	$(timed) $(G) msd-tensor -q --field nonaffine_displacement_exact --fit-strain $(FIT) --blocks 2 --every $* $< -o $@
+# float32 storage of positions and velocities (as a single-precision dump or XTC keeps them).
+$(TW)/L10_float32/run.h5: $(TW)/L10/run.h5 tradeoffs.py
+	mkdir -p $(dir $@)
+	$(PYTHON) tradeoffs.py float32 $< $@
+# The spectrum's grid and kernel, on the reference's first strain 20, every 10th frame.
+SPECTRUM_CHOICES := cell0.25_cic cell0.5_ngp cell0.5_cic cell0.5_tsc cell1_cic
+$(TW)/ref/spectrum_cell%.h5: $(TW)/ref/u.h5
+	$(timed) $(G) spectrum -q --frames $(call frames_of,20) --every 10 \
+	  --cell $(word 1,$(subst _, ,$*)) --assignment $(word 2,$(subst _, ,$*)) $< -o $@
+
+TRADE_RESULTS := $(foreach v,$(TRADE_VARIANTS) L10_float32,$(TW)/$(v)/kt.h5 $(TW)/$(v)/spectrum.h5) \
+  $(foreach k,5 25 50,$(TW)/fine_every$(k)/msd.h5) \
+  $(foreach s,$(TRADE_STRAINS),$(TW)/ref/kt_S$(s).h5 $(TW)/ref/spectrum_S$(s).h5) \
+  $(TW)/ref/msd_exact.h5 $(TW)/fine/msd_exact.h5 $(foreach k,5 25 50,$(TW)/fine/msd_exact_every$(k).h5) \
+  $(foreach c,$(SPECTRUM_CHOICES),$(TW)/ref/spectrum_cell$(c).h5)
+
+.PHONY: tradeoffs
+tradeoffs: ../docs/tradeoffs.md
+../docs/tradeoffs.md ../docs/tradeoffs.png &: $(TRADE_RESULTS) tradeoffs.py
+	$(PYTHON) tradeoffs.py report $(TW) ../docs
