@@ -1,17 +1,26 @@
-# Regenerates the demo's document, tables and figures (`make -C datasets`), and the
-# shipped LAMMPS dump (`make -C datasets dump`). Outputs of the demo go to ../out/.
+# make -C datasets [demo]: the demo's document, table and figures (in ../out/);
+# make -C datasets paper: the paper's 15 state points, results.tsv and fig1-fig5 in
+#   paper/ (paper.mk; STRAIN=200 for the paper's length);
+# make -C datasets tradeoffs: the speed-accuracy study, ../docs/tradeoffs.md (tradeoffs.mk);
+# make -C datasets dump: the shipped LAMMPS dump.
 OUT ?= ../out
 G ?= ../build/tools/grantraj
 PYTHON ?= /usr/bin/python3
 
 .PHONY: all demo dump clean
+.DEFAULT_GOAL := demo
 
 include paper.mk tradeoffs.mk
 
 all: demo
 demo: $(OUT)/msd.png
 
-$(OUT)/msd.png $(OUT)/vpdf.png $(OUT)/demo.h5: demo.sh plot_demo.py lammps/sheared_box/in.lammps
+# The tools, built as the README's setup builds them when they are missing (order-only
+# below: a rebuilt binary does not recompute finished results).
+$(G):
+	bash ../cmake/build.sh $(abspath $(dir $(G))/..)
+
+$(OUT)/msd.png $(OUT)/vpdf.png $(OUT)/spectrum.png $(OUT)/demo.h5 &: demo.sh plot_demo.py scenes/demo.toml
 	bash demo.sh $(OUT)
 
 dump:

@@ -35,7 +35,7 @@ define generate
 	  $(G) generate $(1) -q --threads $(THREADS) $(3) -o $(2) $$(test -e $(2).ckpt && echo --resume)
 endef
 
-$(RUNS)/%/run.h5: scenes/%.toml
+$(RUNS)/%/run.h5: scenes/%.toml | $(G)
 	$(call generate,$<,$@,--set run.prod_strain=$(STRAIN) --set run.snapshot_every=$(EVERY) --set run.prep_strain=$(PREP))
 
 .PHONY: paper-runs

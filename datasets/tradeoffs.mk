@@ -20,7 +20,7 @@ SET_dt0.04 := --set run.dt=0.04 --set run.snapshot_every=250
 SET_rate2e-3 := --set run.shear_rate=2e-3 --set run.snapshot_every=250
 SET_rate5e-3 := --set run.shear_rate=5e-3 --set run.snapshot_every=100
 
-$(TRADE_WORK)/%/run.h5: $(TRADE_SCENE)
+$(TRADE_WORK)/%/run.h5: $(TRADE_SCENE) | $(G)
 	$(call generate,$<,$@,$(TRADE_BASE) $(SET_$*))
 
 .PHONY: tradeoff-runs
