@@ -26,7 +26,7 @@ add_library(grantraj
   src/unshear.cpp
   src/msd.cpp
   src/diffusion.cpp
-  src/spectrum.cpp src/integral_length.cpp
+  src/spectrum.cpp src/integral_length.cpp src/pair_correlation.cpp
   src/cell_list.cpp src/steinhardt.cpp
 )
 add_library(grantraj::grantraj ALIAS grantraj)

@@ -268,6 +268,98 @@ pycheck "numpy cross-check of the correlations and lengths" "$T/check_length.py"
 wn=$("$G" export "$T/l.h5" integral_length/white_noise_length | sed -n 3p | cut -f1)
 if awk -v v="$wn" 'BEGIN {exit !(v > 0.72 && v < 0.76)}'; then ok; else bad "white_noise_length_xx = $wn, not 0.75"; fi
 
+# integral-length --pairs: no grid; the pair sums against numpy's O(N^2) minimum images.
+cat >"$T/check_pairs.py" <<'EOF'
+import sys
+import h5py
+import numpy as np
+
+path, first, last = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+f = h5py.File(path, "r")
+ob = f["/analysis/pair_correlation"]
+pa = f["/particles/all"]
+dr, r_max = ob["dr"][()], ob["r_max"][()]
+r_bins = ob["r"][()]
+R = len(r_bins)
+bad = []
+cnt, tot, lon = np.zeros(R), np.zeros(R), np.zeros(R)
+dv2 = grains = 0
+offsets = np.array(np.meshgrid([-1, 0, 1], [-1, 0, 1], [-1, 0, 1], indexing="ij")).reshape(3, -1).T
+for k in range(first, last):
+    x, dv, E = pa["position/value"][k], pa["fluctuation_velocity/value"][k], pa["box/edges/value"][k]
+    s = (x[None, :, :] - x[:, None, :]) @ np.linalg.inv(E)  # r_ij = x_j - x_i = s E
+    s -= np.round(s)
+    cand = (s[:, :, None, :] + offsets[None, None]) @ E  # [N][N][27][3]: the shortest is among them
+    best = np.argmin((cand ** 2).sum(-1), axis=2)
+    r = np.take_along_axis(cand, best[:, :, None, None], axis=2)[:, :, 0]
+    d = np.linalg.norm(r, axis=-1)
+    i, j = np.nonzero((d < r_max) & ~np.eye(len(x), dtype=bool))
+    b = np.minimum((d[i, j] / dr).astype(int), R - 1)
+    u = r[i, j] / d[i, j][:, None]
+    cnt += np.bincount(b, minlength=R)
+    tot += np.bincount(b, (dv[i] * dv[j]).sum(-1), R)
+    lon += np.bincount(b, (dv[i] * u).sum(-1) * (dv[j] * u).sum(-1), R)
+    dv2 += (dv ** 2).sum()
+    grains += len(x)
+var = dv2 / grains
+with np.errstate(invalid="ignore", divide="ignore"):
+    want = {"": tot / cnt / var, "_longitudinal": lon / cnt / (var / 3),
+            "_transverse": (tot - lon) / 2 / cnt / (var / 3)}
+
+def close(name, got, want, tol=1e-9):
+    got, want = np.atleast_1d(np.asarray(got, float)), np.atleast_1d(np.asarray(want, float))
+    if not np.array_equal(np.isnan(got), np.isnan(want)):
+        bad.append(f"{name}: NaN in different bins")
+        return
+    m = ~np.isnan(want)
+    err = np.max(np.abs(got[m] - want[m])) / max(np.max(np.abs(want[m])), 1e-300)
+    if not err <= tol:
+        bad.append(f"{name}: relative difference {err:.3g}")
+
+def length(w):
+    # The line through (0, 1) and the populated bins, trapezoids to its first zero.
+    rs = np.concatenate([[0], r_bins[~np.isnan(w)]])
+    fs = np.concatenate([[1], w[~np.isnan(w)]])
+    neg = np.nonzero(fs <= 0)[0]
+    if len(neg) == 0:
+        return np.trapz(fs, rs)
+    n = neg[0]
+    return np.trapz(fs[:n], rs[:n]) + 0.5 * fs[n - 1] ** 2 / (fs[n - 1] - fs[n]) * (rs[n] - rs[n - 1])
+
+close("pairs", ob["pairs"][()], cnt / (last - first), 1e-14)
+close("variance", ob["variance"][()], var, 1e-12)
+for part, w in want.items():
+    close("f" + part, ob["f" + part][()], w)
+    close("length" + part, ob["length" + part][()], length(w))
+for name in ("r", "pairs", "f", "f_error", "length", "length_error", "crossing", "variance", "mean_diameter"):
+    if "unit" not in ob[name].attrs:
+        bad.append(f"{name} has no unit")
+if "integral_length" in f["/analysis"]:
+    bad.append("--pairs also wrote /analysis/integral_length")
+for b in bad:
+    print(b)
+sys.exit(1 if bad else 0)
+EOF
+if "$G" integral-length --pairs "$T/u.h5" --frames 0:10 -o "$T/lp.h5" 2>"$T/err"; then ok; else bad "integral-length --pairs: $(cat "$T/err")"; fi
+pycheck "numpy cross-check of the pair correlation (frames 0:10)" "$T/check_pairs.py" "$T/lp.h5" 0 10
+if "$G" import-lammps -q "$DUMP_GZ" | "$G" unshear | "$G" integral-length --pairs -o "$T/lp_all.h5" 2>"$T/err"; then
+  ok
+else
+  bad "import | unshear | integral-length --pairs: $(cat "$T/err")"
+fi
+lp=$("$PY" -c "
+import h5py, sys
+g = h5py.File(sys.argv[1], 'r')['/analysis/pair_correlation']
+L, d = g['length'][()], g['mean_diameter'][()]
+print('ok' if 0.3 * d < L < 5 * d else f'length {L} is not within 0.3-5 d (d = {d})')" "$T/lp_all.h5")
+if [[ $lp == ok ]]; then ok; else bad "integral-length --pairs on the demo: $lp"; fi
+expect 2 'grantraj integral-length: .*--r-max.*--pairs' "--r-max without --pairs" -- \
+  "$G" integral-length "$T/u.h5" --r-max 1 -o "$T/o6.h5"
+no_output "$T/o6.h5" "--r-max without --pairs"
+expect 2 'grantraj integral-length: .*--dr.*--pairs' "--dr without --pairs" -- "$G" integral-length "$T/u.h5" --dr 0.1 -o "$T/o6.h5"
+expect 2 'grantraj integral-length: .*--grid' "--pairs with --grid" -- "$G" integral-length "$T/u.h5" --pairs --grid 8 -o "$T/o6.h5"
+no_output "$T/o6.h5" "--pairs with --grid"
+
 # --- what the demo shows (printed for the record; physics.md k: peak, then decay; 1-2 d) ---
 "$PY" - "$T/s.h5" "$T/s_keep.h5" "$T/l.h5" <<'EOF'
 import sys, h5py, numpy as np
