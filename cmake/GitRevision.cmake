@@ -1,8 +1,10 @@
-# The git revision recorded in provenance; "unknown" outside a checkout.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
-  OUTPUT_VARIABLE GRANTRAJ_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
-  ERROR_QUIET RESULT_VARIABLE _git_rc)
-if(NOT _git_rc EQUAL 0 OR GRANTRAJ_GIT_REVISION STREQUAL "")
-  set(GRANTRAJ_GIT_REVISION "unknown")
-endif()
+# The git revision recorded in provenance, read at build time (not configure time), so
+# that a binary names the commit it was built from: target grantraj_revision rewrites
+# <build>/include/grantraj/revision.hpp when the revision changes (cmake/WriteRevision.cmake).
+function(grantraj_revision_target out)
+  add_custom_target(grantraj_revision
+    BYPRODUCTS "${out}"
+    COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${out}
+            -P ${PROJECT_SOURCE_DIR}/cmake/WriteRevision.cmake
+    COMMENT "" VERBATIM)
+endfunction()

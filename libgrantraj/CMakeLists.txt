@@ -1,4 +1,5 @@
 configure_file(include/grantraj/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/grantraj/version.hpp" @ONLY)
+grantraj_revision_target("${CMAKE_CURRENT_BINARY_DIR}/include/grantraj/revision.hpp")
 
 add_library(grantraj
   src/error.cpp
@@ -42,10 +43,12 @@ target_compile_definitions(grantraj PUBLIC ${HDF5_DEFINITIONS})
 target_compile_features(grantraj PUBLIC cxx_std_20)
 # Lets gcc vectorise sqrt and friends in hot loops (performance.md).
 target_compile_options(grantraj PRIVATE -fno-math-errno)
+add_dependencies(grantraj grantraj_revision)
 set_target_properties(grantraj PROPERTIES EXPORT_NAME grantraj POSITION_INDEPENDENT_CODE ON)
 
 install(TARGETS grantraj grantraj_warnings EXPORT grantrajTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
-install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/grantraj/version.hpp" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/grantraj)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/grantraj/version.hpp"
+  "${CMAKE_CURRENT_BINARY_DIR}/include/grantraj/revision.hpp" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/grantraj)
 install(EXPORT grantrajTargets NAMESPACE grantraj:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grantraj)
