@@ -15,8 +15,10 @@ PREP ?= 5
 # (each must hold the window: STRAIN/BLOCKS >= 2).
 FIT ?= 1,2
 BLOCKS ?= 8
-# q6 on every Q6_EVERY-th frame; threads per process (parallelism comes from make -j).
+# q6 and the pair correlations on every Q6_EVERY-th, PAIRS_EVERY-th frame; threads per
+# process (parallelism comes from make -j).
 Q6_EVERY ?= 20
+PAIRS_EVERY ?= 10
 THREADS ?= 1
 TIME ?= /usr/bin/time
 PAPER_WORK ?= $(OUT)/paper
@@ -54,6 +56,8 @@ $(RUNS)/%/spectrum.h5: $(RUNS)/%/u.h5
 	$(G) spectrum -q --threads $(THREADS) $< -o $@
 $(RUNS)/%/length.h5: $(RUNS)/%/u.h5
 	$(G) integral-length -q --threads $(THREADS) $< -o $@
+$(RUNS)/%/length_pairs.h5: $(RUNS)/%/u.h5
+	$(G) integral-length -q --threads $(THREADS) --pairs --every $(PAIRS_EVERY) $< -o $@
 $(RUNS)/%/q6.h5: $(RUNS)/%/u.h5
 	$(G) q6 -q --threads $(THREADS) --every $(Q6_EVERY) $< -o $@
 # The estimator choices the paper leaves open (docs/results.md): D's window moving with
@@ -70,7 +74,7 @@ $(RUNS)/%/v_measured.h5: $(RUNS)/%/u_measured.h5
 $(RUNS)/%/spectrum_mode.h5: $(RUNS)/%/u.h5
 	$(G) spectrum -q --threads $(THREADS) --shells mode-mean $< -o $@
 
-ANALYSES := kt spectrum length q6 msd_moving spectrum_paper spectrum_mode v_measured
+ANALYSES := kt spectrum length length_pairs q6 msd_moving spectrum_paper spectrum_mode v_measured
 SCENE_RESULTS := $(foreach s,$(SCENES),$(foreach a,$(ANALYSES),$(RUNS)/$(s)/$(a).h5))
 FIGURES := $(foreach n,1 2 3 4 5,$(PAPER_DIR)/fig$(n).png $(PAPER_DIR)/fig$(n).pdf)
 

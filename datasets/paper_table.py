@@ -1,7 +1,7 @@
 """The campaign's table: one row per state point, every measured quantity with its error.
 
 usage: /usr/bin/python3 paper_table.py RUNS OUT_DIR SCENE...
-Reads RUNS/SCENE/{kt,v_measured,msd_moving,spectrum,spectrum_paper,spectrum_mode,length,q6}.h5 (datasets/paper.mk)
+Reads RUNS/SCENE/{kt,v_measured,msd_moving,spectrum,spectrum_paper,spectrum_mode,length,length_pairs,q6}.h5 (datasets/paper.mk)
 and writes OUT_DIR/results.tsv (all columns, units in docs/results.md) and
 OUT_DIR/results.md (the main columns as a Markdown table).
 """
@@ -87,6 +87,10 @@ def scene_row(runs, scene):
         for i, c in enumerate(AX):
             row[f"L_{c}{c}"], row[f"L_{c}{c}_err"] = float(g["longitudinal"][i]), float(g["longitudinal_error"][i])
         row["L_iso"], row["L_iso_err"] = float(g["isotropic"][()]), float(g["isotropic_error"][()])
+    with h5py.File(os.path.join(d, "length_pairs.h5")) as f:
+        g = f["analysis/pair_correlation"]
+        for key, name in (("L_pairs", "length"), ("L_pairs_long", "length_longitudinal"), ("L_pairs_trans", "length_transverse")):
+            row[key], row[key + "_err"] = float(g[name][()]), float(g[name + "_error"][()])
     with h5py.File(os.path.join(d, "q6.h5")) as f:
         g = f["analysis/q6"]
         q, scale = g["Q6"][()], g["Q6_random"][()]
