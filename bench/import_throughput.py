@@ -7,7 +7,7 @@ Builds (or reuses) a synthetic LAMMPS text dump of the held-out size (1001 frame
 --repeat times, interleaved round by round so that load from other processes hits
 all cases alike. Reports the best wall time, the CPU time (user+sys) of that run and
 the throughput in MB/s (1 MB = 1e6 bytes) of *uncompressed* text, then the ratios
-against the targets of docs/performance.md:
+against the targets of bench/README.md section 1:
 
   grantraj on .gz (default threads) / zcat      target <= 1.5
   MDAnalysis on text / grantraj on text         target >= 10

@@ -19,7 +19,7 @@ target_link_libraries(grantraj_generator
   PUBLIC grantraj::grantraj
   PRIVATE grantraj_warnings tomlplusplus::tomlplusplus)
 target_compile_features(grantraj_generator PUBLIC cxx_std_20)
-# Lets gcc vectorise sqrt and friends in hot loops (performance.md), and if-convert the
+# Lets gcc vectorise sqrt and friends in hot loops (without it sqrt must set errno and stays scalar), and if-convert the
 # Coulomb cap's division (else it is "possibly trapping" and the contact law stays
 # scalar). Neither changes a result: IEEE operations round the same either way.
 # -ffp-contract=off: no fused multiply-adds, which the AVX-512 clone of the contact law
@@ -32,7 +32,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_
   set_source_files_properties(src/forces_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq")
 endif()
 
-# The contact kernels gain ~1.3x from the host's vector units (performance.md); off by
+# -march=native for the whole generator; the contact law's AVX2/AVX-512 clones already run without it (bench/README.md 6); off by
 # default so that binaries run on any x86-64.
 option(GRANTRAJ_NATIVE "Compile the generator for this CPU (-march=native)" OFF)
 if(GRANTRAJ_NATIVE)

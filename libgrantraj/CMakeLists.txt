@@ -41,7 +41,7 @@ target_link_libraries(grantraj
   PRIVATE grantraj_warnings ZLIB::ZLIB Threads::Threads)
 target_compile_definitions(grantraj PUBLIC ${HDF5_DEFINITIONS})
 target_compile_features(grantraj PUBLIC cxx_std_20)
-# Lets gcc vectorise sqrt and friends in hot loops (performance.md).
+# Lets gcc vectorise sqrt and friends in hot loops (without it sqrt must set errno, which keeps it scalar).
 target_compile_options(grantraj PRIVATE -fno-math-errno)
 add_dependencies(grantraj grantraj_revision)
 set_target_properties(grantraj PROPERTIES EXPORT_NAME grantraj POSITION_INDEPENDENT_CODE ON)

@@ -75,7 +75,7 @@ class Generate final : public Tool {
     return R"(
 Simulates the scene's sheared box of frictional, inelastic spheres, exactly as LAMMPS
 pair gran/hooke/history + fix nve/sphere + fix deform xz erate ... remap v flip yes
-would (physics.md j): an overlap-free initial packing, preparation strain, then
+would (docs/physics.md j): an overlap-free initial packing, preparation strain, then
 production strain with a frame every run.snapshot_every steps. The scene file
 (TOML, every field with its unit and range: docs/scenes.md) fixes the state point,
 the run and what to record; datasets/scenes/ holds the paper's state points.

@@ -1,5 +1,5 @@
 // grantraj integral-length: two-point velocity correlations along x, y, z and the
-// integral length scales of the velocity-fluctuation field (physics.md f); with --pairs,
+// integral length scales of the velocity-fluctuation field (docs/physics.md f.6); with --pairs,
 // from pairs of grains instead of a grid.
 #include <algorithm>
 #include <limits>

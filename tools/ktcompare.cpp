@@ -1,5 +1,5 @@
 // grantraj ktcompare: measured self-diffusion against granular kinetic theory and the
-// empirical shear-rate scaling (physics.md g, the paper's eqs. "dkt" and "torq").
+// empirical shear-rate scaling (docs/physics.md g, the paper's eqs. "dkt" and "torq").
 #include <cmath>
 #include <cstdio>
 #include <optional>

@@ -25,14 +25,14 @@ class LammpsDeck final : public Tool {
 Writes DIR/in.lammps and DIR/data.grantraj: the scene's initial state (the same
 overlap-free packing and velocities as `grantraj generate`, from the same seed) and
 its run plan, for LAMMPS pair gran/hooke/history + fix nve/sphere + fix deform xz
-erate ... remap v flip yes (docs/scenes.md, physics.md j). The production run dumps
+erate ... remap v flip yes (docs/scenes.md, docs/physics.md j). The production run dumps
 DIR/dump.lammps (id type radius mass x y z ix iy iz v omega f, %.17g, sorted ids: what
 import-lammps reads losslessly) every run.snapshot_every steps, and
 DIR/observables.lammps (virial pressure tensor, mean coordination).
 
 The runs are cut into segments that start one step before each box flip: LAMMPS
 2021/2022 loses the remap-v velocity shift of grains a flip wraps across z unless a
-run's setup wraps them first (physics.md a.11); there is no mid-run write_restart for
+run's setup wraps them first (docs/physics.md a.11); there is no mid-run write_restart for
 the same reason. DIR is created; an existing non-empty DIR is refused without --force.
 
 Example:

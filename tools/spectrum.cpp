@@ -1,5 +1,5 @@
 // grantraj spectrum: shell-averaged energy spectrum E(k) of the velocity-fluctuation
-// field on a grid in the sheared cell (physics.md f; the library's spectrum.hpp).
+// field on a grid in the sheared cell (docs/physics.md f; the library's spectrum.hpp).
 #include "grantraj/spectrum.hpp"
 
 #include <cmath>

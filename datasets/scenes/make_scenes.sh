@@ -9,7 +9,7 @@ for phi in 0.49 0.52 0.55 0.57 0.586; do
   for en in 0.5 0.7 0.9; do
     name="phi${phi}_en${en}"
     cat >"$name.toml" <<TOML
-# The paper's sheared box at phi = $phi, e_n = $en (Artoni et al., physics.md k).
+# The paper's sheared box at phi = $phi, e_n = $en (Artoni et al., docs/physics.md k).
 # Written by datasets/scenes/make_scenes.sh; fields and units: docs/scenes.md.
 # Units: length d (diameters are uniform in [0.9, 1.1], mean 1), mass m of a grain of
 # diameter 1 (density 6/pi), time tau = sqrt(m/kn).

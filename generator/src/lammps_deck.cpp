@@ -67,7 +67,7 @@ void write_lammps_deck(const Scene& sc, const System& s, const Plan& plan, const
     << "compute cn all contact/atom\ncompute cnmean all reduce ave c_cn\n"
     << "thermo " << every << "\nthermo_style custom step time ke c_cnmean\n\n"
     << "# LAMMPS 2021/2022 loses the remap-v velocity shift of grains that a box flip wraps\n"
-    << "# across z (grantraj physics.md a.11). Workaround: each `run` below starts a few steps\n"
+    << "# across z (grantraj docs/physics.md a.11). Workaround: each `run` below starts a few steps\n"
     << "# before a flip, so that its setup wraps those grains (with the shift) first; there\n"
     << "# is no write_restart mid-run for the same reason. `grantraj generate` follows the\n"
     << "# same segments.\n";

@@ -55,7 +55,7 @@ double g0(double phi, const G0& m) {
       return carnahan_starling(phi);
     case G0Model::torquato:
       // The prefactor is CS at freezing, not at phi: that keeps g0 continuous at 0.49
-      // (the copy warned about in physics.md g multiplies CS(phi)).
+      // (the copy warned about in docs/physics.md g multiplies CS(phi)).
       if (phi < kFreezingFraction) return carnahan_starling(phi);
       return carnahan_starling(kFreezingFraction) * (m.phi_c - kFreezingFraction) / (m.phi_c - phi);
     case G0Model::chialvo_sundaresan: {

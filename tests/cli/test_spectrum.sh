@@ -360,7 +360,7 @@ expect 2 'grantraj integral-length: .*--dr.*--pairs' "--dr without --pairs" -- "
 expect 2 'grantraj integral-length: .*--grid' "--pairs with --grid" -- "$G" integral-length "$T/u.h5" --pairs --grid 8 -o "$T/o6.h5"
 no_output "$T/o6.h5" "--pairs with --grid"
 
-# --- what the demo shows (printed for the record; physics.md k: peak, then decay; 1-2 d) ---
+# --- what the demo shows (printed for the record; docs/physics.md k: peak, then decay; 1-2 d) ---
 "$PY" - "$T/s.h5" "$T/s_keep.h5" "$T/l.h5" <<'EOF'
 import sys, h5py, numpy as np
 s, k2, l = (h5py.File(p, "r")["/observables"] for p in sys.argv[1:])

@@ -1,4 +1,4 @@
-// The generator's contact law and integrator against analytic results (physics.md j).
+// The generator's contact law and integrator against analytic results (docs/physics.md j).
 #include <gtest/gtest.h>
 
 #include <cmath>

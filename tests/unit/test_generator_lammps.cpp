@@ -230,7 +230,7 @@ TEST_P(GeneratorLammps, SameStressAndCoordination) {
     const double scale = std::fabs(theirs[0]) + std::fabs(theirs[1]) + std::fabs(theirs[2]);
     ASSERT_GT(scale, 0) << step;
     for (int c = 0; c < 6; ++c) EXPECT_NEAR(ours[c], theirs[c], 1e-8 * scale) << "step " << step << " component " << c;
-    // LAMMPS's contact/atom is stale on the first step of a run (performance.md, quirks).
+    // LAMMPS's contact/atom is stale on the first step of a run (docs/physics.md a.13).
     const bool first_of_run = std::any_of(b.plan.segments.begin(), b.plan.segments.end(),
                                           [&](const Segment& g) { return g.begin + 1 == step; });
     if (!first_of_run) {

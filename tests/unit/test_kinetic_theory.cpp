@@ -33,7 +33,7 @@ TEST(G0, CarnahanStarlingHandValues) {
   EXPECT_LT(rel(g0(0.3, kTorquato), 850.0 / 343.0), 4 * kEps);  // Torquato is CS below 0.49
 }
 
-// g_f = CS(0.49) = 0.755/0.51^3 = 755000/132651 = 5.691626900664149 (physics.md g).
+// g_f = CS(0.49) = 0.755/0.51^3 = 755000/132651 = 5.691626900664149 (docs/physics.md g).
 TEST(G0, TorquatoPrefactorAtFreezing) {
   EXPECT_NEAR(carnahan_starling(0.49), 5.691626900664, 1e-12);
   EXPECT_NEAR(g0(0.49, kTorquato), 5.691626900664, 1e-12);
@@ -47,7 +47,7 @@ TEST(G0, TorquatoContinuousAtFreezing) {
 }
 
 // Above freezing: g_f (0.64 - 0.49)/(0.64 - phi); at 0.55 that is g_f 5/3, at 0.6 g_f 15/4
-// (the wrong copy in physics.md g gives 1.92x the latter). Rounding of 0.64 - phi: ~1e-15.
+// (the wrong copy in docs/physics.md g gives 1.92x the latter). Rounding of 0.64 - phi: ~1e-15.
 TEST(G0, TorquatoDenseHandValues) {
   EXPECT_LT(rel(g0(0.55, kTorquato), 755000.0 / 132651.0 * 5 / 3), 1e-14);
   EXPECT_LT(rel(g0(0.6, kTorquato), 755000.0 / 132651.0 * 15 / 4), 1e-14);
@@ -86,7 +86,7 @@ TEST(G0, RejectsOutsideDomain) {
 }
 
 // e = 1: D_KT = sqrt(pi) d sqrt(T) / (16 phi g0) is Enskog's 3/(8 n d^2 g0) sqrt(T/pi),
-// n = 6 phi/(pi d^3) (physics.md g); the two differ only by rounding.
+// n = 6 phi/(pi d^3) (docs/physics.md g); the two differ only by rounding.
 TEST(KineticDiffusivity, ElasticLimitIsFirstEnskog) {
   for (double phi : {0.05, 0.3, 0.49, 0.55, 0.6})
     for (double d : {1.0, 0.9, 2.5e-3})

@@ -240,7 +240,7 @@ TEST(Diffusion, InitialZSubtractionShowsTheTauCubedLaw) {
 }
 
 TEST(Diffusion, QuadratureBiasOfDecimatedFrames) {
-  // delta D_xx = rate^2 Delta^2 D_zz / 12 for snapshot interval Delta (physics.md c).
+  // delta D_xx = rate^2 Delta^2 D_zz / 12 for snapshot interval Delta (docs/physics.md c.2).
   Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
   D.diagonal() << 0.1, 0.1, 0.1;
   const double rate = 0.5;

@@ -19,7 +19,7 @@ using namespace grantraj;
 namespace {
 
 // Reference q6 of the perfect lattices, computed independently with scipy.special.sph_harm
-// (double precision) from the neighbour shells; physics.md h quotes them to 4 digits and
+// (double precision) from the neighbour shells; docs/physics.md h quotes them to 4 digits and
 // freud's test constant for fcc is 0.57452416 (float32, 1e-7 below). A perfect lattice
 // gives every particle the same bonds, so the only error is round-off (~1e-15): 1e-12.
 constexpr double kFcc = 0.5745242597140697;    // 12 nn

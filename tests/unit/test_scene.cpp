@@ -1,5 +1,5 @@
 // Scene files (docs/scenes.md): the shipped scenes parse, the canonical form round-trips
-// exactly, the hash is pinned, gamma_n(en) matches physics.md j, bad scenes name key and line.
+// exactly, the hash is pinned, gamma_n(en) matches docs/physics.md j.2, bad scenes name key and line.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -32,7 +32,7 @@ std::vector<fs::path> dataset_scenes() {
   return out;
 }
 
-// Restitution of a head-on pair of unit grains under damping gamma (physics.md j), written
+// Restitution of a head-on pair of unit grains under damping gamma (docs/physics.md j.2), written
 // out independently of the library.
 double restitution(double gamma, double kn, double density) {
   const double m_eff = density * std::numbers::pi / 6 / 2;
@@ -207,7 +207,7 @@ TEST(Scene, HashIsPinnedAndSeesEveryField) {
   }
 }
 
-// physics.md j: unit spheres, kn = 1, m = 1 (m_eff = 1/2): gamma_n = 0.0948 gives 0.9 and
+// docs/physics.md j.2: unit spheres, kn = 1, m = 1 (m_eff = 1/2): gamma_n = 0.0948 gives 0.9 and
 // about 0.609 gives 0.5 (values quoted to 3 digits).
 TEST(Scene, DampingMatchesPhysicsNotes) {
   Scene s;

@@ -138,7 +138,7 @@ TEST(Spectrum, SingleModeTiltedAndFlippedCell) {
   const auto x = lattice(b, g);
   // In the flipped cell the mode is (3, 1, 2 - 3): inside both grids' index ranges.
   const Eigen::Vector3d m0(3, 1, 2);
-  // physics.md f: kx = 2 pi m1/Lx, ky = 2 pi m2/Ly, kz = 2 pi (m3/Lz - m1 xz/(Lx Lz)).
+  // docs/physics.md f.3: kx = 2 pi m1/Lx, ky = 2 pi m2/Ly, kz = 2 pi (m3/Lz - m1 xz/(Lx Lz)).
   const Eigen::Vector3d k0(2 * kPi * m0[0] / lx, 2 * kPi * m0[1] / ly,
                            2 * kPi * (m0[2] / lz - m0[0] * xz / (lx * lz)));
   const auto rb = reciprocal(b);

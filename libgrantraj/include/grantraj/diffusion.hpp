@@ -1,5 +1,5 @@
 // From the MSD tensor to the self-diffusion tensor D_ij = lim <du_i du_j>/(2 tau), with
-// error bars by block averaging over independent time blocks (physics.md e): the run is
+// error bars by block averaging over independent time blocks (docs/physics.md e): the run is
 // cut into B blocks, D is fitted in each, and the error is std(D_b)/sqrt(B). Blocks,
 // not a bootstrap over particles: grains in a dense flow move collectively, so
 // particles are not independent samples, while blocks much longer than the
@@ -13,7 +13,7 @@
 namespace grantraj::diffusion {
 
 //! sqrt(((D1-D2)^2 + (D2-D3)^2 + (D3-D1)^2) / (2 (D1^2+D2^2+D3^2))); 0 for a zero tensor.
-//! (The paper's printed form has a typo, D2^3: physics.md k.)
+//! (The paper's printed form has a typo, D2^3: docs/physics.md k.)
 double anisotropy(const Eigen::Vector3d& eigenvalues);
 
 //! Symmetric tensor from the six components (order msd::kPairs).

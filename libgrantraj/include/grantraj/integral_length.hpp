@@ -1,5 +1,5 @@
 // Two-point velocity correlations and integral length scales of the gridded field
-// (spectrum.hpp's VelocityField), frame by frame (physics.md f, "Integral scale"):
+// (spectrum.hpp's VelocityField), frame by frame (docs/physics.md f.6, "Integral scale"):
 //   R_aa(r e_i) = sum_{m != 0} P_a(m) cos(r k(m).e_i)   Wiener-Khinchin: the inverse
 //                 transform of the mode power, taken at r along the physical axis e_i
 //                 (in a tilted cell z is no grid line, so not only at grid nodes)

@@ -1,4 +1,4 @@
-// Kinetic-theory comparison of measured self-diffusion (physics.md g; the paper's
+// Kinetic-theory comparison of measured self-diffusion (docs/physics.md g; the paper's
 // eq. "dkt"): the radial distribution at contact g0(phi), the granular-gas
 // self-diffusivity D_KT, the ratio xi = D_yy / D_KT, the empirical D ~ 0.05 gdot d^2,
 // and the scaled tensors. Pure functions, no I/O; bad arguments throw

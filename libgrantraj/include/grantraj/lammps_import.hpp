@@ -2,7 +2,7 @@
 // wrapped with image flags (from ix iy iz, or derived from xu/xsu), image flags that
 // LAMMPS wrapped at +-512 repaired, the cumulative strain unwrapped across box flips,
 // the shear rate given or read off the tilt history, and the remap-v velocity defect
-// of LAMMPS at flips (physics.md a.11) detected and optionally repaired.
+// of LAMMPS at flips (docs/physics.md a.11) detected and optionally repaired.
 #pragma once
 #include <functional>
 #include <optional>

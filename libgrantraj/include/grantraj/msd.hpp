@@ -1,4 +1,4 @@
-// Mean squared displacement tensor over all time origins (physics.md d):
+// Mean squared displacement tensor over all time origins (docs/physics.md d):
 //   M_ab(m) = 1/(T-m) sum_{k=0}^{T-m-1} (a_{k+m} - a_k)(b_{k+m} - b_k)
 //           = [Q_ab(m) - (C_ab + C_ba)(m)] / (T-m),
 //   Q_ab(0) = 2 sum_k a_k b_k,  Q_ab(m) = Q_ab(m-1) - a_{m-1}b_{m-1} - a_{T-m}b_{T-m},

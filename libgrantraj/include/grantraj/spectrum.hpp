@@ -1,5 +1,5 @@
 // The velocity-fluctuation field of the grains on a grid in the sheared (triclinic)
-// cell, its Fourier modes, and the shell-averaged energy spectrum E(k) (physics.md f).
+// cell, its Fourier modes, and the shell-averaged energy spectrum E(k) (docs/physics.md f).
 //
 // Field (the definition every number here follows):
 //   u(x) = (1/rho) sum_i m_i dv_i W(x - x_i),   rho = M/V the MEAN mass density,

@@ -1,4 +1,4 @@
-// Steinhardt bond order (physics.md h): per particle
+// Steinhardt bond order (docs/physics.md h): per particle
 //   q_lm(i) = (1/N_b(i)) sum_j Y_lm(r_ij / |r_ij|),   q_l(i) = sqrt(4 pi/(2l+1) sum_m |q_lm(i)|^2),
 // the bonds r_ij going to the N nearest neighbours or to all within a cutoff, over the
 // periodic images of the triclinic cell (CellList); and the global

@@ -1,4 +1,4 @@
-// Removing the mean shear flow from trajectories (physics.md c). Streams frame by
+// Removing the mean shear flow from trajectories (docs/physics.md c). Streams frame by
 // frame with O(N) state:
 //   u(t) = x_u(t) - x_u(0) - e_flow * integral_0^t rate (z_u - z0) dt'
 // where the integral is accumulated per frame interval from the box strain history

@@ -127,7 +127,7 @@ bool DumpReader::next_header(DumpHeader& h) {
         const double det = h.box.edges.determinant();
         if (!std::isfinite(det) || !(std::abs(det) > 0)) fail("BOX BOUNDS abc vectors are degenerate");
       } else if (tilted) {
-        // Line 1 carries xy, line 2 xz, line 3 yz; x needs all of them (physics.md b).
+        // Line 1 carries xy, line 2 xz, line 3 yz; x needs all of them (docs/physics.md b).
         h.box_form = BoxForm::tilted;
         h.box = Box::from_bounding_box(v[0][0], v[0][1], v[1][0], v[1][1], v[2][0], v[2][1], v[0][2],
                                        v[1][2], v[2][2]);

@@ -4,7 +4,7 @@
 //   step:   half kick + drift; rebuild if needed (a pending flip first); forces;
 //           half kick; then the box tilts to this step's value (so forces see the tilt
 //           of the previous step, as in LAMMPS, where fix deform acts at end_of_step).
-// Unlike LAMMPS 2021/2022 (physics.md a.11), grains wrapped in z at a flip get the
+// Unlike LAMMPS 2021/2022 (docs/physics.md a.11), grains wrapped in z at a flip get the
 // remap-v shift.
 // ShearMethod::lees_edwards is the same lattice of images without fix deform's
 // artefacts: the offset is gamma_dot Lz t at the time forces are evaluated (no one-step
@@ -27,7 +27,7 @@ namespace grantraj::gen {
 //! more than half the skin less the box corners' motion): the same steps as LAMMPS, for
 //! the cross-check. `sheared` rebuilds only when a pair could have closed the skin: with
 //! U the largest non-affine displacement since the build and e the strain since then,
-//! when 2U + e (2 r_max + skin + 2U) >= skin (performance.md); far fewer rebuilds, and
+//! when 2U + e (2 r_max + skin + 2U) >= skin (docs/physics.md j.6; measured in bench/README.md 6); far fewer rebuilds, and
 //! so a thinner skin pays. With `sheared` the binned list (skin) is an outer list, and
 //! the force loop runs over an inner list filtered from it with a skin of `inner_skin`,
 //! refiltered by the same bound: most candidate pairs of the outer list never touch.

@@ -1,4 +1,4 @@
-// The contact law of LAMMPS pair gran/hooke/history (physics.md j), evaluated in the same
+// The contact law of LAMMPS pair gran/hooke/history (docs/physics.md j.1), evaluated in the same
 // order, and instantiated only for what a scene needs: without friction no tangential
 // history or torques, without damping no velocity term in the normal force.
 #pragma once

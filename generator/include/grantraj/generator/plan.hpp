@@ -1,6 +1,6 @@
 // The run plan shared by `generate` and `lammps-deck`: preparation then production,
 // cut into segments (LAMMPS `run` commands) that start a few steps before each box flip.
-// LAMMPS 2021/2022 loses the remap-v shift for grains wrapped at a flip (physics.md
+// LAMMPS 2021/2022 loses the remap-v shift for grains wrapped at a flip (docs/physics.md
 // a.11) unless a run's setup wrapped them just before; the generator follows the same
 // plan, so that both codes do the same setup evaluations on the same steps.
 #pragma once

@@ -46,7 +46,7 @@ struct Scene {
   bool monodisperse() const { return d_min == d_max; }
   bool frictional() const { return mu > 0; }
   //! gamma_n (1/time): the given one, or the one that gives restitution en to a head-on pair of
-  //! grains of diameter 1 (m_eff = m(1)/2, physics.md j); 0 when en = 1.
+  //! grains of diameter 1 (m_eff = m(1)/2, docs/physics.md j.2); 0 when en = 1.
   double damping() const;
 
   bool operator==(const Scene&) const = default;  //!< field by field (round trips, resume checks)
