@@ -108,7 +108,8 @@ Example:
       if (std::abs((time[k] - time[k - 1]) - dt) > 1e-6 * std::abs(dt))
         throw DataError("frames are not evenly spaced in time (frame " + std::to_string(k) + ")", in.name());
     const ShearHistory& sh = tr.shear();
-    const double rate = std::isfinite(sh.nominal_rate) ? sh.nominal_rate : 0.0;
+    // Lag strain is |rate| lag time: a box sheared the other way (erate < 0) is as sheared.
+    const double rate = std::isfinite(sh.nominal_rate) ? std::abs(sh.nominal_rate) : 0.0;
 
     msd::Options opt;
     opt.blocks = blocks_;
