@@ -43,36 +43,38 @@ $(RUNS)/%/run.h5: scenes/%.toml | $(G)
 .PHONY: paper-runs
 paper-runs: $(foreach s,$(SCENES),$(RUNS)/$(s)/run.h5)
 
-# The analyses of one scene. Each reads a file and writes kilobytes that refer to it.
+# The analyses of one scene. Each reads a file and writes kilobytes that refer to it;
+# TARGET.time holds its wall, user and system seconds and peak RSS (kB).
+timed = $(TIME) -f "%e %U %S %M" -o $@.time
 $(RUNS)/%/u.h5: $(RUNS)/%/run.h5
-	$(G) unshear -q --threads $(THREADS) $< -o $@
+	$(timed) $(G) unshear -q --threads $(THREADS) $< -o $@
 $(RUNS)/%/v.h5: $(RUNS)/%/u.h5
-	$(G) vpdf -q --threads $(THREADS) $< -o $@
+	$(timed) $(G) vpdf -q --threads $(THREADS) $< -o $@
 $(RUNS)/%/msd.h5: $(RUNS)/%/v.h5
-	$(G) msd-tensor -q --threads $(THREADS) --fit-strain $(FIT) --blocks $(BLOCKS) $< -o $@
+	$(timed) $(G) msd-tensor -q --threads $(THREADS) --fit-strain $(FIT) --blocks $(BLOCKS) $< -o $@
 $(RUNS)/%/kt.h5: $(RUNS)/%/msd.h5
-	$(G) ktcompare -q $< -o $@
+	$(timed) $(G) ktcompare -q $< -o $@
 $(RUNS)/%/spectrum.h5: $(RUNS)/%/u.h5
-	$(G) spectrum -q --threads $(THREADS) $< -o $@
+	$(timed) $(G) spectrum -q --threads $(THREADS) $< -o $@
 $(RUNS)/%/length.h5: $(RUNS)/%/u.h5
-	$(G) integral-length -q --threads $(THREADS) $< -o $@
+	$(timed) $(G) integral-length -q --threads $(THREADS) $< -o $@
 $(RUNS)/%/length_pairs.h5: $(RUNS)/%/u.h5
-	$(G) integral-length -q --threads $(THREADS) --pairs --every $(PAIRS_EVERY) $< -o $@
+	$(timed) $(G) integral-length -q --threads $(THREADS) --pairs --every $(PAIRS_EVERY) $< -o $@
 $(RUNS)/%/q6.h5: $(RUNS)/%/u.h5
-	$(G) q6 -q --threads $(THREADS) --every $(Q6_EVERY) $< -o $@
+	$(timed) $(G) q6 -q --threads $(THREADS) --every $(Q6_EVERY) $< -o $@
 # The estimator choices the paper leaves open (docs/results.md): D's window moving with
 # the blocks (msd-tensor's default), the spectrum as the paper computes it and with shells
 # normalised per mode, dv about each frame's measured mean field.
 $(RUNS)/%/msd_moving.h5: $(RUNS)/%/v.h5
-	$(G) msd-tensor -q --threads $(THREADS) --blocks $(BLOCKS) $< -o $@
+	$(timed) $(G) msd-tensor -q --threads $(THREADS) --blocks $(BLOCKS) $< -o $@
 $(RUNS)/%/spectrum_paper.h5: $(RUNS)/%/u.h5
-	$(G) spectrum -q --threads $(THREADS) --keep-shot-noise --no-deconvolve $< -o $@
+	$(timed) $(G) spectrum -q --threads $(THREADS) --keep-shot-noise --no-deconvolve $< -o $@
 $(RUNS)/%/u_measured.h5: $(RUNS)/%/run.h5
-	$(G) unshear -q --threads $(THREADS) --mean-flow measured $< -o $@
+	$(timed) $(G) unshear -q --threads $(THREADS) --mean-flow measured $< -o $@
 $(RUNS)/%/v_measured.h5: $(RUNS)/%/u_measured.h5
-	$(G) vpdf -q --threads $(THREADS) $< -o $@
+	$(timed) $(G) vpdf -q --threads $(THREADS) $< -o $@
 $(RUNS)/%/spectrum_mode.h5: $(RUNS)/%/u.h5
-	$(G) spectrum -q --threads $(THREADS) --shells mode-mean $< -o $@
+	$(timed) $(G) spectrum -q --threads $(THREADS) --shells mode-mean $< -o $@
 
 ANALYSES := kt spectrum length length_pairs q6 msd_moving spectrum_paper spectrum_mode v_measured
 SCENE_RESULTS := $(foreach s,$(SCENES),$(foreach a,$(ANALYSES),$(RUNS)/$(s)/$(a).h5))

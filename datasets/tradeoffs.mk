@@ -26,8 +26,7 @@ $(TRADE_WORK)/%/run.h5: $(TRADE_SCENE) | $(G)
 .PHONY: tradeoff-runs
 tradeoff-runs: $(foreach v,$(TRADE_VARIANTS),$(TRADE_WORK)/$(v)/run.h5)
 
-# Every analysis below is timed: TARGET.time holds wall, user, system s and peak RSS kB.
-timed = $(TIME) -f "%e %U %S %M" -o $@.time
+# Every analysis below is timed (`timed`, paper.mk).
 TW := $(TRADE_WORK)
 # Frames of strain S at a frame every strain 0.01: the first S/0.01 + 1.
 TRADE_STRAINS := 5 10 20
