@@ -85,7 +85,7 @@ FIGURES := $(foreach n,1 2 3 4 5,$(PAPER_DIR)/fig$(n).png $(PAPER_DIR)/fig$(n).p
 paper: $(PAPER_DIR)/results.tsv $(FIGURES)
 
 # One row per state point: every measured quantity with its error (paper_table.py).
-$(PAPER_DIR)/results.tsv $(PAPER_DIR)/results.md &: $(SCENE_RESULTS) paper_table.py
+$(PAPER_DIR)/results.tsv $(PAPER_DIR)/results.md $(PAPER_DIR)/checks.md &: $(SCENE_RESULTS) paper_table.py
 	mkdir -p $(PAPER_DIR)
 	$(PYTHON) paper_table.py $(RUNS) $(PAPER_DIR) $(SCENES)
 

@@ -3,7 +3,8 @@
 usage: /usr/bin/python3 paper_table.py RUNS OUT_DIR SCENE...
 Reads RUNS/SCENE/{kt,v_measured,msd_moving,spectrum,spectrum_paper,spectrum_mode,length,length_pairs,q6}.h5 (datasets/paper.mk)
 and writes OUT_DIR/results.tsv (all columns, units in docs/results.md) and
-OUT_DIR/results.md (the main columns as a Markdown table).
+OUT_DIR/results.md (the main columns as a Markdown table) and OUT_DIR/checks.md (the
+paper's findings, point by point, with the σ of each difference).
 """
 import math
 import os
@@ -111,6 +112,53 @@ def pm(r, key, digits=3):
     return f"{v:.{digits}g} ± {e:.2g}" if e is not None else f"{v:.{digits}g}"
 
 
+def weighted_slope(x, y, e):
+    """Slope of y against x by weighted least squares (weights 1/e^2) and its standard error."""
+    w = 1 / np.asarray(e) ** 2
+    x, y = np.asarray(x), np.asarray(y)
+    xm, ym = np.sum(w * x) / np.sum(w), np.sum(w * y) / np.sum(w)
+    sxx = np.sum(w * (x - xm) ** 2)
+    return float(np.sum(w * (x - xm) * (y - ym)) / sxx), float(1 / np.sqrt(sxx))
+
+
+def checks(rows):
+    """The paper's findings, point by point, as measured here (Markdown)."""
+    out = ["Checks of the paper's findings on the campaign (paper_table.py; z = difference / its σ).\n"]
+    z = lambda r, a, b: (r[a] - r[b]) / np.hypot(r[a + "_err"], r[b + "_err"])  # noqa: E731
+    zs = [(r["scene"], z(r, "D_xx", "D_zz"), z(r, "D_zz", "D_yy"),
+           (r["D_yy"] - abs(r["D_xz"])) / np.hypot(r["D_yy_err"], r["D_xz_err"])) for r in rows]
+    held = sum(1 for _, a, b, c in zs if min(a, b, c) > 2)
+    out.append(f"- Hierarchy D_xx > D_zz > D_yy > |D_xz|: by more than 2σ at every step in {held} of {len(rows)} "
+               "state points; smallest z per point: " + ", ".join(f"{s} {min(a, b, c):.1f}" for s, a, b, c in zs) + ".")
+    for key, want in (("alpha_yy_short", 1.8), ("alpha_yy_long", 1.0)):
+        v = np.array([r[key] for r in rows])
+        out.append(f"- {key} (paper ≈ {want}): mean {v.mean():.3f}, range {v.min():.3f}–{v.max():.3f}.")
+    for e in sorted({r["e_n"] for r in rows}):
+        sel = sorted((r for r in rows if r["e_n"] == e), key=lambda r: r["phi"])
+        b, be = weighted_slope([r["phi"] for r in sel], [r["xi"] for r in sel], [r["xi_err"] for r in sel])
+        seq = " → ".join(f"{r['xi']:.2f}" for r in sel)
+        out.append(f"- ξ = D_yy/D_KT at e_n = {e:g} against φ: {seq}; slope dξ/dφ = {b:.1f} ± {be:.1f} ({b / be:.1f}σ).")
+    tr = np.array([3 * r["trD/3/(0.05gd2)"] for r in rows])
+    out.append(f"- tr D/(0.05 γ̇ d²) = {tr.min():.2f}–{tr.max():.2f} (tr D/3 over it: {tr.min() / 3:.2f}–{tr.max() / 3:.2f}).")
+    ts = np.array([r["tail_slope_z"] for r in rows])
+    out.append(f"- Exponential tails of δv_z: slope {ts.min():.2f}–{ts.max():.2f} per σ over |δv_z| > 2σ (there a Gaussian gives 2.68, "
+               "a Laplace law √2 = 1.41).")
+    for e in sorted({r["e_n"] for r in rows}):
+        sel = sorted((r for r in rows if r["e_n"] == e), key=lambda r: r["phi"])
+        out.append(f"  - e_n = {e:g}: tail slope z " + " → ".join(f"{r['tail_slope_z']:.3f}" for r in sel)
+                   + "; k of the largest E " + " → ".join(f"{r['k_peak']:.2f}" for r in sel)
+                   + "; L_pairs " + " → ".join(f"{r['L_pairs']:.2f}" for r in sel) + " d.")
+    for key in ("L_pairs", "L_iso", "L_xx", "L_yy", "L_zz"):
+        v = np.array([r[key] for r in rows])
+        out.append(f"- {key}: {v.min():.2f}–{v.max():.2f} d.")
+    order = lambda r: "".join(sorted("xyz", key=lambda c: r[f"var_{c}/(gd)2"]))  # noqa: E731
+    out.append("- Variance order (smallest first) per point: " + ", ".join(f"{r['scene']} {order(r)}" for r in rows) + ".")
+    kmax = lambda r, suf: max("xyz", key=lambda c: r[f"kurtosis_{c}{suf}"])  # noqa: E731
+    out.append("- Largest excess kurtosis, imposed / measured mean field: "
+               + ", ".join(f"{r['scene']} {kmax(r, '')}/{kmax(r, '_measured')}" for r in rows) + ".")
+    return "\n".join(out) + "\n"
+
+
 def main():
     runs, out, scenes = sys.argv[1], sys.argv[2], sys.argv[3:]
     rows = [scene_row(runs, s) for s in scenes]
@@ -136,6 +184,8 @@ def main():
         f.write("|" + "---|" * len(main_cols) + "\n")
         for r in rows:
             f.write("| " + " | ".join(fn(r) for _, fn in main_cols) + " |\n")
+    with open(os.path.join(out, "checks.md"), "w") as f:
+        f.write(checks(rows))
 
 
 if __name__ == "__main__":
