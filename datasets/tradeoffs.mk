@@ -55,6 +55,12 @@ $(TW)/ref/spectrum_S%.h5: $(TW)/ref/u.h5
 # unshear's quadrature against the exact integral recorded by the generator.
 $(TW)/%/msd_exact.h5: $(TW)/%/v.h5
 	$(timed) $(G) msd-tensor -q --field nonaffine_displacement_exact --fit-strain $(FIT) --blocks $(if $(filter fine%,$*),2,$(BLOCKS)) $< -o $@
+# The exact displacement keeps the centre-of-mass drift; unshear removes it unless
+# --keep-drift: the quadrature is compared with the drift kept on both sides.
+$(TW)/%/u_keep.h5: $(TW)/%/run.h5
+	$(timed) $(G) unshear -q --keep-drift $< -o $@
+$(TW)/%/msd_keep.h5: $(TW)/%/u_keep.h5
+	$(timed) $(G) msd-tensor -q --fit-strain $(FIT) --blocks $(if $(filter fine%,$*),2,$(BLOCKS)) $< -o $@
 # Frame intervals of 500, 2500 and 5000 steps from the 100-step run: the trajectory
 # itself thinned (through a LAMMPS dump, bit for bit), then unshear's quadrature on it;
 # and the exact displacement thinned.
@@ -74,7 +80,8 @@ $(TW)/ref/spectrum_cell%.h5: $(TW)/ref/u.h5
 	  --cell $(word 1,$(subst _, ,$*)) --assignment $(word 2,$(subst _, ,$*)) $< -o $@
 
 TRADE_RESULTS := $(foreach v,$(TRADE_VARIANTS) L10_float32,$(TW)/$(v)/kt.h5 $(TW)/$(v)/spectrum.h5) \
-  $(foreach k,5 25 50,$(TW)/fine_every$(k)/msd.h5) \
+  $(foreach k,5 25 50,$(TW)/fine_every$(k)/msd.h5 $(TW)/fine_every$(k)/msd_keep.h5) \
+  $(TW)/ref/msd_keep.h5 $(TW)/fine/msd_keep.h5 \
   $(foreach s,$(TRADE_STRAINS),$(TW)/ref/kt_S$(s).h5 $(TW)/ref/spectrum_S$(s).h5) \
   $(TW)/ref/msd_exact.h5 $(TW)/fine/msd_exact.h5 $(foreach k,5 25 50,$(TW)/fine/msd_exact_every$(k).h5) \
   $(foreach c,$(SPECTRUM_CHOICES),$(TW)/ref/spectrum_cell$(c).h5)

@@ -63,7 +63,17 @@ def d_of(tw, path, rate_from):
 
 
 def size_mb(path):
-    return os.path.getsize(path) / 1e6 if os.path.exists(path) else float("nan")
+    """Storage of the file's datasets in MB (not the file size, which keeps freed space)."""
+    if not os.path.exists(path):
+        return float("nan")
+    total = []
+    with h5py.File(path) as f:
+        f.visititems(lambda name, obj: total.append(obj.id.get_storage_size()) if isinstance(obj, h5py.Dataset) else None)
+    return sum(total) / 1e6
+
+
+def cpu_text(cpu):
+    return f"{cpu:.0f}" if np.isfinite(cpu) else "—"
 
 
 def pm(v, e):
@@ -127,7 +137,7 @@ def report(tw, docs):
                 m = metrics(tw, v)
                 (cpu, rss), disk = timing(run(v)), size_mb(run(v))
                 cost[label] = (cpu, abs(m["Dyy"] / ref20["Dyy"] - 1), m["Dyy_err"] / m["Dyy"])
-            rows.append([label, m["N"], f"{cpu:.0f}", f"{rss:.0f}", f"{disk:.0f}", pm(m["Dyy"], m["Dyy_err"]),
+            rows.append([label, m["N"], cpu_text(cpu), cpu_text(rss), f"{disk:.0f}", pm(m["Dyy"], m["Dyy_err"]),
                          dev(m, ref20) if v != "ref" else "—", pm(m["Dxx"], m["Dxx_err"]), pm(m["T"], m["T_err"]),
                          pm(m["G2y"], m["G2y_err"]), f"{m['Z']:.2f}", f"{m['E2']:.3f}"] + [fn(m) for _, fn in extra])
         return rows
@@ -135,7 +145,8 @@ def report(tw, docs):
     head = ["run (strain 20)", "N", "CPU s", "RSS MB", "disk MB", "D_yy", "D_yy vs ref", "D_xx", "T", "G2_y", "Z", "E2"]
     lines.append("\n## Box size\n\n")
     lines.append(table(head, variant_rows([("ref", "L = 20 (ref)"), ("L10", "L = 10")])))
-    lines.append("\n## Time step\n\nThe frame interval is kept at strain 0.01 (1000, 500, 250 steps).\n\n")
+    lines.append("\n## Time step\n\nThe frame interval is kept at strain 0.01 (1000, 500, 250 steps). The dt 0.01 run "
+                 "was not timed (it ran before the timing was added; its wall time, sharing the machine, was 717 s).\n\n")
     lines.append(table(head, variant_rows([("dt0.01", "dt 0.01"), ("ref", "dt 0.02 (ref)"), ("dt0.04", "dt 0.04")])))
     lines.append("\n## Shear rate\n\nThe same strain, frames every strain 0.01. D over γ̇d² and T over (γ̇d)²: "
                  "a rate-independent (inertial, hard-grain) flow gives the same numbers at every rate.\n\n")
@@ -144,13 +155,14 @@ def report(tw, docs):
     lines.append("\n## Frame interval: unshear's quadrature against the exact integral\n\n"
                  "A run of strain 5 with a frame every 100 steps and the exact non-affine displacement "
                  "integrated every step by the generator (`record.nonaffine`). The trajectory thinned to "
-                 "every K-th frame (`export-lammps --every K | import-lammps`) goes through `unshear`'s "
-                 "trapezoid; the exact displacement is thinned with `msd-tensor --every K`. Two blocks of "
+                 "every K-th frame (`export-lammps --every K | import-lammps`) goes through `unshear "
+                 "--keep-drift`'s trapezoid; the exact displacement, which keeps the centre-of-mass drift too, "
+                 "is thinned with `msd-tensor --every K`. Two blocks of "
                  "strain 2.5: the errors are rough, the differences between the columns are not (same grains, "
                  "same frames).\n\n")
     rows = []
     for k in (1, 5, 25, 50):
-        trap = d_of(tw, "fine/msd.h5" if k == 1 else f"fine_every{k}/msd.h5", "fine/kt.h5")
+        trap = d_of(tw, "fine/msd_keep.h5" if k == 1 else f"fine_every{k}/msd_keep.h5", "fine/kt.h5")
         exact = d_of(tw, "fine/msd_exact.h5" if k == 1 else f"fine/msd_exact_every{k}.h5", "fine/kt.h5")
         disk = size_mb(run("fine")) / k
         rows.append([100 * k, f"{0.002 * k:.3g}", f"{disk:.0f}", pm(trap["Dxx"], trap["Dxx_err"]), pm(exact["Dxx"], exact["Dxx_err"]),
@@ -158,9 +170,14 @@ def report(tw, docs):
                      f"{100 * (trap['Dyy'] / exact['Dyy'] - 1):+.3f} %", f"{trap['alpha']:.2f}"])
     lines.append(table(["steps between frames", "strain between frames", "disk MB", "D_xx trapezoid", "D_xx exact",
                         "trapezoid/exact − 1", "D_yy trapezoid", "trapezoid/exact − 1", "α (0.01–0.1)"], rows))
-    trap, exact = d_of(tw, "ref/msd.h5", "ref/kt.h5"), d_of(tw, "ref/msd_exact.h5", "ref/kt.h5")
+    trap, exact = d_of(tw, "ref/msd_keep.h5", "ref/kt.h5"), d_of(tw, "ref/msd_exact.h5", "ref/kt.h5")
+    removed = d_of(tw, "ref/msd.h5", "ref/kt.h5")
     lines.append(f"\nThe reference (strain {REF_STRAIN}, 500 steps): D_xx trapezoid/exact − 1 = "
-                 f"{100 * (trap['Dxx'] / exact['Dxx'] - 1):+.4f} %, D_yy {100 * (trap['Dyy'] / exact['Dyy'] - 1):+.4f} %.\n")
+                 f"{100 * (trap['Dxx'] / exact['Dxx'] - 1):+.4f} %, D_yy {100 * (trap['Dyy'] / exact['Dyy'] - 1):+.4f} %. "
+                 "The centre-of-mass drift, which a periodic sheared box lets wander along the flow, is another "
+                 f"matter: with it removed (unshear's default) D_xx is {pm(removed['Dxx'], removed['Dxx_err'])} against "
+                 f"{pm(trap['Dxx'], trap['Dxx_err'])} with it kept ({100 * (removed['Dxx'] / trap['Dxx'] - 1):+.1f} %); "
+                 f"D_yy {pm(removed['Dyy'], removed['Dyy_err'])} against {pm(trap['Dyy'], trap['Dyy_err'])}.\n")
 
     lines.append("\n## Storage precision\n\nThe L = 10 run with positions and velocities stored as float32 "
                  "(`tradeoffs.py float32`), against the same run in float64.\n\n")
