@@ -82,7 +82,9 @@ def scene_row(runs, scene):
         row["moving_fit_hi"] = float(dif["fit_strain"][1])
     for name, key in (("spectrum", ""), ("spectrum_paper", "_paper"), ("spectrum_mode", "_mode")):
         with h5py.File(os.path.join(d, name + ".h5")) as f:
-            row[f"k_peak{key}"], row[f"E_peak{key}"] = spectrum_peak(f["analysis/spectrum"])
+            g = f["analysis/spectrum"]
+            row[f"k_peak{key}"], row[f"E_peak{key}"] = spectrum_peak(g)
+            row[f"E2{key}"], row[f"E2{key}_err"] = float(g["E_normalised"][1]), float(g["E_normalised_error"][1])
     with h5py.File(os.path.join(d, "length.h5")) as f:
         g = f["analysis/integral_length"]
         for i, c in enumerate(AX):
@@ -96,6 +98,7 @@ def scene_row(runs, scene):
         g = f["analysis/q6"]
         q, scale = g["Q6"][()], g["Q6_random"][()]
         row["Q6"], row["Q6/random"] = float(np.mean(q)), float(np.mean(q / scale))
+        row["Q6/random_scale"] = float(np.mean(q / g["Q6_random_scale"][()]))
     return row
 
 
