@@ -9,7 +9,8 @@ spectrum,length}.h5. Colours are e_n, symbols the tensor or velocity component.
   fig2  <Delta y^2> against strain at phi = 0.57, e_n = 0.7, with the fitted power laws
   fig3  D_xx, D_zz, D_yy, -D_xz over gdot d^2 against phi, inset the anisotropy
   fig4  the same over d sqrt(T), inset xi = D_yy/D_KT
-  fig5  E(k)/E(2 pi/L) at e_n = 0.7 for each phi, inset the integral length against phi
+  fig5  E(k)/E(2 pi/L) at e_n = 0.7 for each phi over the trusted shells (k < pi/d),
+        inset the grid-free integral length (integral-length --pairs) against phi
 """
 import csv
 import os
@@ -49,7 +50,7 @@ def save(fig, name):
 def component_legends(ax, markers, fmt):
     h1 = [ax.plot([], [], "k" + m, ls="none", mfc="none", label=fmt(c))[0] for c, m in markers.items()]
     h2 = [ax.plot([], [], "s", color=COLOR[e], label=f"$e_n$ = {float(e):g}")[0] for e in ENS]
-    ax.legend(handles=h1 + h2, ncol=2, loc="best")
+    ax.legend(handles=h1 + h2, ncol=2, loc="upper left")
 
 
 def fig1():
@@ -121,8 +122,10 @@ def tensor_figure(name, scale, ylabel, inset_key, inset_label):
             ax.errorbar(phi, sign * v, err, fmt=m + "-", ms=4, mfc="none", lw=0.8, color=COLOR[e], capsize=2)
     ax.set_xlabel("solid fraction φ")
     ax.set_ylabel(ylabel)
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, lo + 1.7 * (hi - lo))  # headroom for the legend and the inset
     component_legends(ax, COMP, lambda c: "$-D_{xz}$" if c == "xz" else f"$D_{{{c}}}$")
-    ins = ax.inset_axes([0.62, 0.6, 0.34, 0.3])
+    ins = ax.inset_axes([0.62, 0.64, 0.34, 0.3])
     for e in ENS:
         phi, v, err, _ = series(e, inset_key)
         ins.errorbar(phi, v, err, fmt="o-", ms=2.5, lw=0.8, color=COLOR[e])
@@ -141,22 +144,21 @@ def fig5():
             g = f["analysis/spectrum"]
             k, e, de, ok = g["k"][()], g["E_normalised"][()], g["E_normalised_error"][()], g["trusted"][()].astype(bool)
         col = plt.cm.viridis(i / max(1, len(scenes) - 1))
-        ax.errorbar(k[ok], e[ok], de[ok], fmt="o-", ms=3, lw=1, color=col, label=f"φ = {s.split('_')[0][3:]}")
-        ax.plot(k[~ok], e[~ok], ":", lw=0.8, color=col)
+        ax.errorbar(k[ok], e[ok], de[ok], fmt="o-", ms=3, lw=1, color=col, capsize=2, label=f"φ = {s.split('_')[0][3:]}")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xscale("log")
-    ax.set_xlabel(r"wavenumber $k$ [1/d]  (dotted: beyond $\pi/d$)")
+    ax.set_xlabel(r"wavenumber $k$ [1/d]  ($2\pi/L \leq k < \pi/d$)")
     ax.set_ylabel(r"$E(k)/E(2\pi/L)$")
     ax.set_title("$e_n$ = 0.7", loc="left")
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, lo + 1.5 * (hi - lo))
     ax.legend(loc="lower left")
-    ins = ax.inset_axes([0.64, 0.62, 0.32, 0.3])
+    ins = ax.inset_axes([0.6, 0.64, 0.36, 0.3])
     for e in ENS:
-        sel = sorted((r for r in rows if r["e_n"] == e), key=lambda r: float(r["phi"]))
-        phi = [float(r["phi"]) for r in sel]
-        lm = [np.mean([float(r[f"L_{c}{c}"]) for c in "xyz"]) for r in sel]
-        ins.plot(phi, lm, "o-", ms=2.5, lw=0.8, color=COLOR[e])
+        phi, v, err, _ = series(e, "L_pairs")
+        ins.errorbar(phi, v, err, fmt="o-", ms=2.5, lw=0.8, color=COLOR[e])
     ins.set_xlabel("φ", fontsize=6, labelpad=0)
-    ins.set_ylabel(r"$(L_{xx}+L_{yy}+L_{zz})/3$ [d]", fontsize=6, labelpad=0)
+    ins.set_ylabel("integral length [d]\n(pairs, grid-free)", fontsize=6, labelpad=0)
     ins.tick_params(labelsize=5)
     fig.tight_layout()
     save(fig, "fig5")
