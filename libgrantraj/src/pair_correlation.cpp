@@ -117,15 +117,27 @@ struct Curve {
 
 // One coefficient, its length and their block errors (a bin's error over the blocks
 // in which it holds pairs).
+// The curve the length integrates: f with the sparse bins left out (bridged like empty
+// ones). A bin holding under kSparse of the fullest bin's pairs is the odd overlapping
+// pair below contact; a handful of pairs there would set the crossing (at phi 0.52,
+// e_n 0.9: f = -0.61 from a bin at 0.875 d, L 0.27 d instead of about 0.7 d).
+constexpr double kSparse = 0.01;
+std::vector<double> without_sparse(std::vector<double> f, const Sums& all) {
+  const double fullest = *std::max_element(all.count.begin(), all.count.end());
+  for (size_t b = 0; b < f.size(); ++b)
+    if (all.count[b] < kSparse * fullest) f[b] = kNaN;
+  return f;
+}
+
 void fill_curve(const std::vector<double>& r, const Sums& all, const std::vector<const Sums*>& blocks,
                 Part part, Curve out) {
   out.f = coefficients(all, part);
-  out.length = integral_from_contact(r, out.f, &out.crossing);
+  out.length = integral_from_contact(r, without_sparse(out.f, all), &out.crossing);
   std::vector<std::vector<double>> fb;
   std::vector<double> lb;
   for (const Sums* b : blocks) {
     fb.push_back(coefficients(*b, part));
-    lb.push_back(integral_from_contact(r, fb.back()));
+    lb.push_back(integral_from_contact(r, without_sparse(fb.back(), all)));
   }
   out.length_error = block_stats(lb).second;
   out.error.assign(r.size(), kNaN);

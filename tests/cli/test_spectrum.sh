@@ -317,9 +317,11 @@ def close(name, got, want, tol=1e-9):
         bad.append(f"{name}: relative difference {err:.3g}")
 
 def length(w):
-    # The line through (0, 1) and the populated bins, trapezoids to its first zero.
-    rs = np.concatenate([[0], r_bins[~np.isnan(w)]])
-    fs = np.concatenate([[1], w[~np.isnan(w)]])
+    # The line through (0, 1) and the populated bins (under 1 % of the fullest bin's pairs
+    # count as empty), trapezoids to its first zero.
+    keep = ~np.isnan(w) & (cnt >= 0.01 * cnt.max())
+    rs = np.concatenate([[0], r_bins[keep]])
+    fs = np.concatenate([[1], w[keep]])
     neg = np.nonzero(fs <= 0)[0]
     if len(neg) == 0:
         return np.trapz(fs, rs)

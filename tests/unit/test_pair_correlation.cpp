@@ -334,6 +334,30 @@ PairCorrelationResult run_frames(size_t frames, size_t blocks, int threads) {
 
 }  // namespace
 
+// One overlapping pair below contact, its velocities opposed, must not set the crossing:
+// its bin holds under 1 % of the fullest bin's pairs and is bridged like an empty one.
+TEST(PairCorrelation, ASparseBinBelowContactIsBridged) {
+  const double side = 12;
+  const Box b = Box::from_lammps(0, side, 0, side, 0, side);
+  std::vector<double> x;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 8; ++j)
+      for (int k = 0; k < 8; ++k) x.insert(x.end(), {1.5 * i + 0.1, 1.5 * j + 0.1, 1.5 * k + 0.1});
+  const size_t n = x.size() / 3 + 1;
+  x.insert(x.end(), {0.92, 0.1, 0.1});  // 0.82 from grain 0, the lattice spacing is 1.5
+  std::mt19937_64 rng(5);
+  auto dv = gaussian_velocities(n, rng);
+  for (int a = 0; a < 3; ++a) dv[3 * (n - 1) + a] = -dv[static_cast<size_t>(a)];  // opposed: f = -1 there
+  PairCorrelationEstimator est({0.05, 5, 2}, 1);
+  est.add(b, x.data(), dv.data(), n);
+  const auto res = est.result();
+  const size_t bin = static_cast<size_t>(0.82 / 0.05);
+  ASSERT_GT(res.pairs[bin], 0);
+  EXPECT_LT(res.f[bin], 0) << "the pair is reported (f = -|dv_0|^2 / <|dv|^2>)";
+  EXPECT_FALSE(res.crossing < 1.0) << "but does not end the integral: crossing " << res.crossing;
+  EXPECT_GT(res.length, 0.6) << "the bridge from (0, 1) to the first full bin at 1.5 is about 0.75";
+}
+
 TEST(PairCorrelation, SameBitsForAnyThreadCount) {
   const auto one = run_frames(3, 3, 1), two = run_frames(3, 3, 2);
   EXPECT_TRUE(same_bits(one.pairs, two.pairs));

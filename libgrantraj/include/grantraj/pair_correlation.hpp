@@ -18,7 +18,9 @@
 // Integral length L = int_0^{r0} f~ dr, f~ the piecewise-linear curve through (0, 1)
 // (the self-correlation, exact) and (r_b, f_b) for every bin holding pairs: empty bins
 // (below contact: no two grains are closer than about a diameter) are skipped, so the
-// excluded-volume gap is bridged by a straight line from 1 to the first populated bin.
+// excluded-volume gap is bridged by a straight line from 1 to the first populated bin;
+// bins with under 1 % of the fullest bin's pairs (overlapping pairs below contact) are
+// bridged the same way, so that a handful of pairs cannot set the crossing.
 // That bridge is a choice, not a measurement. Trapezoid rule up to the first zero
 // crossing r0 (linear between samples), else to the last populated bin centre (crossing
 // NaN). Errors: f and L of contiguous blocks of frames, std / sqrt(B) (block_stats).
