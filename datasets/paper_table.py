@@ -102,6 +102,28 @@ def scene_row(runs, scene):
     return row
 
 
+def cpu_seconds(runs, scenes):
+    """(generation, analyses) CPU seconds from the GNU time records beside the outputs, and
+    how many analysis outputs had none (written before timing was added)."""
+    gen = ana = 0.0
+    untimed = 0
+    for s in scenes:
+        d = os.path.join(runs, s)
+        for name in os.listdir(d):
+            if not name.endswith(".h5"):
+                continue
+            t = os.path.join(d, name + ".time")
+            if not os.path.exists(t):
+                untimed += name != "run.h5"
+                continue
+            user, sys_ = (float(x) for x in open(t).read().split()[-3:-1])
+            if name == "run.h5":
+                gen += user + sys_
+            else:
+                ana += user + sys_
+    return gen, ana, untimed
+
+
 def fmt(v):
     if isinstance(v, str):
         return v
@@ -187,8 +209,14 @@ def main():
         f.write("|" + "---|" * len(main_cols) + "\n")
         for r in rows:
             f.write("| " + " | ".join(fn(r) for _, fn in main_cols) + " |\n")
+    gen, ana, untimed = cpu_seconds(runs, scenes)
+    strain = rows[0]["strain"]
     with open(os.path.join(out, "checks.md"), "w") as f:
         f.write(checks(rows))
+        f.write(f"\nCost (GNU time, user + system): generation {gen / 3600:.2f} core-hours, analyses "
+                f"{ana / 3600:.2f} ({untimed} outputs untimed), {(gen + ana) / 3600:.2f} in all for strain "
+                f"{strain:g}. Strain 200 would take about {(gen * 205 / (5 + strain) + ana * 200 / strain) / 3600:.1f} "
+                "core-hours (generation pro rata of its steps, preparation 5 included; analyses pro rata of the frames).\n")
 
 
 if __name__ == "__main__":
