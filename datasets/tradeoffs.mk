@@ -74,7 +74,7 @@ $(TW)/L10_float32/run.h5: $(TW)/L10/run.h5 tradeoffs.py
 	mkdir -p $(dir $@)
 	$(PYTHON) tradeoffs.py float32 $< $@
 # The spectrum's grid and kernel, on the reference's first strain 20, every 10th frame.
-SPECTRUM_CHOICES := cell0.25_cic cell0.5_ngp cell0.5_cic cell0.5_tsc cell1_cic
+SPECTRUM_CHOICES := 0.25_cic 0.5_ngp 0.5_cic 0.5_tsc 1_cic
 $(TW)/ref/spectrum_cell%.h5: $(TW)/ref/u.h5
 	$(timed) $(G) spectrum -q --frames $(call frames_of,20) --every 10 \
 	  --cell $(word 1,$(subst _, ,$*)) --assignment $(word 2,$(subst _, ,$*)) $< -o $@
