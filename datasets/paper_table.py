@@ -181,7 +181,56 @@ def checks(rows):
     kmax = lambda r, suf: max("xyz", key=lambda c: r[f"kurtosis_{c}{suf}"])  # noqa: E731
     out.append("- Largest excess kurtosis, imposed / measured mean field: "
                + ", ".join(f"{r['scene']} {kmax(r, '')}/{kmax(r, '_measured')}" for r in rows) + ".")
+    out += estimator_checks(rows)
     return "\n".join(out) + "\n"
+
+
+def by_en(rows):
+    for e in sorted({r["e_n"] for r in rows}):
+        yield e, sorted((r for r in rows if r["e_n"] == e), key=lambda r: r["phi"])
+
+
+def estimator_checks(rows):
+    """Trends the paper describes and the estimator choices it leaves open."""
+    out = ["", "Trends against φ, per e_n (values at φ = 0.49 … 0.586):"]
+    seq = lambda sel, key, f="{:.3g}": " → ".join(f.format(r[key]) for r in sel)  # noqa: E731
+    for e, sel in by_en(rows):
+        out.append(f"- e_n = {e:g}: D_xx/γ̇d² {seq(sel, 'D_xx/gd2')}; −D_xz/γ̇d² "
+                   + " → ".join(f"{-r['D_xz/gd2']:.3g}" for r in sel)
+                   + f"; anisotropy {seq(sel, 'anisotropy', '{:.2f}')}; D_yy/(d√T) {seq(sel, 'D_yy/dsqrtT')}; "
+                   f"T/(γ̇d)² " + " → ".join(f"{r['T'] / r['shear_rate'] ** 2:.3g}" for r in sel) + ".")
+    spread = []
+    for phi in sorted({r["phi"] for r in rows}):
+        v = [r["D_yy/gd2"] for r in rows if r["phi"] == phi]
+        spread.append(f"{phi:.3g}: {100 * (max(v) - min(v)) / np.mean(v):.0f} %")
+    out.append("- D_yy/γ̇d² across the three e_n at each φ (max − min over the mean): " + ", ".join(spread) + ".")
+    ratio = lambda a, b: np.array([r[a] / r[b] for r in rows])  # noqa: E731
+    zmov = np.array([(r["D_yy_moving"] - r["D_yy"]) / r["D_yy_err"] for r in rows])
+    m = ratio("D_yy_moving", "D_yy")
+    out += ["", "Estimator choices:",
+            f"- D_yy with the window moving with the blocks (lag strain 1–{rows[0]['moving_fit_hi']:g}) over the fixed "
+            f"1–2: {m.min():.3f}–{m.max():.3f} (z {zmov.min():+.1f} to {zmov.max():+.1f} in units of the fixed one's σ)."]
+    for c in "xyz":
+        d = np.array([r[f"kurtosis_{c}_measured"] - r[f"kurtosis_{c}"] for r in rows])
+        out.append(f"- G2_{c} about the measured mean field minus about the imposed one: {d.min():+.3f} to {d.max():+.3f}.")
+    t = ratio("T_measured", "T")
+    out.append(f"- T about the measured mean field over T about the imposed one: {t.min():.3f}–{t.max():.3f}.")
+    default_peaks = ", ".join(sorted({f"{r['k_peak']:.2f}" for r in rows}))
+    for key, name in (("_mode", "shells per mode (--shells mode-mean)"), ("_paper", "the paper's way (noise kept, no deconvolution)")):
+        e2 = ratio("E2" + key, "E2")
+        kp = sorted({f"{r['k_peak' + key]:.2f}" for r in rows})
+        out.append(f"- E(2·2π/L)/E(2π/L) with {name} over the default's: {e2.min():.3f}–{e2.max():.3f}; "
+                   f"k of its largest trusted E: {', '.join(kp)} 1/d (default: "
+                   f"{default_peaks}).")
+    lp = ratio("L_iso", "L_pairs")
+    out.append(f"- L_iso (grid, cells of d, CIC) over L_pairs (grid-free): {lp.min():.2f}–{lp.max():.2f}; "
+               f"L_pairs_long {min(r['L_pairs_long'] for r in rows):.2f}–{max(r['L_pairs_long'] for r in rows):.2f} d, "
+               f"L_pairs_trans {min(r['L_pairs_trans'] for r in rows):.2f}–{max(r['L_pairs_trans'] for r in rows):.2f} d.")
+    q = np.array([r["Q6/random"] for r in rows])
+    qs = np.array([r["Q6/random_scale"] for r in rows])
+    out.append(f"- Q6 over Q6_random: {q.min():.1f}–{q.max():.1f}; over 1/√(N N_b): {qs.min():.1f}–{qs.max():.1f}; "
+               f"Q6 {min(r['Q6'] for r in rows):.3f}–{max(r['Q6'] for r in rows):.3f} (fcc 0.5745).")
+    return out
 
 
 def main():
