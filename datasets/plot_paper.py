@@ -43,8 +43,19 @@ def series(e, key):
 
 def save(fig, name):
     fig.savefig(os.path.join(out, name + ".png"), dpi=150)
-    fig.savefig(os.path.join(out, name + ".pdf"))
+    fig.savefig(os.path.join(out, name + ".pdf"), metadata={"CreationDate": None})  # the same bytes every run
     plt.close(fig)
+
+
+def inset(ax, where, key, ylabel):
+    """An inset of KEY against phi, one line per e_n, with error bars."""
+    ins = ax.inset_axes(where)
+    for e in ENS:
+        phi, v, err, _ = series(e, key)
+        ins.errorbar(phi, v, err, fmt="o-", ms=2.5, lw=0.8, color=COLOR[e])
+    ins.set_xlabel("φ", fontsize=6, labelpad=0)
+    ins.set_ylabel(ylabel, fontsize=6, labelpad=0)
+    ins.tick_params(labelsize=5)
 
 
 def component_legends(ax, markers, fmt):
@@ -70,13 +81,7 @@ def fig1():
     ax.set_ylabel("PDF")
     ax.set_title(r"(a) $e_n$ = 0.7", loc="left")
     ax.legend(loc="lower center")
-    ins = ax.inset_axes([0.68, 0.66, 0.3, 0.3])
-    for e in ENS:
-        phi, v, err, _ = series(e, "tail_slope_z")
-        ins.errorbar(phi, v, err, fmt="o-", ms=2.5, lw=0.8, color=COLOR[e])
-    ins.set_xlabel("φ", fontsize=6, labelpad=0)
-    ins.set_ylabel(r"tail slope [1/$\sigma$]", fontsize=6, labelpad=0)
-    ins.tick_params(labelsize=5)
+    inset(ax, [0.68, 0.66, 0.3, 0.3], "tail_slope_z", r"tail slope [1/$\sigma$]")
     for ax, key, lab, title in ((axs[1], "var_{c}/(gd)2", r"$\langle\delta v_i^2\rangle/(\dot\gamma d)^2$", "(b)"),
                                 (axs[2], "kurtosis_{c}", r"excess kurtosis of $\delta v_i$", "(c)")):
         for e in ENS:
@@ -125,13 +130,7 @@ def tensor_figure(name, scale, ylabel, inset_key, inset_label):
     lo, hi = ax.get_ylim()
     ax.set_ylim(lo, lo + 1.7 * (hi - lo))  # headroom for the legend and the inset
     component_legends(ax, COMP, lambda c: "$-D_{xz}$" if c == "xz" else f"$D_{{{c}}}$")
-    ins = ax.inset_axes([0.62, 0.64, 0.34, 0.3])
-    for e in ENS:
-        phi, v, err, _ = series(e, inset_key)
-        ins.errorbar(phi, v, err, fmt="o-", ms=2.5, lw=0.8, color=COLOR[e])
-    ins.set_xlabel("φ", fontsize=6, labelpad=0)
-    ins.set_ylabel(inset_label, fontsize=6, labelpad=0)
-    ins.tick_params(labelsize=5)
+    inset(ax, [0.62, 0.64, 0.34, 0.3], inset_key, inset_label)
     fig.tight_layout()
     save(fig, name)
 
@@ -153,13 +152,7 @@ def fig5():
     lo, hi = ax.get_ylim()
     ax.set_ylim(lo, lo + 1.5 * (hi - lo))
     ax.legend(loc="lower left")
-    ins = ax.inset_axes([0.6, 0.64, 0.36, 0.3])
-    for e in ENS:
-        phi, v, err, _ = series(e, "L_pairs")
-        ins.errorbar(phi, v, err, fmt="o-", ms=2.5, lw=0.8, color=COLOR[e])
-    ins.set_xlabel("φ", fontsize=6, labelpad=0)
-    ins.set_ylabel("integral length [d]\n(pairs, grid-free)", fontsize=6, labelpad=0)
-    ins.tick_params(labelsize=5)
+    inset(ax, [0.6, 0.64, 0.36, 0.3], "L_pairs", "integral length [d]\n(pairs, grid-free)")
     fig.tight_layout()
     save(fig, "fig5")
 
