@@ -21,7 +21,8 @@ Adds to the trajectory
   /particles/all/nonaffine_displacement  u(t) = x_u(t) - x_u(0) - x * integral rate (z_u - z0) dt'
                                          minus the centre-of-mass drift   [length]
   /particles/all/fluctuation_velocity    dv = v - rate (z - z0') x, z0' chosen per frame so
-                                         that <dv_x> = 0 (needs velocities)   [velocity]
+                                         that <dv_x> = 0, the frame's mean dv_y and dv_z
+                                         removed too (needs velocities)   [velocity]
   /analysis/unshear/                  z0, the per-frame velocity-profile slope against the
                                          imposed rate, the removed drift
 x_u are the unwrapped positions (image flags, each frame's own tilts); the integral

@@ -22,7 +22,8 @@ class Vpdf final : public Tool {
   std::string description() const override {
     return R"(
 Statistics of the fluctuation velocity dv = v - rate (z - z0) x (x flow, z gradient),
-z0 chosen per frame so that the frame's mean dv_x vanishes (every grain counts once).
+z0 chosen per frame so that the frame's mean dv_x vanishes, and the frame's mean dv_y and
+dv_z removed (every grain counts once).
 dv is read from /particles/all/fluctuation_velocity (written by `unshear`) when
 present, else computed per frame from velocity and position with that frame's shear
 rate (lees_edwards/shear_rate; the nominal rate where missing). Each component
