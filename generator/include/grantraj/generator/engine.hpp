@@ -1,4 +1,4 @@
-// Time stepping as LAMMPS runs `fix nve/sphere` + `fix deform 1 all xz erate R remap v
+// Time stepping as LAMMPS runs `fix nve/sphere` + `fix ID all deform 1 xz erate R remap v
 // flip yes` with `neigh_modify delay 0 every 1 check yes`, one `run N` per segment:
 //   setup:  wrap (remap v), rebuild, forces without a history update
 //   step:   half kick + drift; rebuild if needed (a pending flip first); forces;
