@@ -35,8 +35,6 @@ constexpr const char* kCheckpointFormat = "grantraj generate checkpoint 1";
 constexpr int64_t kCheckEvery = 100;  // blow-up checks at least this often (steps)
 
 const UnitSystem kUnits{};
-const std::string kPressureUnit = "m/(d*tau^2)";
-const std::string kEnergyUnit = "m*d^2/tau^2";
 
 // ---------------------------------------------------------------------------------
 // Per-frame observables: one column each; in the finished file one H5MD element each,

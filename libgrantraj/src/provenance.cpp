@@ -62,8 +62,4 @@ std::vector<ProvenanceRecord> read_provenance(hid_t file) {
   return out;
 }
 
-void copy_provenance(hid_t from, hid_t to) {
-  for (const auto& rec : read_provenance(from)) append_provenance(to, rec);
-}
-
 }  // namespace grantraj

@@ -24,7 +24,5 @@ std::string quote_command_line(int argc, const char* const* argv);
 void append_provenance(hid_t file, const ProvenanceRecord& rec);
 //! All records in order (empty if the file has none).
 std::vector<ProvenanceRecord> read_provenance(hid_t file);
-//! Copies /parameters/provenance of `from` into `to` (used by tools that derive a file).
-void copy_provenance(hid_t from, hid_t to);
 
 }  // namespace grantraj

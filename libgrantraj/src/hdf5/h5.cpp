@@ -318,14 +318,6 @@ std::string read_attr_string(hid_t loc, const std::string& name) {
   return out;
 }
 
-double read_attr_double(hid_t loc, const std::string& name) {
-  if (!has_attr(loc, name)) throw DataError("missing attribute " + name, path_of(loc));
-  Handle a(H5Aopen(loc, name.c_str(), H5P_DEFAULT));
-  double v = 0;
-  check(H5Aread(a, H5T_NATIVE_DOUBLE, &v), "cannot read attribute " + name, loc);
-  return v;
-}
-
 int64_t read_attr_int64(hid_t loc, const std::string& name) {
   if (!has_attr(loc, name)) throw DataError("missing attribute " + name, path_of(loc));
   Handle a(H5Aopen(loc, name.c_str(), H5P_DEFAULT));
