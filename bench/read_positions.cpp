@@ -38,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "grantraj/byte_size.hpp"
 #include "grantraj/io/carry.hpp"
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/h5md.hpp"
@@ -56,16 +57,11 @@ double cpu() {
 }
 
 size_t parse_bytes(const std::string& s) {
-  size_t pos = 0;
-  const double v = std::stod(s, &pos);
-  const std::string u = s.substr(pos);
-  const double mult = u.empty() || u == "B" ? 1.0
-                      : u == "K" || u == "KiB" ? 1024.0
-                      : u == "M" || u == "MiB" ? 1048576.0
-                      : u == "G" || u == "GiB" ? 1073741824.0
-                                                : -1.0;
-  if (mult < 0 || !(v > 0)) throw CLI::ValidationError("--memory", "expected a size like 512M, got '" + s + "'");
-  return static_cast<size_t>(v * mult);
+  try {
+    return grantraj::parse_byte_size(s);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("--memory", e.what());
+  }
 }
 
 // The block buffer, allocated as --alloc says.

@@ -3,6 +3,7 @@ grantraj_revision_target("${CMAKE_CURRENT_BINARY_DIR}/include/grantraj/revision.
 
 add_library(grantraj
   src/error.cpp
+  src/byte_size.cpp
   src/box.cpp
   src/provenance.cpp
   src/progress.cpp

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <tuple>
 
+#include "grantraj/byte_size.hpp"
 #include "grantraj/diffusion.hpp"
 #include "grantraj/error.hpp"
 #include "grantraj/io/document.hpp"
@@ -18,16 +19,11 @@ namespace grantraj::cli {
 namespace {
 
 size_t parse_bytes(const std::string& s) {
-  size_t pos = 0;
-  const double v = std::stod(s, &pos);
-  const std::string unit = s.substr(pos);
-  const double mult = unit.empty() || unit == "B" ? 1.0
-                      : unit == "K" || unit == "KiB" ? 1024.0
-                      : unit == "M" || unit == "MiB" ? 1048576.0
-                      : unit == "G" || unit == "GiB" ? 1073741824.0
-                                                      : -1.0;
-  if (mult < 0 || !(v > 0)) throw UsageError("--memory: expected a size like 512M or 2G, got '" + s + "'");
-  return static_cast<size_t>(v * mult);
+  try {
+    return parse_byte_size(s);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--memory: ") + e.what());
+  }
 }
 
 class MsdTensor final : public Tool {

@@ -5,8 +5,10 @@
 #include <charconv>
 #include <cstring>
 #include <random>
+#include <stdexcept>
 #include <string>
 
+#include "grantraj/byte_size.hpp"
 #include "grantraj/io/decimal.hpp"
 
 using grantraj::io::parse_decimal;
@@ -86,4 +88,16 @@ TEST(Decimal, RandomDigitStringsAgreeWithFromChars) {
     expect_like_from_chars(t);
     if (HasFailure()) return;
   }
+}
+
+// Memory budgets as typed (msd-tensor --memory, the benchmarks).
+TEST(ByteSize, UnitsAndRefusals) {
+  EXPECT_EQ(grantraj::parse_byte_size("512M"), size_t{512} << 20);
+  EXPECT_EQ(grantraj::parse_byte_size("2G"), size_t{2} << 30);
+  EXPECT_EQ(grantraj::parse_byte_size("1.5GiB"), size_t{3} << 29);
+  EXPECT_EQ(grantraj::parse_byte_size("64K"), size_t{64} << 10);
+  EXPECT_EQ(grantraj::parse_byte_size("1000"), size_t{1000});
+  EXPECT_EQ(grantraj::parse_byte_size("7B"), size_t{7});
+  for (const char* bad : {"", "M", "abc", "512X", "0", "-1G", "nanM", "1e30G", "512 M"})
+    EXPECT_THROW(grantraj::parse_byte_size(bad), std::invalid_argument) << "'" << bad << "'";
 }
