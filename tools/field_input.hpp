@@ -135,18 +135,25 @@ struct FieldRun {
       warn("only " + std::to_string(use.size()) + " frames for " + std::to_string(blocks) +
            " blocks: one frame per block");
   }
+  //! Loads each selected frame's grains in turn and calls f(k), k the frame's index.
+  template <class F>
+  void each_frame(const std::string& label, F&& f) {
+    Progress progress(label);
+    for (size_t i = 0; i < use.size(); ++i) {
+      in.load_grains(use[i]);
+      f(use[i]);
+      progress.update(static_cast<double>(i + 1) / static_cast<double>(use.size()), "frame " + std::to_string(use[i]));
+    }
+    progress.finish();
+  }
   //! Deposits every selected frame on the grid and hands the field to est.add.
   template <class Estimator>
   void accumulate(Estimator& est, int threads, const std::string& label) {
     VelocityField field(grid, assignment, threads);
-    Progress progress(label);
-    for (size_t i = 0; i < use.size(); ++i) {
-      in.load_grains(use[i]);
-      field.compute(in.reader().boxes()[use[i]], in.position(), in.fluctuation(), mass.data(), in.particles());
+    each_frame(label, [&](size_t k) {
+      field.compute(in.reader().boxes()[k], in.position(), in.fluctuation(), mass.data(), in.particles());
       est.add(field);
-      progress.update(static_cast<double>(i + 1) / static_cast<double>(use.size()), "frame " + std::to_string(use[i]));
-    }
-    progress.finish();
+    });
   }
 
   std::optional<std::array<size_t, 3>> given;

@@ -171,15 +171,9 @@ Example:
     fi::FieldRun run(io_, 1.0, opt_.blocks);  // the grid it also sizes is not used
     const PairCorrelationOptions po = pair_options(run);
     PairCorrelationEstimator est(po, run.use.size());
-    Progress progress("integral-length");
-    for (size_t i = 0; i < run.use.size(); ++i) {
-      const size_t k = run.use[i];
-      run.in.load_grains(k);
+    run.each_frame("integral-length", [&](size_t k) {
       est.add(run.in.reader().boxes()[k], run.in.position(), run.in.fluctuation(), run.in.particles());
-      progress.update(static_cast<double>(i + 1) / static_cast<double>(run.use.size()),
-                      "frame " + std::to_string(k));
-    }
-    progress.finish();
+    });
     write_pairs(run, est.result());
   }
   //! The defaults: dr = d/20, r_max = min(6 d, half the smallest width of any selected

@@ -423,8 +423,7 @@ void TrajectoryReader::read_frame(const std::string& field, size_t k, int32_t* o
   h5::read_slab(open_value(field), {k, 0, 0}, {1, n_, 3}, out);
 }
 void TrajectoryReader::read_particles(const std::string& field, size_t p0, size_t p1, double* out) const {
-  if (p1 <= p0 || frames_ == 0) return;
-  h5::read_slab(open_value(field), {0, p0, 0}, {frames_, p1 - p0, 3}, out);
+  read_particles(field, 0, frames_, 1, p0, p1, out);
 }
 void TrajectoryReader::read_particles(const std::string& field, size_t p0, size_t p1, int32_t* out) const {
   if (p1 <= p0 || frames_ == 0) return;
