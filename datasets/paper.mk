@@ -33,8 +33,7 @@ PAPER_DIR := paper
 # OUTPUT.time gets wall, user and system seconds and the peak RSS in kB (GNU time).
 define generate
 	mkdir -p $(dir $(2))
-	$(TIME) -f "%e %U %S %M" -o $(2).time \
-	  $(G) generate $(1) -q --threads $(THREADS) $(3) -o $(2) $$(test -e $(2).ckpt && echo --resume)
+	$(timed) $(G) generate $(1) -q --threads $(THREADS) $(3) -o $(2) $$(test -e $(2).ckpt && echo --resume)
 endef
 
 $(RUNS)/%/run.h5: scenes/%.toml | $(G)

@@ -26,7 +26,9 @@ $(TRADE_WORK)/%/run.h5: $(TRADE_SCENE) | $(G)
 .PHONY: tradeoff-runs
 tradeoff-runs: $(foreach v,$(TRADE_VARIANTS),$(TRADE_WORK)/$(v)/run.h5)
 
-# Every analysis below is timed (`timed`, paper.mk).
+# Every analysis below is timed (`timed`, paper.mk); the 100-step run of strain 5 has
+# room for two blocks only.
+trade_blocks = $(if $(filter fine%,$*),2,$(BLOCKS))
 TW := $(TRADE_WORK)
 # Frames of strain S at a frame every strain 0.01: the first S/0.01 + 1.
 TRADE_STRAINS := 5 10 20
@@ -38,7 +40,7 @@ $(TW)/%/u.h5: $(TW)/%/run.h5
 $(TW)/%/v.h5: $(TW)/%/u.h5
 	$(timed) $(G) vpdf -q $< -o $@
 $(TW)/%/msd.h5: $(TW)/%/v.h5
-	$(timed) $(G) msd-tensor -q --fit-strain $(FIT) --blocks $(if $(filter fine%,$*),2,$(BLOCKS)) $< -o $@
+	$(timed) $(G) msd-tensor -q --fit-strain $(FIT) --blocks $(trade_blocks) $< -o $@
 $(TW)/%/kt.h5: $(TW)/%/msd.h5
 	$(timed) $(G) ktcompare -q $< -o $@
 $(TW)/%/spectrum.h5: $(TW)/%/u.h5
@@ -54,13 +56,13 @@ $(TW)/ref/spectrum_S%.h5: $(TW)/ref/u.h5
 	$(timed) $(G) spectrum -q --frames $(call frames_of,$*) $< -o $@
 # unshear's quadrature against the exact integral recorded by the generator.
 $(TW)/%/msd_exact.h5: $(TW)/%/v.h5
-	$(timed) $(G) msd-tensor -q --field nonaffine_displacement_exact --fit-strain $(FIT) --blocks $(if $(filter fine%,$*),2,$(BLOCKS)) $< -o $@
+	$(timed) $(G) msd-tensor -q --field nonaffine_displacement_exact --fit-strain $(FIT) --blocks $(trade_blocks) $< -o $@
 # The exact displacement keeps the centre-of-mass drift; unshear removes it unless
 # --keep-drift: the quadrature is compared with the drift kept on both sides.
 $(TW)/%/u_keep.h5: $(TW)/%/run.h5
 	$(timed) $(G) unshear -q --keep-drift $< -o $@
 $(TW)/%/msd_keep.h5: $(TW)/%/u_keep.h5
-	$(timed) $(G) msd-tensor -q --fit-strain $(FIT) --blocks $(if $(filter fine%,$*),2,$(BLOCKS)) $< -o $@
+	$(timed) $(G) msd-tensor -q --fit-strain $(FIT) --blocks $(trade_blocks) $< -o $@
 # Frame intervals of 500, 2500 and 5000 steps from the 100-step run: the trajectory
 # itself thinned (through a LAMMPS dump, bit for bit), then unshear's quadrature on it;
 # and the exact displacement thinned.
@@ -70,9 +72,9 @@ $(TW)/fine_every%/run.h5: $(TW)/fine/run.h5
 $(TW)/fine/msd_exact_every%.h5: $(TW)/fine/v.h5
 	$(timed) $(G) msd-tensor -q --field nonaffine_displacement_exact --fit-strain $(FIT) --blocks 2 --every $* $< -o $@
 # float32 storage of positions and velocities (as a single-precision dump or XTC keeps them).
-$(TW)/L10_float32/run.h5: $(TW)/L10/run.h5 tradeoffs.py
+$(TW)/L10_float32/run.h5: $(TW)/L10/run.h5 float32_copy.py
 	mkdir -p $(dir $@)
-	$(PYTHON) tradeoffs.py float32 $< $@
+	$(PYTHON) float32_copy.py $< $@
 # The spectrum's grid and kernel, on the reference's first strain 20, every 10th frame.
 SPECTRUM_CHOICES := 0.25_cic 0.5_ngp 0.5_cic 0.5_tsc 1_cic
 $(TW)/ref/spectrum_cell%.h5: $(TW)/ref/u.h5

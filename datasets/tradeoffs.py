@@ -1,12 +1,10 @@
 """The speed-accuracy study of datasets/tradeoffs.mk: docs/tradeoffs.md and its plot.
 
 usage: /usr/bin/python3 tradeoffs.py report TRADE_WORK DOCS_DIR
-       /usr/bin/python3 tradeoffs.py float32 IN.h5 OUT.h5   (positions, velocities as float32)
 Every number in the report is read from TRADE_WORK: the analyses' documents and the
 GNU time records (FILE.time: wall, user, system s, peak RSS kB) beside them.
 """
 import os
-import shutil
 import sys
 
 import h5py
@@ -181,7 +179,7 @@ def report(tw, docs):
                  f"D_yy {pm(removed['Dyy'], removed['Dyy_err'])} against {pm(trap['Dyy'], trap['Dyy_err'])}.\n")
 
     lines.append("\n## Storage precision\n\nThe L = 10 run with positions and velocities stored as float32 "
-                 "(`tradeoffs.py float32`), against the same run in float64.\n\n")
+                 "(`datasets/float32_copy.py`), against the same run in float64.\n\n")
     lines.append(table(head, variant_rows([("L10", "float64"), ("L10_float32", "float32")])))
 
     lines.append("\n## Spectrum grid and kernel\n\nThe reference's first strain 20, every 10th frame "
@@ -252,25 +250,7 @@ def plot(cost, path):
     fig.savefig(path, dpi=130)
 
 
-def float32(src, dst):
-    """A copy of a trajectory with position and velocity values stored as float32."""
-    tmp = dst + ".tmp"
-    shutil.copyfile(src, tmp)
-    with h5py.File(tmp, "r+") as f:
-        for name in ("particles/all/position/value", "particles/all/velocity/value"):
-            old = f[name]
-            data, attrs, chunks = old[()].astype(np.float32), dict(old.attrs), old.chunks
-            del f[name]
-            new = f.create_dataset(name, data=data, chunks=chunks, maxshape=(None,) + data.shape[1:])
-            for k, v in attrs.items():
-                new.attrs[k] = v
-    os.replace(tmp, dst)
-
-
 if __name__ == "__main__":
-    if sys.argv[1] == "report":
-        report(sys.argv[2], sys.argv[3])
-    elif sys.argv[1] == "float32":
-        float32(sys.argv[2], sys.argv[3])
-    else:
-        sys.exit("usage: tradeoffs.py report TRADE_WORK DOCS_DIR | float32 IN.h5 OUT.h5")
+    if len(sys.argv) != 4 or sys.argv[1] != "report":
+        sys.exit("usage: tradeoffs.py report TRADE_WORK DOCS_DIR")
+    report(sys.argv[2], sys.argv[3])
