@@ -12,6 +12,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$root/out}
 bash "$root/cmake/install-deps.sh"
 bash "$root/cmake/build.sh" "$root/build"
+bash "$root/cmake/install-python.sh" "$root/build"
 G=$root/build/tools/grantraj
 mkdir -p "$out"
 cd "$out"

@@ -71,6 +71,13 @@ grantraj_python_test(python_h5md_readers test_h5md_readers.py "python;io")
 grantraj_python_test(python_msd_selection test_msd_selection.py "python;analysis")
 # GSD export (tools/export_gsd.py) read back with Debian's gsd module.
 grantraj_python_test(python_export_gsd test_export_gsd.py "python;io")
+# The Python module against the CLI on the same input (pytest; Debian's python3).
+if(TARGET grantraj_python)
+  add_test(NAME python_module COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
+    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
+  set_tests_properties(python_module PROPERTIES LABELS "python;analysis" ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>;GRANTRAJ=$<TARGET_FILE:grantraj_cli>;GRANTRAJ_SOURCE=${PROJECT_SOURCE_DIR}")
+endif()
 # Piped documents through a spool: each stage's memory stays far below the document's size.
 add_test(NAME cli_pipe_memory COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_pipe_memory.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_pipe_memory PROPERTIES LABELS "cli;carry")

@@ -4,5 +4,6 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/cmake/install-deps.sh"
 bash "$root/cmake/build.sh" "$root/build"
+bash "$root/cmake/install-python.sh" "$root/build"
 cd "$root/build"
 ctest --output-on-failure --parallel "$(nproc)" "$@"

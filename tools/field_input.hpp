@@ -43,16 +43,6 @@ inline std::array<size_t, 3> parse_grid(const std::string& s) {
   return {v[0], v[1], v[2]};
 }
 
-//! Cells of about `cell` along each cell axis (Lx, Ly, Lz of the first frame).
-inline std::array<size_t, 3> default_grid(const Box& box, double cell) {
-  std::array<size_t, 3> g{};
-  for (int i = 0; i < 3; ++i) {
-    const double len = box.is_restricted() ? box.edges(i, i) : box.edges.row(i).norm();
-    g[i] = static_cast<size_t>(std::max(1.0, std::round(len / cell)));
-  }
-  return g;
-}
-
 //! MemAvailable from /proc/meminfo, else the physical memory (bytes).
 inline double available_memory() {
   std::ifstream f("/proc/meminfo");
@@ -127,7 +117,7 @@ struct FieldRun {
     in.open_fluctuation();
     mass = in.masses();
     d = in.mean_diameter();
-    grid = given ? *given : default_grid(in.reader().boxes()[use[0]], o.cell > 0 ? o.cell : cell_in_d * d);
+    grid = given ? *given : grid_for_cell(in.reader().boxes()[use[0]], o.cell > 0 ? o.cell : cell_in_d * d);
     check_memory(grid, in.particles(), in.name());
     if (use.size() < 2)
       warn("one frame: the error bars are undefined (NaN)");

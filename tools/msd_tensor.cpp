@@ -1,8 +1,10 @@
 // grantraj msd-tensor: the non-affine MSD tensor over all time origins and the
 // self-diffusion tensor with block-averaged error bars.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <tuple>
 
 #include "grantraj/byte_size.hpp"
@@ -99,10 +101,12 @@ Example:
       time[k] = tr.time()[first + k * every];
       step[k] = tr.step()[first + k * every];
     }
-    const double dt = (time.back() - time.front()) / static_cast<double>(t - 1);
-    for (size_t k = 1; k < t; ++k)
-      if (std::abs((time[k] - time[k - 1]) - dt) > 1e-6 * std::abs(dt))
-        throw DataError("frames are not evenly spaced in time (frame " + std::to_string(k) + ")", in.name());
+    double dt = 0;
+    try {
+      dt = diffusion::frame_interval(time);
+    } catch (const DataError& e) {
+      throw DataError(e.what(), in.name());
+    }
     const ShearHistory& sh = tr.shear();
     // Lag strain is |rate| lag time: a box sheared the other way (erate < 0) is as sheared.
     const double rate = std::isfinite(sh.nominal_rate) ? std::abs(sh.nominal_rate) : 0.0;
@@ -120,26 +124,20 @@ Example:
     progress.finish();
 
     // Diffusive window.
-    const size_t half_block = r.block_frames / 2;
-    double lo_t = 0, hi_t = 0;
-    if (fit_time_.size() == 2) {
-      lo_t = fit_time_[0];
-      hi_t = fit_time_[1];
-    } else if (fit_strain_.size() == 2 || rate > 0) {
-      const double lo_s = fit_strain_.size() == 2 ? fit_strain_[0] : 1.0;
-      const double hi_s = fit_strain_.size() == 2 ? fit_strain_[1] : static_cast<double>(half_block) * dt * rate;
-      if (!(rate > 0)) throw UsageError("--fit-strain needs a sheared trajectory; use --fit-time");
-      lo_t = lo_s / rate;
-      hi_t = hi_s / rate;
-    } else {
-      throw UsageError("the trajectory is not sheared: give the diffusive window with --fit-time LO,HI");
+    if (fit_time_.empty() && !(rate > 0))
+      throw UsageError(fit_strain_.empty() ? "the trajectory is not sheared: give the diffusive window with --fit-time LO,HI"
+                                           : "--fit-strain needs a sheared trajectory; use --fit-time");
+    auto pair = [](const std::vector<double>& v) {
+      return v.size() == 2 ? std::optional(std::array<double, 2>{v[0], v[1]}) : std::nullopt;
+    };
+    const auto window = diffusion::window_time(pair(fit_time_), pair(fit_strain_), rate, r.block_frames, dt);
+    std::array<size_t, 2> fit_lags{};
+    try {
+      fit_lags = diffusion::window_lags(window, dt, r.block_frames, t);
+    } catch (const DataError& e) {
+      throw DataError(std::string(e.what()) + ": use a longer run, fewer --blocks, or --fit-strain/--fit-time", in.name());
     }
-    const size_t lo = static_cast<size_t>(std::ceil(lo_t / dt - 1e-9)), hi = static_cast<size_t>(std::floor(hi_t / dt + 1e-9));
-    if (lo < 1 || hi <= lo || hi >= half_block * 2 || hi >= t)
-      throw DataError("the diffusive window (lags " + std::to_string(lo) + ".." + std::to_string(hi) +
-                          " frames) does not fit in a block of " + std::to_string(r.block_frames) +
-                          " frames: use a longer run, fewer --blocks, or --fit-strain/--fit-time",
-                      in.name());
+    const size_t lo = fit_lags[0], hi = fit_lags[1];
     const diffusion::Fit fit = diffusion::fit(r, dt, lo, hi);
 
     auto out = derive_output(in, {"analysis/msd", "analysis/diffusion", "analysis/diffusion_by_diameter"});
@@ -149,7 +147,7 @@ Example:
     const auto lags = diffusion::lags(t, log_lags_);
     const size_t nl = lags.size();
     std::vector<int64_t> lag_step(nl), n_origins(nl);
-    std::vector<double> lag_time(nl), lag_strain(nl), value(nl * 9);
+    std::vector<double> lag_time(nl), lag_strain(nl);
     const double step_per_frame = static_cast<double>(step.back() - step.front()) / static_cast<double>(t - 1);
     for (size_t i = 0; i < nl; ++i) {
       const size_t m = lags[i];
@@ -157,10 +155,8 @@ Example:
       lag_time[i] = static_cast<double>(m) * dt;
       lag_strain[i] = lag_time[i] * rate;
       n_origins[i] = static_cast<int64_t>(t - m);
-      const Eigen::Matrix3d mt = diffusion::tensor(&r.full[m * 6]);
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) value[i * 9 + static_cast<size_t>(3 * a + b)] = mt(a, b);
     }
+    const std::vector<double> value = diffusion::tensors_at(r.full, lags);
     const auto alpha = diffusion::alpha(r.full, t, lags);
     h5::Handle g = h5::create_group(out.file(), "/analysis/msd");
     h5::write_attr(g, "method", std::string(direct_ ? "direct" : "fft"));

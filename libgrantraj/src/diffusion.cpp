@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
+
+#include "grantraj/error.hpp"
 
 namespace grantraj::diffusion {
 
@@ -52,6 +55,46 @@ std::vector<double> alpha(const std::vector<double>& msd6, size_t frames, const 
       if (a > 0 && b > 0)
         out[i * 3 + d] = std::log(b / a) / std::log(static_cast<double>(hi) / static_cast<double>(lo));
     }
+  }
+  return out;
+}
+
+double frame_interval(const std::vector<double>& time) {
+  const size_t t = time.size();
+  if (t < 2) throw DataError("need at least 2 frames for a frame interval, found " + std::to_string(t));
+  const double dt = (time.back() - time.front()) / static_cast<double>(t - 1);
+  for (size_t k = 1; k < t; ++k)
+    if (std::abs((time[k] - time[k - 1]) - dt) > 1e-6 * std::abs(dt))
+      throw DataError("frames are not evenly spaced in time (frame " + std::to_string(k) + ")");
+  return dt;
+}
+
+std::array<double, 2> window_time(const std::optional<std::array<double, 2>>& time,
+                                  const std::optional<std::array<double, 2>>& strain, double rate,
+                                  size_t block_frames, double dt) {
+  if (time) return *time;
+  const double r = std::abs(rate);
+  if (!(r > 0)) throw std::invalid_argument("an unsheared run (rate 0) needs the diffusive window in lag time");
+  if (strain) return {(*strain)[0] / r, (*strain)[1] / r};
+  return {1.0 / r, static_cast<double>(block_frames / 2) * dt};
+}
+
+std::array<size_t, 2> window_lags(const std::array<double, 2>& lag_time, double dt, size_t block_frames,
+                                  size_t frames) {
+  const size_t lo = static_cast<size_t>(std::ceil(lag_time[0] / dt - 1e-9));
+  const size_t hi = static_cast<size_t>(std::floor(lag_time[1] / dt + 1e-9));
+  if (lo < 1 || hi <= lo || hi >= (block_frames / 2) * 2 || hi >= frames)
+    throw DataError("the diffusive window (lags " + std::to_string(lo) + ".." + std::to_string(hi) +
+                    " frames) does not fit in a block of " + std::to_string(block_frames) + " frames");
+  return {lo, hi};
+}
+
+std::vector<double> tensors_at(const std::vector<double>& msd6, const std::vector<size_t>& lags) {
+  std::vector<double> out(lags.size() * 9);
+  for (size_t i = 0; i < lags.size(); ++i) {
+    const Eigen::Matrix3d m = tensor(&msd6[lags[i] * 6]);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) out[i * 9 + static_cast<size_t>(3 * a + b)] = m(a, b);
   }
   return out;
 }

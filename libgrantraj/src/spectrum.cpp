@@ -80,6 +80,15 @@ Assignment parse_assignment(const std::string& name) {
   throw std::invalid_argument("assignment must be ngp, cic or tsc, not '" + name + "'");
 }
 
+std::array<size_t, 3> grid_for_cell(const Box& box, double cell) {
+  std::array<size_t, 3> g{};
+  for (int i = 0; i < 3; ++i) {
+    const double len = box.is_restricted() ? box.edges(i, i) : box.edges.row(i).norm();
+    g[static_cast<size_t>(i)] = static_cast<size_t>(std::max(1.0, std::round(len / cell)));
+  }
+  return g;
+}
+
 double velocity_field_bytes(const std::array<size_t, 3>& g) {
   const double cells = static_cast<double>(g[0]) * static_cast<double>(g[1]) * static_cast<double>(g[2]);
   const double half =

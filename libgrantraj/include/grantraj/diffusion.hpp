@@ -6,6 +6,8 @@
 // ballistic-to-diffusive crossover are.
 #pragma once
 #include <Eigen/Dense>
+#include <array>
+#include <optional>
 #include <vector>
 
 #include "grantraj/msd.hpp"
@@ -36,6 +38,25 @@ struct Fit {
   double anisotropy = 0, anisotropy_error = std::nan("");
   size_t blocks = 0;
 };
+
+//! The frame interval of evenly spaced times (at least 2): (t_last - t_first)/(T - 1).
+//! DataError naming the first uneven interval (more than 1e-6 relative off).
+double frame_interval(const std::vector<double>& time);
+
+//! The diffusive window in lag time: `time` if given; else `strain` over |rate|; else lag
+//! strain 1 (the paper's crossover) to half a block. Without `time` the rate must not be
+//! 0 (std::invalid_argument).
+std::array<double, 2> window_time(const std::optional<std::array<double, 2>>& time,
+                                  const std::optional<std::array<double, 2>>& strain, double rate,
+                                  size_t block_frames, double frame_interval);
+
+//! A window in lag time [lo, hi] as lags in frames, lo rounded up and hi down. DataError
+//! when it does not fit in a block (lo < 1, hi <= lo, or hi beyond the block or run).
+std::array<size_t, 2> window_lags(const std::array<double, 2>& lag_time, double frame_interval,
+                                  size_t block_frames, size_t frames);
+
+//! The [T][6] sums at `lags` as symmetric [L][3][3] tensors, row-major.
+std::vector<double> tensors_at(const std::vector<double>& msd6, const std::vector<size_t>& lags);
 
 //! Least-squares slope/2 of each component against lag time over lags [lo, hi]; the
 //! errors come from the same fit in each block (hi must be < block length).

@@ -63,6 +63,10 @@ struct FieldOptions {
   bool subtract_shot_noise = true;  //!< remove the self term S_a (white)
 };
 
+//! Grid nodes for cells of about `cell` (length) along each cell axis: round(L_i / cell),
+//! at least 1, L_i the edge length (Lx, Ly, Lz of a restricted cell).
+std::array<size_t, 3> grid_for_cell(const Box& box, double cell);
+
 //! Bytes a VelocityField of this grid allocates (grids, transforms, FFTW's plan), as a
 //! double so absurd grids do not overflow; compare it with the memory available.
 double velocity_field_bytes(const std::array<size_t, 3>& grid);

@@ -1,0 +1,125 @@
+// numpy arrays in and out of the module. Inputs are read in place: a C-contiguous array
+// of exactly the dtype wanted, else ValueError (nothing is converted or copied silently).
+// Results are read-only views onto the compute object that owns them.
+#pragma once
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <initializer_list>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace grantraj::python {
+
+namespace py = pybind11;
+
+//! ValueError unless `ok`.
+void require(bool ok, const std::string& message);
+//! "(3, any, 3)"
+std::string shape_text(const std::vector<py::ssize_t>& shape);
+//! Clears NPY_ARRAY_WRITEABLE.
+py::array read_only(py::array a);
+
+template <class T>
+const char* dtype_name() {
+  if constexpr (std::is_same_v<T, double>) return "float64";
+  if constexpr (std::is_same_v<T, int32_t>) return "int32";
+  if constexpr (std::is_same_v<T, int64_t>) return "int64";
+  return "?";
+}
+
+//! A checked input: its data and shape.
+template <class T>
+struct In {
+  const T* data = nullptr;
+  std::vector<py::ssize_t> shape;
+  size_t dim(size_t i) const { return static_cast<size_t>(shape[i]); }
+  size_t size() const {
+    size_t n = 1;
+    for (py::ssize_t s : shape) n *= static_cast<size_t>(s);
+    return n;
+  }
+};
+
+//! `shape` entries of -1 match any extent; `finite` refuses NaN and infinities, naming
+//! the first such element.
+template <class T>
+In<T> input(const py::handle& obj, const char* name, std::initializer_list<py::ssize_t> shape, bool finite = true) {
+  const std::vector<py::ssize_t> want(shape);
+  const std::string fix = std::string("; pass np.ascontiguousarray(") + name + ", dtype=np." + dtype_name<T>() + ")";
+  require(py::isinstance<py::array>(obj), std::string(name) + ": expected a numpy array of " + dtype_name<T>() +
+                                              " with shape " + shape_text(want) + fix);
+  const auto a = py::reinterpret_borrow<py::array>(obj);
+  require(a.dtype().is(py::dtype::of<T>()),
+          std::string(name) + ": expected dtype " + dtype_name<T>() + ", got " + std::string(py::str(a.dtype())) + fix);
+  std::vector<py::ssize_t> got(a.shape(), a.shape() + a.ndim());
+  bool match = got.size() == want.size();
+  for (size_t i = 0; match && i < want.size(); ++i) match = want[i] < 0 || want[i] == got[i];
+  require(match, std::string(name) + ": expected shape " + shape_text(want) + ", got " + shape_text(got));
+  require((a.flags() & py::array::c_style) != 0,
+          std::string(name) + ": the array is not C-contiguous (a slice or a transpose?)" + fix);
+  In<T> in{static_cast<const T*>(a.data()), got};
+  if constexpr (std::is_floating_point_v<T>) {
+    if (finite) {
+      const size_t n = in.size();
+      for (size_t i = 0; i < n; ++i)
+        if (!std::isfinite(in.data[i])) {
+          std::ostringstream os;
+          os << name << ": element " << i << " (flat index) is " << in.data[i] << ", not a finite number";
+          throw py::value_error(os.str());
+        }
+    }
+  }
+  return in;
+}
+
+//! As input(), None giving an empty In (data == nullptr).
+template <class T>
+In<T> optional_input(const py::handle& obj, const char* name, std::initializer_list<py::ssize_t> shape,
+                     bool finite = true) {
+  if (obj.is_none()) return {};
+  return input<T>(obj, name, shape, finite);
+}
+
+//! A read-only array over `data` (a vector or std::array), kept alive by `owner`.
+template <class Container>
+py::array view(const Container& data, std::vector<py::ssize_t> shape, const py::handle& owner) {
+  using T = typename Container::value_type;
+  return read_only(py::array(py::dtype::of<T>(), std::move(shape), {}, data.data(), owner));
+}
+
+//! A new read-only array holding a copy of `data`.
+template <class Container>
+py::array copy(const Container& data, std::vector<py::ssize_t> shape) {
+  using T = typename Container::value_type;
+  return read_only(py::array(py::dtype::of<T>(), std::move(shape), {}, data.data()));
+}
+
+//! A member `void compute(args...)` bound as a method that returns self (for chaining:
+//! `grantraj.MSD().compute(u, dt=0.1).D`).
+template <class C, class... A>
+auto returns_self(void (C::*f)(A...)) {
+  return [f](py::object self, A... a) {
+    (self.cast<C&>().*f)(std::forward<A>(a)...);
+    return self;
+  };
+}
+
+//! Sets OpenMP's thread count for the calling thread while alive (0 keeps the default).
+class Threads {
+ public:
+  explicit Threads(int threads);
+  ~Threads();
+  Threads(const Threads&) = delete;
+  Threads& operator=(const Threads&) = delete;
+
+ private:
+  int previous_ = 0;
+};
+
+}  // namespace grantraj::python

@@ -1,0 +1,172 @@
+// MSD: the MSD tensor over all time origins, D_ij with block errors and alpha(lag), as
+// `grantraj msd-tensor` computes them.
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <optional>
+
+#include "arrays.hpp"
+#include "bindings.hpp"
+#include "grantraj/byte_size.hpp"
+#include "grantraj/diffusion.hpp"
+#include "grantraj/msd.hpp"
+
+namespace grantraj::python {
+
+namespace {
+
+using Window = std::optional<std::array<double, 2>>;
+
+struct MsdCompute {
+  msd::Options opt;
+  // Results.
+  size_t frames = 0, particles = 0;
+  double dt = 0, rate = 0;
+  std::vector<int64_t> lag;
+  std::vector<double> lag_time, lag_strain, value, alpha, fit_time, fit_strain, block_value;
+  std::vector<int64_t> n_origins;
+  size_t block_frames = 0;
+  diffusion::Fit fit;
+
+  MsdCompute(size_t blocks, const std::string& method, const py::object& memory, int threads) {
+    require(blocks >= 2 && blocks <= 1000, "blocks must be in 2..1000");
+    require(method == "fft" || method == "direct", "method must be 'fft' or 'direct', got '" + method + "'");
+    opt.blocks = blocks;
+    opt.direct = method == "direct";
+    opt.threads = threads;
+    require(threads >= 0, "threads must be >= 0 (0 = all cores)");
+    if (py::isinstance<py::str>(memory)) {
+      try {
+        opt.memory_bytes = parse_byte_size(memory.cast<std::string>());
+      } catch (const std::invalid_argument& e) {
+        throw py::value_error(std::string("memory: ") + e.what());
+      }
+    } else {
+      opt.memory_bytes = memory.cast<size_t>();
+    }
+  }
+
+  void compute(const py::handle& u_in, std::optional<double> dt_in, const py::handle& time_in, double shear_rate,
+               Window fit_strain_in, Window fit_time_in, size_t log_lags) {
+    const auto u = input<double>(u_in, "u", {-1, -1, 3});
+    const size_t t = u.dim(0), n = u.dim(1);
+    const auto time = optional_input<double>(time_in, "time", {static_cast<py::ssize_t>(t)});
+    require(dt_in.has_value() != (time.data != nullptr), "give exactly one of dt (the frame interval) and time ([T])");
+    require(t >= 4, "need at least 4 frames, got " + std::to_string(t));
+    require(std::isfinite(shear_rate), "shear_rate must be finite");
+    dt = dt_in ? *dt_in : diffusion::frame_interval(std::vector<double>(time.data, time.data + t));
+    require(dt > 0 && std::isfinite(dt), "the frame interval must be positive");
+    rate = std::abs(shear_rate);
+    frames = t;
+    particles = n;
+    msd::Result r;
+    {
+      py::gil_scoped_release release;
+      auto read = [&](size_t p0, size_t p1, double* out) {
+        const size_t w = (p1 - p0) * 3;
+        for (size_t k = 0; k < t; ++k) std::memcpy(out + k * w, u.data + (k * n + p0) * 3, w * sizeof(double));
+      };
+      r = msd::compute(t, n, read, opt);
+    }
+    const auto window = diffusion::window_time(fit_time_in, fit_strain_in, rate, r.block_frames, dt);
+    const auto [lo, hi] = diffusion::window_lags(window, dt, r.block_frames, t);
+    fit = diffusion::fit(r, dt, lo, hi);
+    fit_time = {static_cast<double>(lo) * dt, static_cast<double>(hi) * dt};
+    fit_strain = {fit_time[0] * rate, fit_time[1] * rate};
+    const auto lags = diffusion::lags(t, log_lags);
+    lag.assign(lags.begin(), lags.end());
+    lag_time.resize(lags.size());
+    lag_strain.resize(lags.size());
+    n_origins.resize(lags.size());
+    for (size_t i = 0; i < lags.size(); ++i) {
+      lag_time[i] = static_cast<double>(lags[i]) * dt;
+      lag_strain[i] = lag_time[i] * rate;
+      n_origins[i] = static_cast<int64_t>(t - lags[i]);
+    }
+    value = diffusion::tensors_at(r.full, lags);
+    alpha = diffusion::alpha(r.full, t, lags);
+    block_frames = r.block_frames;
+    block_value.clear();
+    std::vector<size_t> all(block_frames);
+    for (size_t m = 0; m < block_frames; ++m) all[m] = m;
+    for (const auto& b : r.blocks) {
+      const auto v = diffusion::tensors_at(b, all);
+      block_value.insert(block_value.end(), v.begin(), v.end());
+    }
+  }
+};
+
+std::vector<double> flat(const Eigen::Matrix3d& m) {
+  std::vector<double> v(9);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) v[static_cast<size_t>(3 * a + b)] = m(a, b);
+  return v;
+}
+
+}  // namespace
+
+void bind_msd(py::module_& m) {
+  using M = MsdCompute;
+  auto L = [](const M& c) { return static_cast<py::ssize_t>(c.lag.size()); };
+  auto self_of = [](py::object& self) -> const M& { return self.cast<const M&>(); };
+  py::class_<M>(m, "MSD", R"(The MSD tensor over all time origins and the self-diffusion tensor.
+
+MSD(blocks=8, method='fft', memory='512M', threads=0)
+compute(u, dt=None, time=None, shear_rate=0.0, fit_strain=None, fit_time=None, log_lags=0)
+  u [T][N][3] non-affine displacements (Unshear.displacement), frames evenly spaced:
+  the frame interval dt, or time [T] (checked to be even, as msd-tensor does).
+  M_ij(lag) = <(u_i(t+lag) - u_i(t)) (u_j(t+lag) - u_j(t))> over all origins and grains,
+  by FFT in double precision ('direct': the O(T^2) sum). D_ij = slope of M_ij against
+  lag time / 2 over the diffusive window: fit_time (LO, HI), or fit_strain (LO, HI)
+  over |shear_rate|, or lag strain 1 to half a block. Errors: the run is cut into
+  `blocks` time blocks and D fitted in each, error = std/sqrt(blocks)
+  (docs/physics.md d, e). log_lags = K keeps about K log-spaced lags in the outputs.)")
+      .def(py::init<size_t, const std::string&, const py::object&, int>(), py::arg("blocks") = 8,
+           py::arg("method") = "fft", py::arg("memory") = "512M", py::arg("threads") = 0)
+      .def("compute", returns_self(&M::compute), py::arg("u"), py::arg("dt") = py::none(),
+           py::arg("time") = py::none(), py::arg("shear_rate") = 0.0, py::arg("fit_strain") = py::none(),
+           py::arg("fit_time") = py::none(), py::arg("log_lags") = 0, "computes; returns self")
+      .def_property_readonly("lag", [=](py::object self) { return view(self_of(self).lag, {L(self_of(self))}, self); },
+                             "[L] lags in frames")
+      .def_property_readonly("lag_time", [=](py::object self) { return view(self_of(self).lag_time, {L(self_of(self))}, self); },
+                             "[L] lag time (time)")
+      .def_property_readonly("lag_strain", [=](py::object self) { return view(self_of(self).lag_strain, {L(self_of(self))}, self); },
+                             "[L] lag strain |rate| lag time (1)")
+      .def_property_readonly("n_origins", [=](py::object self) { return view(self_of(self).n_origins, {L(self_of(self))}, self); },
+                             "[L] time origins averaged over")
+      .def_property_readonly("msd", [=](py::object self) { return view(self_of(self).value, {L(self_of(self)), 3, 3}, self); },
+                             "[L][3][3] the MSD tensor (length^2)")
+      .def_property_readonly("alpha", [=](py::object self) { return view(self_of(self).alpha, {L(self_of(self)), 3}, self); },
+                             "[L][3] local exponent d ln M_ii / d ln lag (NaN where undefined)")
+      .def_property_readonly("block_msd", [=](py::object self) {
+        const M& c = self_of(self);
+        const auto bf = static_cast<py::ssize_t>(c.block_frames);
+        return view(c.block_value, {bf > 0 ? static_cast<py::ssize_t>(c.block_value.size()) / (9 * bf) : 0, bf, 3, 3}, self);
+      }, "[B][T/B][3][3] the MSD tensor of each time block (length^2)")
+      .def_property_readonly("D", [](const M& c) { return copy(flat(c.fit.D), {3, 3}); },
+                             "[3][3] self-diffusion tensor (length^2/time)")
+      .def_property_readonly("D_error", [](const M& c) { return copy(flat(c.fit.D_error), {3, 3}); },
+                             "[3][3] block error of D (length^2/time)")
+      .def_property_readonly("eigenvalues", [](const M& c) {
+        return copy(std::vector<double>(c.fit.eigenvalues.data(), c.fit.eigenvalues.data() + 3), {3});
+      }, "[3] eigenvalues of D, descending (length^2/time)")
+      .def_property_readonly("eigenvalues_error", [](const M& c) {
+        return copy(std::vector<double>(c.fit.eigenvalues_error.data(), c.fit.eigenvalues_error.data() + 3), {3});
+      }, "[3] their block errors")
+      .def_property_readonly("eigenvectors", [](const M& c) { return copy(flat(c.fit.eigenvectors), {3, 3}); },
+                             "[3][3] eigenvectors as columns, matching eigenvalues")
+      .def_property_readonly("anisotropy", [](const M& c) { return c.fit.anisotropy; }, "anisotropy of D (1)")
+      .def_property_readonly("anisotropy_error", [](const M& c) { return c.fit.anisotropy_error; })
+      .def_property_readonly("fit_lags", [](const M& c) { return std::make_pair(c.fit.lag_lo, c.fit.lag_hi); },
+                             "(lo, hi) the window in frames, inclusive")
+      .def_property_readonly("fit_time", [=](py::object self) { return view(self_of(self).fit_time, {2}, self); },
+                             "[2] the window in lag time")
+      .def_property_readonly("fit_strain", [=](py::object self) { return view(self_of(self).fit_strain, {2}, self); },
+                             "[2] the window in lag strain")
+      .def_readonly("frame_interval", &M::dt, "dt (time)")
+      .def_property_readonly("blocks", [](const M& c) { return c.fit.blocks; }, "time blocks the errors came from");
+}
+
+}  // namespace grantraj::python

@@ -1,0 +1,67 @@
+// The Python module `grantraj`: libgrantraj's analyses on numpy arrays (docs/python.md).
+#include <pybind11/pybind11.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "bindings.hpp"
+#include "grantraj/error.hpp"
+#include "grantraj/hdf5/h5.hpp"
+#include "grantraj/version.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+// grantraj.DataError(ValueError), with the library's `what` and `where` as attributes.
+PyObject* data_error_type = nullptr;
+
+void raise_data_error(const grantraj::DataError& e) {
+  const std::string message = e.where().empty() ? e.what() : std::string(e.what()) + ": " + e.where();
+  py::object err = py::reinterpret_borrow<py::object>(data_error_type)(message);
+  err.attr("what") = std::string(e.what());
+  err.attr("where") = e.where();
+  PyErr_SetObject(data_error_type, err.ptr());
+}
+
+}  // namespace
+
+PYBIND11_MODULE(grantraj, m) {
+  m.doc() = R"(grantraj: self-diffusion and velocity statistics of sheared granular flows.
+
+The analyses of the `grantraj` command-line tools on numpy arrays, computed by the same
+library code (so the numbers are the CLI's): documents (Document, Trajectory), Unshear,
+MSD, VelocityStats, kinetic theory (g0, kt_diffusivity, KineticTheory), Spectrum,
+IntegralLength and Steinhardt. Arrays in are numpy arrays of float64 (image flags
+int32), C-contiguous, never copied or converted; arrays out are read-only views.
+Units are those of the inputs: reduced units d (length), tau (time), m (mass) for
+grantraj's generator. Errors in the data raise grantraj.DataError (a ValueError) with
+`.what` and `.where`; a bad array or argument raises ValueError.
+See docs/python.md.)";
+  m.attr("__version__") = grantraj::kVersion;
+  m.attr("revision") = grantraj::kGitRevision;
+  grantraj::h5::silence_library_errors();
+
+  data_error_type = PyErr_NewExceptionWithDoc("grantraj.DataError",
+                                              "The data or a file is wrong; .what says what, .where where "
+                                              "(file, dataset, frame).",
+                                              PyExc_ValueError, nullptr);
+  m.attr("DataError") = py::handle(data_error_type);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const grantraj::DataError& e) {
+      raise_data_error(e);
+    } catch (const grantraj::UsageError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  grantraj::python::bind_document(m);
+  grantraj::python::bind_unshear(m);
+  grantraj::python::bind_msd(m);
+  grantraj::python::bind_velocity(m);
+  grantraj::python::bind_kinetic_theory(m);
+  grantraj::python::bind_field(m);
+  grantraj::python::bind_steinhardt(m);
+}
