@@ -14,6 +14,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 
 import h5py
 import numpy as np
@@ -220,6 +221,23 @@ def test_results_are_read_only_views():
     del m
     gc.collect()
     assert same(view, kept)  # the view keeps its owner alive
+
+
+def test_gil_is_released_while_computing():
+    # The direct O(T^2) MSD of 600 frames takes ~0.1 s; a thread holding the GIL that long
+    # would stop this loop until it ended.
+    import threading
+    u = np.cumsum(np.random.default_rng(3).normal(size=(600, 60, 3)), axis=0)
+    done = []
+    worker = threading.Thread(target=lambda: done.append(
+        grantraj.MSD(blocks=2, method="direct", threads=1).compute(u, dt=1.0, fit_time=(2, 20))))
+    spins = 0
+    worker.start()
+    while worker.is_alive():
+        spins += 1
+        time.sleep(0.001)
+    worker.join()
+    assert done and spins >= 10, f"{spins} turns of the main thread while the MSD ran"
 
 
 GOOD = np.zeros((8, 4, 3))
