@@ -28,7 +28,6 @@ import numpy as np
 
 import grantraj
 
-warnings.simplefilter("ignore")  # MDAnalysis 2.4's DeprecationWarnings on Python 3.11
 
 
 def brownian(frames, atoms, seed=1):
@@ -58,6 +57,7 @@ def numpy_fft_msd(u):
 
 
 def mdanalysis_msd(u):
+    warnings.showwarning = lambda *args, **kw: None  # 2.4 resets the filters on import (xdrlib)
     import MDAnalysis as mda
     from MDAnalysis.analysis.msd import EinsteinMSD
     from MDAnalysis.coordinates.memory import MemoryReader

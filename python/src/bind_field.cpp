@@ -68,68 +68,52 @@ FieldOptions field_options(const std::string& assignment, bool deconvolve, bool 
   return f;
 }
 
-void check_grid(const Grid& g) {
-  require(!g || ((*g)[0] > 0 && (*g)[1] > 0 && (*g)[2] > 0), "grid: three positive node counts");
+//! One compute object of either tool: deposits every frame and hands it to Estimator.
+template <class Estimator, class Options, class Result>
+struct FieldCompute {
+  Options opt;
+  Grid given;
+  double cell = 0;
+  int threads = 0;
+  std::array<size_t, 3> grid{};
+  Result r;
+
+  FieldCompute(Grid g, double c, size_t blocks, int th, const FieldOptions& field)
+      : given(g), cell(c), threads(th) {
+    require(!g || ((*g)[0] > 0 && (*g)[1] > 0 && (*g)[2] > 0), "grid: three positive node counts");
+    require(blocks >= 2, "blocks must be >= 2");
+    require(threads >= 0, "threads must be >= 0 (0 = all cores)");
+    opt.field = field;
+    opt.blocks = blocks;
+  }
+  void compute(const py::handle& e, const py::handle& o, const py::handle& p, const py::handle& v,
+               const py::handle& m) {
+    const FieldFrames f(e, o, p, v, m);
+    grid = f.grid(given, cell);
+    Estimator est(opt, f.t);
+    f.accumulate(grid, opt.field.assignment, threads, est);
+    r = est.result();
+  }
+};
+
+using SpectrumCompute = FieldCompute<SpectrumEstimator, SpectrumOptions, SpectrumResult>;
+using LengthCompute = FieldCompute<CorrelationEstimator, CorrelationOptions, IntegralLengthResult>;
+
+SpectrumCompute make_spectrum(Grid g, double cell, const std::string& assignment, bool deconvolve, bool subtract,
+                              const std::string& shells, double dk, size_t blocks, double k_trusted, int threads) {
+  SpectrumCompute s(g, cell, blocks, threads, field_options(assignment, deconvolve, subtract));
+  require(shells == "sum" || shells == "mode-mean", "shells must be 'sum' or 'mode-mean'");
+  require(dk >= 0 && std::isfinite(dk), "dk must be >= 0 (0: 2 pi / the longest edge)");
+  s.opt.shells = shells == "mode-mean" ? ShellNorm::mode_mean : ShellNorm::sum;
+  s.opt.dk = dk;
+  s.opt.k_trusted = k_trusted;
+  return s;
 }
 
-struct SpectrumCompute {
-  SpectrumOptions opt;
-  Grid given;
-  double cell;
-  int threads;
-  std::array<size_t, 3> grid{};
-  SpectrumResult r;
-
-  SpectrumCompute(Grid g, double c, const std::string& assignment, bool deconvolve, bool subtract,
-                  const std::string& shells, double dk, size_t blocks, double k_trusted, int th)
-      : given(g), cell(c), threads(th) {
-    check_grid(g);
-    require(shells == "sum" || shells == "mode-mean", "shells must be 'sum' or 'mode-mean'");
-    require(blocks >= 2, "blocks must be >= 2");
-    require(dk >= 0 && std::isfinite(dk), "dk must be >= 0 (0: 2 pi / the longest edge)");
-    require(threads >= 0, "threads must be >= 0");
-    opt.field = field_options(assignment, deconvolve, subtract);
-    opt.shells = shells == "mode-mean" ? ShellNorm::mode_mean : ShellNorm::sum;
-    opt.dk = dk;
-    opt.blocks = blocks;
-    opt.k_trusted = k_trusted;
-  }
-  void compute(const py::handle& e, const py::handle& o, const py::handle& p, const py::handle& v,
-               const py::handle& m) {
-    const FieldFrames f(e, o, p, v, m);
-    grid = f.grid(given, cell);
-    SpectrumEstimator est(opt, f.t);
-    f.accumulate(grid, opt.field.assignment, threads, est);
-    r = est.result();
-  }
-};
-
-struct LengthCompute {
-  CorrelationOptions opt;
-  Grid given;
-  double cell;
-  int threads;
-  std::array<size_t, 3> grid{};
-  IntegralLengthResult r;
-
-  LengthCompute(Grid g, double c, const std::string& assignment, bool deconvolve, bool subtract, size_t blocks,
-                int th)
-      : given(g), cell(c), threads(th) {
-    check_grid(g);
-    require(blocks >= 2, "blocks must be >= 2");
-    require(threads >= 0, "threads must be >= 0");
-    opt.field = field_options(assignment, deconvolve, subtract);
-    opt.blocks = blocks;
-  }
-  void compute(const py::handle& e, const py::handle& o, const py::handle& p, const py::handle& v,
-               const py::handle& m) {
-    const FieldFrames f(e, o, p, v, m);
-    grid = f.grid(given, cell);
-    CorrelationEstimator est(opt, f.t);
-    f.accumulate(grid, opt.field.assignment, threads, est);
-    r = est.result();
-  }
-};
+LengthCompute make_length(Grid g, double cell, const std::string& assignment, bool deconvolve, bool subtract,
+                          size_t blocks, int threads) {
+  return LengthCompute(g, cell, blocks, threads, field_options(assignment, deconvolve, subtract));
+}
 
 const char* kFrames = R"(compute(edges, origin, position, dv, mass=None)
   edges [T][3][3] cell edge rows, origin [T][3], position [T][N][3] (wrapped or not),
@@ -155,7 +139,7 @@ Spectrum(grid=None, cell=0.5, assignment='cic', deconvolve=True,
   k = 2 pi H^-T m; E(k_n) = sum over the shell of (1/2) mbar P(m) / dk, in energy per
   grain per unit k (docs/physics.md f). The CLI's defaults: cell = d/2, k_trusted = pi/d.)")
                              .c_str())
-      .def(py::init<Grid, double, const std::string&, bool, bool, const std::string&, double, size_t, double, int>(),
+      .def(py::init(&make_spectrum),
            py::arg("grid") = py::none(), py::arg("cell") = 0.5, py::arg("assignment") = "cic",
            py::arg("deconvolve") = true, py::arg("subtract_shot_noise") = true, py::arg("shells") = "sum",
            py::arg("dk") = 0.0, py::arg("blocks") = 10,
@@ -205,7 +189,7 @@ IntegralLength(grid=None, cell=1.0, assignment='cic', deconvolve=False,
   its first zero; isotropic (3 pi/4) int E/k / int E (docs/physics.md f). The CLI's
   default cell is d (the mean diameter).)")
                                           .c_str())
-      .def(py::init<Grid, double, const std::string&, bool, bool, size_t, int>(), py::arg("grid") = py::none(),
+      .def(py::init(&make_length), py::arg("grid") = py::none(),
            py::arg("cell") = 1.0, py::arg("assignment") = "cic", py::arg("deconvolve") = false,
            py::arg("subtract_shot_noise") = false, py::arg("blocks") = 10, py::arg("threads") = 0)
       .def("compute", returns_self(&L::compute), py::arg("edges"), py::arg("origin"), py::arg("position"),
