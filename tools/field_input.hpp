@@ -138,7 +138,7 @@ struct FieldRun {
   }
   //! Deposits every selected frame on the grid and hands the field to est.add.
   template <class Estimator>
-  void accumulate(Estimator& est, int threads, const std::string& label) {
+  void add_frames(Estimator& est, int threads, const std::string& label) {
     VelocityField field(grid, assignment, threads);
     each_frame(label, [&](size_t k) {
       field.compute(in.reader().boxes()[k], in.position(), in.fluctuation(), mass.data(), in.particles());

@@ -120,7 +120,7 @@ Example:
     fi::FieldRun run(io_, 1.0, opt_.blocks);
     opt_.field.assignment = run.assignment;
     CorrelationEstimator est(opt_, run.use.size());
-    run.accumulate(est, common_.threads, "integral-length");
+    run.add_frames(est, common_.threads, "integral-length");
     write(run, est.result());
   }
 

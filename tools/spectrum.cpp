@@ -89,7 +89,7 @@ Example:
     opt_.field.assignment = run.assignment;
     opt_.k_trusted = std::numbers::pi / d;
     SpectrumEstimator est(opt_, run.use.size());
-    run.accumulate(est, common_.threads, "spectrum");
+    run.add_frames(est, common_.threads, "spectrum");
     const SpectrumResult r = est.result();
     if (!r.E.empty() && !(r.E[0] > 0))
       warn("E(k = 2 pi/L) = " + std::to_string(r.E[0]) +

@@ -89,7 +89,7 @@ Example:
     Progress progress("unshear");
     for (size_t k = 0; k < t; ++k) {
       const Frame f = tr.frame(k);
-      un.add_frame(f, sh.strain[k], u);
+      un.add(f, sh.strain[k], u);
       u_out.append(u.data());
       if (have_v) {
         const double rate = in.shear_rate(k);

@@ -88,18 +88,18 @@ Example:
     VelocityMoments moments(blocks_);
     for (size_t i = 0; i < use.size(); ++i) {
       in.load_fluctuation(use[i]);
-      moments.accumulate(in.fluctuation(), n);
+      moments.add(in.fluctuation(), n);
       progress.update(static_cast<double>(i + 1) / total, "moments, frame " + std::to_string(use[i]));
     }
-    const VelocityMomentsResult mr = moments.reduce();
+    const VelocityMomentsResult mr = moments.result();
     VelocityDistribution dist(mr, opt_);
     for (size_t i = 0; i < use.size(); ++i) {
       in.load_fluctuation(use[i]);
-      dist.accumulate(in.fluctuation(), n);
+      dist.add(in.fluctuation(), n);
       progress.update((static_cast<double>(use.size() + i) + 1) / total, "PDFs, frame " + std::to_string(use[i]));
     }
     progress.finish();
-    write(in, frames, mr, dist.reduce());
+    write(in, frames, mr, dist.result());
   }
 
  private:

@@ -56,14 +56,14 @@ TensorFFT::~TensorFFT() {
   fftw_free(cross_);
 }
 
-void TensorFFT::accumulate(const double* series) {
+void TensorFFT::add(const double* series) {
   soa_.resize(3 * t_);
   for (size_t k = 0; k < t_; ++k)
     for (size_t d = 0; d < 3; ++d) soa_[d * t_ + k] = series[3 * k + d];
-  accumulate(soa_.data(), soa_.data() + t_, soa_.data() + 2 * t_);
+  add(soa_.data(), soa_.data() + t_, soa_.data() + 2 * t_);
 }
 
-void TensorFFT::accumulate(const double* x, const double* y, const double* z) {
+void TensorFFT::add(const double* x, const double* y, const double* z) {
   const size_t t = t_;
   const double* comp[3] = {x, y, z};
   for (int d = 0; d < 3; ++d) {
@@ -88,7 +88,7 @@ void TensorFFT::accumulate(const double* x, const double* y, const double* z) {
     S[5] += 2.0 * (br * cr + bi * ci);
   }
   // Q(m) is linear in the products x_k y_k: sum them over particles and run Q's serial
-  // recursion once, in finish.
+  // recursion once, in result.
   const double *cx = in_[0], *cy = in_[1], *cz = in_[2];
   double* R = r_sum_.data();
   for (size_t k = 0; k < t; ++k, R += 6) {
@@ -102,7 +102,7 @@ void TensorFFT::accumulate(const double* x, const double* y, const double* z) {
   ++pending_;
 }
 
-void TensorFFT::finish(double* acc) {
+void TensorFFT::result(double* acc) {
   if (pending_ == 0) return;
   const size_t t = t_;
   const double inv_m = 1.0 / static_cast<double>(m_);
@@ -236,14 +236,14 @@ std::vector<Partial> analyse_block(const double* buf, size_t np, size_t p0, size
           const double *y = x + frames, *z = y + frames;
           const size_t o = b == 0 ? 0 : (b - 1) * block_frames;
           TensorFFT& f = b == 0 ? whole(gi) : block(gi, b - 1);
-          f.accumulate(x + o, y + o, z + o);
+          f.add(x + o, y + o, z + o);
         }
       }
     }
     for (size_t g = 0; g < ngroups; ++g) {
-      if (fft[g]) fft[g]->finish(mine.full[g].data());
+      if (fft[g]) fft[g]->result(mine.full[g].data());
       for (size_t b = 0; b < bfft[g].size(); ++b)
-        if (bfft[g][b]) bfft[g][b]->finish(mine.blocks[g][b].data());
+        if (bfft[g][b]) bfft[g][b]->result(mine.blocks[g][b].data());
     }
     partial[static_cast<size_t>(omp_get_thread_num())] = std::move(mine);
   }

@@ -14,9 +14,9 @@ Unshear::Unshear(const ParticleProperties& props, int flow, int grad, double z0,
   integral_.assign(n, 0.0);
 }
 
-void Unshear::add_frame(const Frame& f, double strain, std::vector<double>& u) {
+void Unshear::add(const Frame& f, double strain, std::vector<double>& u) {
   const size_t n = mass_.size();
-  if (f.position.size() != 3 * n) throw std::invalid_argument("Unshear::add_frame: wrong number of particles");
+  if (f.position.size() != 3 * n) throw std::invalid_argument("Unshear::add: wrong number of particles");
   if (quad_ == Quadrature::hermite && f.velocity.size() != 3 * n)
     throw std::invalid_argument("Unshear: Hermite quadrature needs velocities");
   u.resize(3 * n);

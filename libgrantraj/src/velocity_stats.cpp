@@ -136,7 +136,7 @@ VelocityMoments::VelocityMoments(size_t blocks) : blocks_(blocks) {
   if (blocks < 2) throw std::invalid_argument("VelocityMoments: at least 2 blocks are needed for an error");
 }
 
-void VelocityMoments::accumulate(const double* dv, size_t n) {
+void VelocityMoments::add(const double* dv, size_t n) {
   if (!have_reference_ && n > 0) {
     for (int c = 0; c < 3; ++c) {
       double s = 0;
@@ -158,7 +158,7 @@ void VelocityMoments::accumulate(const double* dv, size_t n) {
   frames_.push_back(s);
 }
 
-VelocityMomentsResult VelocityMoments::reduce() const {
+VelocityMomentsResult VelocityMoments::result() const {
   VelocityMomentsResult r;
   const size_t nf = frames_.size();
   r.frames = nf;
@@ -245,7 +245,7 @@ VelocityDistribution::VelocityDistribution(const std::array<double, 3>& mean, co
   for (Histogram* h : {&linear_, &log_}) h->count.assign(3 * h->size(), 0);
 }
 
-void VelocityDistribution::accumulate(const double* dv, size_t n) {
+void VelocityDistribution::add(const double* dv, size_t n) {
   const size_t kl = linear_.size(), kg = log_.size();
   const double r = linear_.edges.back();
   const double lin_scale = static_cast<double>(kl) / (2 * r);
@@ -278,7 +278,7 @@ void VelocityDistribution::accumulate(const double* dv, size_t n) {
   }
 }
 
-VelocityDistributionResult VelocityDistribution::reduce() const {
+VelocityDistributionResult VelocityDistribution::result() const {
   VelocityDistributionResult out;
   out.linear = linear_;
   out.log = log_;

@@ -50,7 +50,7 @@ struct FieldFrames {
   }
   //! Deposits every frame and hands the field to est.add (the GIL released).
   template <class Estimator>
-  void accumulate(const std::array<size_t, 3>& g, Assignment a, int threads, Estimator& est) const {
+  void add_frames(const std::array<size_t, 3>& g, Assignment a, int threads, Estimator& est) const {
     py::gil_scoped_release release;
     VelocityField field(g, a, threads);
     for (size_t k = 0; k < t; ++k) {
@@ -91,7 +91,7 @@ struct FieldCompute {
     const FieldFrames f(e, o, p, v, m);
     grid = f.grid(given, cell);
     Estimator est(opt, f.t);
-    f.accumulate(grid, opt.field.assignment, threads, est);
+    f.add_frames(grid, opt.field.assignment, threads, est);
     r = est.result();
   }
 };

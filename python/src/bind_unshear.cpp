@@ -85,7 +85,7 @@ struct UnshearCompute {
     std::vector<double> u;
     for (size_t k = 0; k < t; ++k) {
       const Frame f = frame_at(k, n, x, img, edges, origin, time, v);
-      un.add_frame(f, strain.data[k], u);
+      un.add(f, strain.data[k], u);
       std::copy(u.begin(), u.end(), displacement.begin() + static_cast<std::ptrdiff_t>(k * n * 3));
       if (!v.data) continue;
       FluctuationFrame fl = fluctuation_velocity(f, rate.data[k], flow, gradient);

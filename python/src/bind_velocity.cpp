@@ -38,11 +38,11 @@ struct VelocityCompute {
     require(t >= 1, "need at least one frame");
     py::gil_scoped_release release;
     VelocityMoments mom(blocks);
-    for (size_t k = 0; k < t; ++k) mom.accumulate(dv.data + k * n * 3, n);
-    moments = mom.reduce();
+    for (size_t k = 0; k < t; ++k) mom.add(dv.data + k * n * 3, n);
+    moments = mom.result();
     VelocityDistribution dist(moments, opt);
-    for (size_t k = 0; k < t; ++k) dist.accumulate(dv.data + k * n * 3, n);
-    distribution = dist.reduce();
+    for (size_t k = 0; k < t; ++k) dist.add(dv.data + k * n * 3, n);
+    distribution = dist.result();
     if (rate && diameter) scaled = variance_over_shear_scale(moments.variance, *rate, *diameter);
   }
 };

@@ -107,7 +107,7 @@ Unsheared unshear_all(const SyntheticRun& r, size_t stride = 1) {
   Unshear un(r.props, 0, 2, -5.0, Quadrature::trapezoid);
   std::vector<double> u;
   for (size_t k = 0; k < r.frames.size(); k += stride, ++out.t) {
-    un.add_frame(r.frames[k], r.strain[k], u);
+    un.add(r.frames[k], r.strain[k], u);
     out.u.insert(out.u.end(), u.begin(), u.end());
   }
   return out;
@@ -143,7 +143,8 @@ TEST(MsdFFT, EqualsTheDirectSum) {
         }
       std::vector<double> fft(6 * t, 0.0), direct(6 * t, 0.0);
       msd::TensorFFT f(t);
-      f.add(s.data(), fft.data());
+      f.add(s.data());
+      f.result(fft.data());
       msd::add_direct(s.data(), t, direct.data());
       EXPECT_LT(max_rel_diff(fft, direct), 1e-10) << "T = " << t << " offset " << offset;
     }
@@ -161,7 +162,7 @@ TEST(Diffusion, RecoversAKnownTensorInAFlippingBox) {
   std::vector<double> u;
   double worst = 0;
   for (size_t k = 0; k < r.frames.size(); ++k) {
-    un.add_frame(r.frames[k], r.strain[k], u);
+    un.add(r.frames[k], r.strain[k], u);
     for (size_t i = 0; i < 200; ++i)
       for (int d = 0; d < 3; ++d) worst = std::max(worst, std::abs(u[3 * i + d] - r.truth[k][i][d]));
   }
@@ -269,7 +270,7 @@ TEST(Diffusion, TinyShearRateAndHugeStrainKeepPrecision) {
   std::vector<double> u;
   double worst = 0;
   for (size_t k = 0; k < r.frames.size(); ++k) {
-    un.add_frame(r.frames[k], r.strain[k], u);
+    un.add(r.frames[k], r.strain[k], u);
     for (size_t i = 0; i < 20; ++i)
       for (int d = 0; d < 3; ++d) worst = std::max(worst, std::abs(u[3 * i + d] - r.truth[k][i][d]));
   }
@@ -285,7 +286,8 @@ TEST(Diffusion, DegenerateCases) {
   std::vector<double> s = {0, 0, 0, 1, 2, 3};
   std::vector<double> acc(12, 0.0);
   msd::TensorFFT f(2);
-  f.add(s.data(), acc.data());
+  f.add(s.data());
+  f.result(acc.data());
   EXPECT_NEAR(acc[6 + 0], 1.0, 1e-14);
   EXPECT_NEAR(acc[6 + 2], 9.0, 1e-14);
   EXPECT_NEAR(acc[6 + 4], 3.0, 1e-14);  // xz

@@ -41,11 +41,11 @@ struct Both {
 };
 Both run_both(const std::vector<std::vector<double>>& frames, size_t blocks = 10, DistributionOptions opt = {}) {
   VelocityMoments mom(blocks);
-  for (const auto& f : frames) mom.accumulate(f);
-  Both b{mom.reduce(), {}};
+  for (const auto& f : frames) mom.add(f);
+  Both b{mom.result(), {}};
   VelocityDistribution dist(b.m, opt);
-  for (const auto& f : frames) dist.accumulate(f);
-  b.d = dist.reduce();
+  for (const auto& f : frames) dist.add(f);
+  b.d = dist.result();
   return b;
 }
 
@@ -154,9 +154,9 @@ TEST(VelocityStats, KurtosisMatchesHandComputedG2) {
     f.insert(f.end(), {xs[i], 2 * xs[i] + 100, -xs[i]});
   }
   VelocityMoments m(2);
-  m.accumulate(f1);
-  m.accumulate(f2);
-  const auto r = m.reduce();
+  m.add(f1);
+  m.add(f2);
+  const auto r = m.result();
   EXPECT_EQ(r.n_samples, 5u);
   EXPECT_NEAR(r.excess_kurtosis[0], 3.152, 1e-12);
   EXPECT_NEAR(r.excess_kurtosis[1], 3.152, 1e-12);
@@ -171,8 +171,8 @@ TEST(VelocityStats, BlockErrorIsStdOfBlockValuesOverSqrtB) {
   // Block b = one frame of two particles at +-s_b: its unbiased variance is 2 s_b^2.
   const std::vector<double> s = {1, 2, 3, 4, 5};
   VelocityMoments m(5);
-  for (double sb : s) m.accumulate(std::vector<double>{sb, sb, sb, -sb, -sb, -sb});
-  const auto r = m.reduce();
+  for (double sb : s) m.add(std::vector<double>{sb, sb, sb, -sb, -sb, -sb});
+  const auto r = m.result();
   // Block values 2, 8, 18, 32, 50: mean 22, squared deviations 400 196 16 100 784 -> s^2 = 1496/4.
   EXPECT_NEAR(r.variance_error[0], std::sqrt(1496.0 / 4) / std::sqrt(5.0), 1e-12);
   EXPECT_NEAR(r.temperature_error, std::sqrt(1496.0 / 4) / std::sqrt(5.0), 1e-12);
@@ -183,9 +183,9 @@ TEST(VelocityStats, BlockErrorIsStdOfBlockValuesOverSqrtB) {
 
 TEST(VelocityStats, FewerThanFourSamplesGiveNaNKurtosis) {
   VelocityMoments m(2);
-  m.accumulate(std::vector<double>{1, 0, 0, 2, 1, 0, 4, 0, 1});
+  m.add(std::vector<double>{1, 0, 0, 2, 1, 0, 4, 0, 1});
   testing::internal::CaptureStderr();
-  const auto r = m.reduce();
+  const auto r = m.result();
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_EQ(r.n_samples, 3u);
   for (int c = 0; c < 3; ++c) EXPECT_TRUE(std::isnan(r.excess_kurtosis[c]));
@@ -204,14 +204,14 @@ TEST(VelocityStats, ZeroVarianceIsNaNWithoutCrash) {
   for (int k = 0; k < 10; ++k) {
     std::vector<double> f;
     for (int i = 0; i < 7; ++i) f.insert(f.end(), {0.1, g(rng), g(rng)});
-    m.accumulate(f);
+    m.add(f);
     frames.push_back(f);
   }
   testing::internal::CaptureStderr();
-  const auto r = m.reduce();
+  const auto r = m.result();
   VelocityDistribution d(r);
-  for (const auto& f : frames) d.accumulate(f);
-  const auto dr = d.reduce();
+  for (const auto& f : frames) d.add(f);
+  const auto dr = d.result();
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_EQ(r.variance[0], 0.0);
   EXPECT_EQ(r.variance_error[0], 0.0);
@@ -228,12 +228,12 @@ TEST(VelocityStats, OneParticleFrames) {
   // A single frame of one particle: nothing is defined, nothing crashes.
   {
     VelocityMoments m;
-    m.accumulate(std::vector<double>{0.5, -0.25, 1});
+    m.add(std::vector<double>{0.5, -0.25, 1});
     testing::internal::CaptureStderr();
-    const auto r = m.reduce();
+    const auto r = m.result();
     VelocityDistribution d(r);
-    d.accumulate(std::vector<double>{0.5, -0.25, 1});
-    const auto dr = d.reduce();
+    d.add(std::vector<double>{0.5, -0.25, 1});
+    const auto dr = d.result();
     const std::string err = testing::internal::GetCapturedStderr();
     EXPECT_EQ(r.n_samples, 1u);
     EXPECT_DOUBLE_EQ(r.mean[2], 1);
@@ -250,11 +250,11 @@ TEST(VelocityStats, OneParticleFrames) {
   std::vector<double> all;
   for (int k = 0; k < 50; ++k) {
     const std::vector<double> f = {g(rng), g(rng), g(rng)};
-    m.accumulate(f);
+    m.add(f);
     all.insert(all.end(), f.begin(), f.end());
   }
-  m.accumulate(nullptr, 0);
-  const auto r = m.reduce();
+  m.add(nullptr, 0);
+  const auto r = m.result();
   double mean = 0, ss = 0;
   for (size_t i = 0; i < 50; ++i) mean += all[3 * i] / 50;
   for (size_t i = 0; i < 50; ++i) ss += (all[3 * i] - mean) * (all[3 * i] - mean);
@@ -269,8 +269,8 @@ TEST(VelocityStats, OneParticleFrames) {
 TEST(VelocityStats, BinsAreSymmetricAndHoldTheEdges) {
   VelocityDistribution d({0, 0, 0}, {1, 1, 1}, {5, 2, 1});
   // Samples exactly at -range, 0 and +range (inside), and beyond (outside).
-  d.accumulate(std::vector<double>{-2, 0, 0, 2, 0, 0, 2.5, 0, 0, 0, 0, 0});
-  const auto r = d.reduce();
+  d.add(std::vector<double>{-2, 0, 0, 2, 0, 0, 2.5, 0, 0, 0, 0, 0});
+  const auto r = d.result();
   const auto& lin = r.linear;
   ASSERT_EQ(lin.edges.size(), 6u);
   EXPECT_EQ(lin.edges.front(), -2);

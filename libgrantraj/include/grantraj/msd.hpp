@@ -27,7 +27,7 @@ size_t fft_size(size_t n);
 //! FFT evaluation for series of length T; one instance per thread (owns plans and buffers).
 //! The inverse transform is linear, so the cross spectra and the Q sums of many
 //! particles are summed first and transformed once (3 forward FFTs per particle,
-//! 6 inverse ones per finish()).
+//! 6 inverse ones per result()).
 class TensorFFT {
  public:
   explicit TensorFFT(size_t frames);
@@ -35,16 +35,11 @@ class TensorFFT {
   TensorFFT(const TensorFFT&) = delete;
   TensorFFT& operator=(const TensorFFT&) = delete;
   //! Adds one particle's series, given as three contiguous components x[T], y[T], z[T].
-  void accumulate(const double* x, const double* y, const double* z);
+  void add(const double* x, const double* y, const double* z);
   //! Adds one particle's series [T][3] (interleaved) to the pending sums.
-  void accumulate(const double* series);
-  //! Adds sum over the accumulated particles of M_ab(m) into acc[m * 6 + c], then clears.
-  void finish(double* acc);
-  //! accumulate + finish for one particle.
-  void add(const double* series, double* acc) {
-    accumulate(series);
-    finish(acc);
-  }
+  void add(const double* series);
+  //! Adds sum over the added particles of M_ab(m) into acc[m * 6 + c], then clears them.
+  void result(double* acc);
   size_t frames() const { return t_; }
 
  private:
@@ -55,7 +50,7 @@ class TensorFFT {
   double* out_;
   fftw_plan forward_, backward_;
   std::vector<double> spec_sum_;  //!< [M/2+1][6] summed 2 Re(conj(A) B)
-  std::vector<double> r_sum_;     //!< [T][6] summed x_k y_k (Q_ab(m) is formed from it in finish)
+  std::vector<double> r_sum_;     //!< [T][6] summed x_k y_k (Q_ab(m) is formed from it in result)
   std::vector<double> soa_;       //!< an interleaved series split into components
   size_t pending_ = 0;
 };

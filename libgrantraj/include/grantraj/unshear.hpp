@@ -24,7 +24,7 @@ class Unshear {
           bool remove_drift = true);
   //! Adds the next frame (strain = cumulative box strain, time in the time unit) and
   //! writes its non-affine displacement u [N][3].
-  void add_frame(const Frame& frame, double strain, std::vector<double>& u);
+  void add(const Frame& frame, double strain, std::vector<double>& u);
   const std::vector<double>& drift() const { return drift_; }  //!< removed COM drift [T][3]
 
  private:

@@ -1,5 +1,5 @@
-// Statistics of the fluctuation velocity dv [N][3], streamed frame by frame (freud
-// style: accumulate(frame) ... reduce()). Two passes over the frames, because the PDFs
+// Statistics of the fluctuation velocity dv [N][3], streamed frame by frame (one
+// vocabulary for every streaming compute: add(frame) ... result()). Two passes over the frames, because the PDFs
 // and the tail fit are in units of each component's sigma, known only after the first:
 //   VelocityMoments       pass 1: count, mean, variance, excess kurtosis, T, block errors
 //   VelocityDistribution  pass 2: linear and log-spaced PDFs of (dv_i - mean_i)/sigma_i,
@@ -41,17 +41,17 @@ struct VelocityMomentsResult {
   std::array<double, 3> sigma() const;            //!< sqrt(variance)
 };
 
-//! Pass 1. Memory: a few numbers per frame (the block errors are formed in reduce()).
+//! Pass 1. Memory: a few numbers per frame (the block errors are formed in result()).
 class VelocityMoments {
  public:
   //! `blocks` >= 2 (5 or more for a usable error); throws std::invalid_argument otherwise.
   explicit VelocityMoments(size_t blocks = 10);
   //! One frame of dv, row-major [n][3]; n may be 0 or 1.
-  void accumulate(const double* dv, size_t n);
-  void accumulate(const std::vector<double>& dv) { accumulate(dv.data(), dv.size() / 3); }
+  void add(const double* dv, size_t n);
+  void add(const std::vector<double>& dv) { add(dv.data(), dv.size() / 3); }
   size_t frames() const { return frames_.size(); }
   //! Undefined values are NaN, each reported once through grantraj::warn.
-  VelocityMomentsResult reduce() const;
+  VelocityMomentsResult result() const;
 
   //! Moments of one frame (or of a pool of frames), about a fixed reference value.
   struct Sums {
@@ -105,9 +105,9 @@ class VelocityDistribution {
                        const DistributionOptions& options = {});
   explicit VelocityDistribution(const VelocityMomentsResult& moments, const DistributionOptions& options = {})
       : VelocityDistribution(moments.mean, moments.sigma(), options) {}
-  void accumulate(const double* dv, size_t n);
-  void accumulate(const std::vector<double>& dv) { accumulate(dv.data(), dv.size() / 3); }
-  VelocityDistributionResult reduce() const;
+  void add(const double* dv, size_t n);
+  void add(const std::vector<double>& dv) { add(dv.data(), dv.size() / 3); }
+  VelocityDistributionResult result() const;
 
  private:
   std::array<double, 3> mean_, sigma_;
