@@ -113,7 +113,8 @@ compute(position, image, edges, origin, strain, time=None, velocity=None,
   position [T][N][3] wrapped positions, image [T][N][3] int32 image flags, edges
   [T][3][3] cell edge rows a, b, c, origin [T][3], strain [T] cumulative box strain
   (unwrapped across flips), time [T] (hermite only), velocity [T][N][3] and shear_rate
-  [T] for the fluctuation velocity, mass [N] (default 1) for the centre-of-mass drift,
+  [T] for the fluctuation velocity, mass [N] for the centre-of-mass drift (default 1;
+  the CLI uses the trajectory's masses: pass Trajectory.mass to match it),
   z0 the gradient coordinate where the imposed stream vanishes (default: origin[0]
   along the gradient axis, LAMMPS's zlo).
   u(t) = x_u(t) - x_u(0) - e_flow int rate (z_u - z0) dt', minus the drift; dv = v -
