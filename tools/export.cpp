@@ -50,7 +50,7 @@ Examples:
       io::TableRequest req{dataset_, {}, {}};
       if (frame_ >= 0) req.frame = static_cast<size_t>(frame_);
       if (particle_opt_->count() > 0) req.particle = particle_;
-      io::write_table(io::make_table(doc.file(), doc.name(), req), text, csv_ ? ',' : '\t');
+      io::write_table(table(doc, req), text, csv_ ? ',' : '\t');
     }
     TextOutput out(output_);
     out.write(text.str());
@@ -58,6 +58,13 @@ Examples:
   }
 
  private:
+  static io::Table table(const io::InputDocument& doc, const io::TableRequest& req) {
+    try {
+      return io::make_table(doc.file(), doc.name(), req);
+    } catch (const io::RowsNotChosen& e) {
+      throw UsageError(e.path() + " holds one row per particle and frame: choose --frame K or --particle ID");
+    }
+  }
   std::string input_ = "-", dataset_, output_ = "-";
   bool csv_ = false, list_ = false;
   long long frame_ = -1;

@@ -101,6 +101,8 @@ Example:
     ImportReport rep;
     try {
       rep = import_into(out, opt, progress);
+    } catch (const ImportError& e) {
+      with_remedy(e);
     } catch (const DataError& e) {
       throw h5::as_write_error(e, out.name());  // a full disk: one line naming the output
     }
@@ -112,6 +114,9 @@ Example:
     const bool read_ahead = common_.threads != 1;
     io::DumpReader reader(io::LineReader(io::open_byte_source(input_, read_ahead), input_ == "-" ? "stdin" : input_));
     const ImportReport rep = import_lammps(reader, out.file(), opt);
+    if (rep.disagreeing_rate)
+      warn("the tilt history gives a shear rate of " + std::to_string(*rep.disagreeing_rate) + ", --shear-rate says " +
+           std::to_string(*opt.shear_rate));
     progress.finish();
 
     h5::Handle scene = h5::require_group(out.file(), "/parameters/scene");
@@ -132,6 +137,25 @@ Example:
     }
     finish_output(out, input_ == "-" ? "stdin" : input_);
     return rep;
+  }
+  //! The library names no option: the remedy in this tool's.
+  [[noreturn]] static void with_remedy(const ImportError& e) {
+    const std::string what = e.what();
+    switch (e.remedy()) {
+      case ImportError::Remedy::wider_selection:
+        throw DataError(what + " (--frames, --steps, --every)", e.where());
+      case ImportError::Remedy::constant_atoms:
+        throw DataError(what + "; import a range of frames where it is constant (--frames A:B, --steps A:B), "
+                               "or only the atom types present throughout (--type)",
+                        e.where());
+      case ImportError::Remedy::time_information:
+        throw UsageError("cannot tell the time of each frame: " + e.where() +
+                         " has no ITEM: TIME; pass --dt (the time step) or --shear-rate");
+      case ImportError::Remedy::shear_rate_sign:
+        throw DataError("cannot infer the time step from --shear-rate: the tilt does not grow with that sign",
+                        e.where());
+    }
+    throw e;
   }
   void report(const ImportReport& rep) const {
     if (rep.image_overflow_repairs)

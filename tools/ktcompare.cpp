@@ -191,7 +191,7 @@ Example:
     kt::Comparison c;
     try {
       c = kt::compare(s, dt, temp, rate.value);
-    } catch (const std::invalid_argument& ex) {
+    } catch (const DataError& ex) {  // the values are the document's
       throw DataError(ex.what(), in.name());
     }
 
@@ -255,7 +255,7 @@ Example:
     try {
       return {kt::solid_fraction(tr.properties().diameter, tr.boxes()[0].volume()), "trajectory frame 0",
               "1"};
-    } catch (const std::invalid_argument& ex) {
+    } catch (const DataError& ex) {
       throw DataError(ex.what(), where(in, "/particles/all/box/edges frame 0"));
     }
   }

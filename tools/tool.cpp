@@ -12,6 +12,21 @@
 #include "grantraj/version.hpp"
 
 namespace grantraj::cli {
+namespace {
+
+// The library names no option: the errors whose remedy is one get it here.
+std::string with_remedy(const UsageError& e) {
+  const std::string what = e.what();
+  return dynamic_cast<const io::TerminalOutput*>(&e) ? what + ": use -o FILE or a pipe" : what;
+}
+
+DataError with_remedy(const DataError& e) {
+  if (!dynamic_cast<const io::BrokenLink*>(&e)) return e;
+  return DataError(std::string(e.what()) + "; put it back, or make self-contained documents with --carry copy (grantraj pack)",
+                   e.where());
+}
+
+}  // namespace
 
 ProvenanceRecord Tool::provenance(const std::string& input) const {
   return {name(), kVersion, kGitRevision, command_line_, input, {}};
@@ -69,12 +84,12 @@ int Tool::main(int argc, const char* const* argv) {
     io::temp_names::remove_on_signal();
     run();
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "%s: %s\n", prog.c_str(), e.what());
+    std::fprintf(stderr, "%s: %s\n", prog.c_str(), with_remedy(e).c_str());
     rc = 2;
   } catch (const DataError& thrown) {
     // A write the system refused (a full disk): one line with its reason, naming the output.
     const std::string output = common_.output == "-" ? "stdout" : common_.output;
-    const DataError e = writes_document() ? h5::as_write_error(thrown, output) : thrown;
+    const DataError e = writes_document() ? h5::as_write_error(with_remedy(thrown), output) : with_remedy(thrown);
     if (e.where().empty()) std::fprintf(stderr, "%s: %s\n", prog.c_str(), e.what());
     else std::fprintf(stderr, "%s: %s: %s\n", prog.c_str(), e.what(), e.where().c_str());
     rc = 1;

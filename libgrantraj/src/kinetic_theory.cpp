@@ -5,6 +5,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "grantraj/error.hpp"
+
 namespace grantraj::kt {
 
 namespace {
@@ -17,12 +19,12 @@ std::string num(double v) {
 
 void check_restitution(double e) {
   if (!(e > 0 && e <= 1))
-    throw std::invalid_argument("restitution coefficient " + num(e) + " is outside (0, 1]");
+    throw DataError("restitution coefficient " + num(e) + " is outside (0, 1]");
 }
 
 void check_positive(double v, const char* what) {
   if (!(v > 0 && std::isfinite(v)))
-    throw std::invalid_argument(std::string(what) + " " + num(v) + " must be positive");
+    throw DataError(std::string(what) + " " + num(v) + " must be positive");
 }
 
 }  // namespace
@@ -46,10 +48,10 @@ double carnahan_starling(double phi) {
 
 double g0(double phi, const G0& m) {
   if (!(m.phi_c > kFreezingFraction && m.phi_c <= 1))
-    throw std::invalid_argument("phi_c = " + num(m.phi_c) + " must lie in (0.49, 1]");
+    throw DataError("phi_c = " + num(m.phi_c) + " must lie in (0.49, 1]");
   if (!(phi > 0 && phi < m.phi_c))
-    throw std::invalid_argument("solid fraction " + num(phi) + " is outside (0, phi_c = " + num(m.phi_c) +
-                                "): no flowing state there");
+    throw DataError("solid fraction " + num(phi) + " is outside (0, phi_c = " + num(m.phi_c) +
+                    "): no flowing state there");
   switch (m.model) {
     case G0Model::carnahan_starling:
       return carnahan_starling(phi);
@@ -63,7 +65,7 @@ double g0(double phi, const G0& m) {
       return carnahan_starling(phi) + 0.58 * phi * phi / (gap * std::sqrt(gap));
     }
   }
-  throw std::invalid_argument("unknown g0 model");
+  throw std::invalid_argument("unknown g0 model");  // not an enumerator: the caller's bug
 }
 
 double kt_diffusivity(const StatePoint& s, double temperature) {

@@ -318,7 +318,7 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
   {
     io::AtomLines skipped;
     if (!next_wanted(reader, filter, h, skipped))
-      throw DataError("no frame of the dump is in the selection (--frames, --steps, --every)", name);
+      throw ImportError(ImportError::Remedy::wider_selection, "no frame of the dump is in the selection", name);
   }
   const io::DumpHeader first = h;
   const ColumnMap cm = map_columns(h, name + ": ITEM: ATOMS of frame 0");
@@ -459,11 +459,11 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
   for (size_t k = 0;; ++k) {
     if (k > 0) {
       if (atoms_here != n)
-        throw DataError(h.where() + " has " + std::to_string(atoms_here) + " atoms" + (types.empty() ? "" : " of the selected types") +
-                            ", " + first.where() + " had " + std::to_string(n) +
-                            ": the number of atoms changes (grains inserted or lost); import a range of frames where "
-                            "it is constant (--frames A:B, --steps A:B), or only the atom types present throughout (--type)",
-                        name + ":" + std::to_string(h.line));
+        throw ImportError(ImportError::Remedy::constant_atoms,
+                          h.where() + " has " + std::to_string(atoms_here) + " atoms" +
+                              (types.empty() ? "" : " of the selected types") + ", " + first.where() + " had " +
+                              std::to_string(n) + ": the number of atoms changes (grains inserted or lost)",
+                          name + ":" + std::to_string(h.line));
       if (h.columns != first.columns)
         throw DataError(h.where() + " has different ATOMS columns from frame 0", name + ":" + std::to_string(h.line));
       if (h.step <= steps.back())
@@ -614,20 +614,22 @@ ImportReport import_lammps(io::DumpReader& reader, hid_t file, const ImportOptio
     const double per_step = slope(step_d, sh.strain);
     rep.dt = per_step / *opt.shear_rate;
     if (!(rep.dt > 0))
-      throw DataError("cannot infer the time step from --shear-rate: the tilt does not grow with that sign", name);
+      throw ImportError(ImportError::Remedy::shear_rate_sign,
+                        "cannot infer the time step from the shear rate: the tilt does not grow with that sign", name);
     for (size_t k = 0; k < nf; ++k) times[k] = step_d[k] * rep.dt;
   } else if (nf == 1) {
     warn("one frame and no time information: time set to 0");
   } else {
-    throw UsageError("cannot tell the time of each frame: " + name +
-                     " has no ITEM: TIME; pass --dt (the time step) or --shear-rate");
+    throw ImportError(ImportError::Remedy::time_information,
+                      "cannot tell the time of each frame: the dump has no ITEM: TIME, and neither a time step nor a "
+                      "shear rate is given",
+                      name);
   }
   const double fitted = slope(times, sh.strain);
   if (opt.shear_rate) {
     sh.nominal_rate = *opt.shear_rate;
     if (std::isfinite(fitted) && std::abs(fitted - *opt.shear_rate) > 1e-3 * std::abs(*opt.shear_rate) + 1e-300)
-      warn("the tilt history gives a shear rate of " + std::to_string(fitted) + ", --shear-rate says " +
-           std::to_string(*opt.shear_rate));
+      rep.disagreeing_rate = fitted;
   } else {
     sh.nominal_rate = nf > 1 ? fitted : 0.0;
   }

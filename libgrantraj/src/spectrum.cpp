@@ -11,6 +11,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "grantraj/error.hpp"
+
 namespace grantraj {
 namespace {
 
@@ -205,11 +207,11 @@ void deposit(const std::array<size_t, 3>& g, const G* grains, size_t q0, size_t 
 }  // namespace
 
 void VelocityField::compute(const Box& box, const double* x, const double* dv, const double* mass, size_t n) {
-  if (n == 0) throw std::invalid_argument("VelocityField: no grains");
-  if (n > UINT32_MAX) throw std::invalid_argument("VelocityField: more than 2^32 grains");
+  if (n == 0) throw DataError("no grains to deposit on the grid");
+  if (n > UINT32_MAX) throw DataError("more than 2^32 grains to deposit on the grid");
   Plan& p = *plan_;
   const double det = box.edges.determinant();
-  if (!std::isfinite(det) || det == 0) throw std::invalid_argument("VelocityField: a degenerate cell");
+  if (!std::isfinite(det) || det == 0) throw DataError("the cell is degenerate (its edges span no volume)");
   box_ = box;
   const Eigen::Matrix3d inv = box.edges.inverse();  // E^-1
   const Eigen::Matrix3d to_frac = inv.transpose();  // s = E^-T (x - o), since x - o = E^T s
@@ -221,12 +223,12 @@ void VelocityField::compute(const Box& box, const double* x, const double* dv, c
   std::array<double, 3> s2{};
   for (size_t i = 0; i < n; ++i) {
     const double m = mass[i];
-    if (!(m > 0) || !std::isfinite(m)) throw std::invalid_argument("VelocityField: masses must be positive");
+    if (!(m > 0) || !std::isfinite(m)) throw DataError("the mass of row " + std::to_string(i) + " is not positive");
     const Eigen::Vector3d r = Eigen::Vector3d(x[3 * i], x[3 * i + 1], x[3 * i + 2]) - box.origin;
     if (!(r.norm() < reach))
-      throw std::invalid_argument("VelocityField: a position is not finite or far outside");
+      throw DataError("the position of row " + std::to_string(i) + " is not finite or over 1e15 cells from the origin");
     if (!std::isfinite(dv[3 * i] + dv[3 * i + 1] + dv[3 * i + 2]))
-      throw std::invalid_argument("VelocityField: a velocity is not finite");
+      throw DataError("the fluctuation velocity of row " + std::to_string(i) + " is not finite");
     total += m;
     for (int a = 0; a < 3; ++a) {
       const double v = dv[3 * i + a];

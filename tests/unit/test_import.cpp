@@ -143,9 +143,15 @@ TEST(Import, ShearRateAloneGivesTheTimeStep) {
   EXPECT_NEAR(r.time().back(), 450.0, 1e-7);
 }
 
-TEST(Import, NoTimeInformationIsAUsageError) {
+TEST(Import, NoTimeInformationAsksForATimeStepOrRate) {
   const auto frames = sheared_frames(2, 3, 1e-3, 10.0, 5);
-  EXPECT_THROW(synth::import_text(synth::write_dump(frames, kImageColumns)), UsageError);
+  try {
+    synth::import_text(synth::write_dump(frames, kImageColumns));
+    ADD_FAILURE() << "a dump without times was imported";
+  } catch (const ImportError& e) {
+    EXPECT_EQ(e.remedy(), ImportError::Remedy::time_information);
+    EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos) << e.what();  // no option named
+  }
 }
 
 TEST(Import, ImageFlagsWrappedAt512AreRepaired) {
@@ -389,11 +395,10 @@ TEST(Import, AGrowingAtomCountNamesTheSelectionsThatImportIt) {
   try {
     synth::import_text(text, with_dt(1));
     ADD_FAILURE() << "a growing dump was accepted";
-  } catch (const DataError& e) {
+  } catch (const ImportError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("frame 2 (timestep 20) has 6 atoms"), std::string::npos) << m;
-    EXPECT_NE(m.find("--frames A:B"), std::string::npos) << m;
-    EXPECT_NE(m.find("--type"), std::string::npos) << m;
+    EXPECT_EQ(e.remedy(), ImportError::Remedy::constant_atoms);  // the tool names its options
   }
   ImportOptions after = with_dt(1);
   after.select.first = 2;

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "grantraj/error.hpp"
 #include "grantraj/kinetic_theory.hpp"
 
 using namespace grantraj::kt;
@@ -73,16 +74,16 @@ TEST(G0, ChialvoSundaresanHandValue) {
 
 TEST(G0, RejectsOutsideDomain) {
   for (const G0& m : {kTorquato, kCS, kChialvo}) {
-    EXPECT_THROW(g0(0.0, m), std::invalid_argument);
-    EXPECT_THROW(g0(-0.1, m), std::invalid_argument);
-    EXPECT_THROW(g0(0.64, m), std::invalid_argument);
-    EXPECT_THROW(g0(0.7, m), std::invalid_argument);
-    EXPECT_THROW(g0(std::nan(""), m), std::invalid_argument);
+    EXPECT_THROW(g0(0.0, m), grantraj::DataError);
+    EXPECT_THROW(g0(-0.1, m), grantraj::DataError);
+    EXPECT_THROW(g0(0.64, m), grantraj::DataError);
+    EXPECT_THROW(g0(0.7, m), grantraj::DataError);
+    EXPECT_THROW(g0(std::nan(""), m), grantraj::DataError);
   }
-  EXPECT_THROW(g0(0.3, G0{G0Model::torquato, 0.45}), std::invalid_argument);  // phi_c below freezing
-  EXPECT_THROW(g0(0.3, G0{G0Model::torquato, 1.2}), std::invalid_argument);
+  EXPECT_THROW(g0(0.3, G0{G0Model::torquato, 0.45}), grantraj::DataError);  // phi_c below freezing
+  EXPECT_THROW(g0(0.3, G0{G0Model::torquato, 1.2}), grantraj::DataError);
   EXPECT_NO_THROW(g0(0.586, G0{G0Model::torquato, 0.587}));
-  EXPECT_THROW(g0(0.587, G0{G0Model::torquato, 0.587}), std::invalid_argument);
+  EXPECT_THROW(g0(0.587, G0{G0Model::torquato, 0.587}), grantraj::DataError);
 }
 
 // e = 1: D_KT = sqrt(pi) d sqrt(T) / (16 phi g0) is Enskog's 3/(8 n d^2 g0) sqrt(T/pi),
@@ -110,13 +111,13 @@ TEST(KineticDiffusivity, InelasticLimitIsFinite) {
 }
 
 TEST(KineticDiffusivity, RejectsBadArguments) {
-  EXPECT_THROW(kt_diffusivity(StatePoint{0.55, 0.0, 1.0}, 0.01), std::invalid_argument);
-  EXPECT_THROW(kt_diffusivity(StatePoint{0.55, 1.1, 1.0}, 0.01), std::invalid_argument);
-  EXPECT_THROW(kt_diffusivity(StatePoint{0.55, -0.5, 1.0}, 0.01), std::invalid_argument);
-  EXPECT_THROW(kt_diffusivity(StatePoint{0.55, 0.9, 0.0}, 0.01), std::invalid_argument);
-  EXPECT_THROW(kt_diffusivity(StatePoint{0.55, 0.9, 1.0}, 0.0), std::invalid_argument);
-  EXPECT_THROW(kt_diffusivity(StatePoint{0.64, 0.9, 1.0}, 0.01), std::invalid_argument);
-  EXPECT_THROW(kt_diffusivity(StatePoint{0.0, 0.9, 1.0}, 0.01), std::invalid_argument);
+  EXPECT_THROW(kt_diffusivity(StatePoint{0.55, 0.0, 1.0}, 0.01), grantraj::DataError);
+  EXPECT_THROW(kt_diffusivity(StatePoint{0.55, 1.1, 1.0}, 0.01), grantraj::DataError);
+  EXPECT_THROW(kt_diffusivity(StatePoint{0.55, -0.5, 1.0}, 0.01), grantraj::DataError);
+  EXPECT_THROW(kt_diffusivity(StatePoint{0.55, 0.9, 0.0}, 0.01), grantraj::DataError);
+  EXPECT_THROW(kt_diffusivity(StatePoint{0.55, 0.9, 1.0}, 0.0), grantraj::DataError);
+  EXPECT_THROW(kt_diffusivity(StatePoint{0.64, 0.9, 1.0}, 0.01), grantraj::DataError);
+  EXPECT_THROW(kt_diffusivity(StatePoint{0.0, 0.9, 1.0}, 0.01), grantraj::DataError);
 }
 
 // First-order propagation against central differences of xi(D, T): with steps 1e-5
@@ -164,7 +165,7 @@ TEST(Scaling, ShearScale) {
   EXPECT_LT(rel(s.value[0], 0.2), 4 * kEps);
   EXPECT_LT(rel(s.value[2], -0.03), 4 * kEps);
   EXPECT_LT(rel(s.error[4], 9e-3), 4 * kEps);
-  EXPECT_THROW(over_shear_scale(d, 0.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(over_shear_scale(d, 0.0, 1.0), grantraj::DataError);
 }
 
 // T = 4e-6, d = 2: scale d sqrt(T) = 4e-3; error sqrt(sD^2 + (D sT/(2T))^2)/scale.
@@ -200,5 +201,5 @@ TEST(Scaling, CompareBundlesTheRatios) {
 // 8 unit spheres in a 4^3 cell: 8 (pi/6) / 64 = pi/48.
 TEST(Scaling, SolidFraction) {
   EXPECT_LT(rel(solid_fraction(std::vector<double>(8, 1.0), 64.0), std::numbers::pi / 48), 4 * kEps);
-  EXPECT_THROW(solid_fraction({1.0}, 0.0), std::invalid_argument);
+  EXPECT_THROW(solid_fraction({1.0}, 0.0), grantraj::DataError);
 }

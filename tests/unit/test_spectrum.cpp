@@ -10,6 +10,7 @@
 #include <numbers>
 #include <random>
 
+#include "grantraj/error.hpp"
 #include "grantraj/integral_length.hpp"
 #include "grantraj/spectrum.hpp"
 
@@ -489,7 +490,11 @@ TEST(Spectrum, SameResultForAnyThreadCount) {
 TEST(Spectrum, RejectsNoGrains) {
   VelocityField f({4, 4, 4}, Assignment::cic, 1);
   const Box b = make_box(1, 1, 1);
-  EXPECT_THROW(f.compute(b, nullptr, nullptr, nullptr, 0), std::invalid_argument);
+  // Bad data is a DataError; a bad grid or kernel name is the caller's argument.
+  EXPECT_THROW(f.compute(b, nullptr, nullptr, nullptr, 0), DataError);
+  const std::vector<double> x{0.5, 0.5, 0.5}, dv{std::nan(""), 0, 0}, m{1};
+  EXPECT_THROW(f.compute(b, x.data(), dv.data(), m.data(), 1), DataError);
+  EXPECT_THROW(f.compute(make_box(1, 0, 1), x.data(), x.data(), m.data(), 1), DataError);
   EXPECT_THROW(VelocityField({0, 4, 4}, Assignment::cic, 1), std::invalid_argument);
   EXPECT_THROW(parse_assignment("pcs"), std::invalid_argument);
   // 1e5^3 cells need petabytes: the estimate is there before anything is allocated.

@@ -1,8 +1,9 @@
 // Kinetic-theory comparison of measured self-diffusion (docs/physics.md g; the paper's
 // eq. "dkt"): the radial distribution at contact g0(phi), the granular-gas
 // self-diffusivity D_KT, the ratio xi = D_yy / D_KT, the empirical D ~ 0.05 gdot d^2,
-// and the scaled tensors. Pure functions, no I/O; bad arguments throw
-// std::invalid_argument with a sentence a tool can show as is.
+// and the scaled tensors. Pure functions, no I/O; a state point outside a formula's
+// domain (values read from data) is a DataError with a sentence a tool can show as is,
+// and no where: the caller knows where the values came from.
 //
 // phi_c. Torquato's g0 diverges at random close packing, phi_RCP ~ 0.64 (Torquato,
 // PRE 51, 3170 (1995); the paper's eq. "torq" uses the same value). The paper's

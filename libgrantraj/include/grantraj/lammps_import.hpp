@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "grantraj/error.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/io/lammps_dump.hpp"
 
@@ -47,6 +48,24 @@ struct FlipVelocityDefect {
   double expected;  //!< +-shear_rate * Lz * (change of iz)
 };
 
+//! A data problem that a different request gets around; `remedy` says which request
+//! (the library names no option: a tool adds its own).
+class ImportError : public DataError {
+ public:
+  enum class Remedy {
+    wider_selection,     //!< no frame of the dump is in ImportSelection
+    constant_atoms,      //!< the atom count changes: select frames or types where it does not
+    time_information,    //!< no ITEM: TIME and neither ImportOptions::dt nor shear_rate
+    shear_rate_sign,     //!< the tilt does not grow with the sign of ImportOptions::shear_rate
+  };
+  ImportError(Remedy remedy, const std::string& what, std::string where)
+      : DataError(what, std::move(where)), remedy_(remedy) {}
+  Remedy remedy() const noexcept { return remedy_; }
+
+ private:
+  Remedy remedy_;
+};
+
 struct ImportReport {
   size_t frames = 0;
   size_t atoms = 0;
@@ -55,6 +74,9 @@ struct ImportReport {
   std::string units;             //!< ITEM: UNITS, or empty
   ShearHistory shear;
   double dt = std::nan("");
+  //! The slope of strain against time, where it differs from ImportOptions::shear_rate
+  //! by more than 1e-3 of it.
+  std::optional<double> disagreeing_rate;
   size_t image_overflow_repairs = 0;
   std::vector<FlipVelocityDefect> flip_defects;
 };

@@ -90,8 +90,8 @@ class VelocityField {
   VelocityField& operator=(const VelocityField&) = delete;
 
   //! n grains: positions x [N][3] (anywhere: wrapped into the cell here), fluctuation
-  //! velocities dv [N][3], masses [N] (> 0). Throws std::invalid_argument for n == 0 or
-  //! a non-positive total mass.
+  //! velocities dv [N][3], masses [N] (> 0). DataError for no grains, a degenerate cell,
+  //! a mass not positive, a position or velocity not finite.
   void compute(const Box& box, const double* x, const double* dv, const double* mass, size_t n);
 
   const std::array<size_t, 3>& grid() const { return grid_; }

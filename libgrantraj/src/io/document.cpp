@@ -253,8 +253,7 @@ std::string InputDocument::directory() const {
 
 void OutputDocument::start_target(const std::string& path) {
   if (path == "-") {
-    if (::isatty(1))
-      throw UsageError("refusing to write an HDF5 document to a terminal: use -o FILE or a pipe");
+    if (::isatty(1)) throw TerminalOutput();
     to_stdout_ = true;
     name_ = "stdout";
     return;

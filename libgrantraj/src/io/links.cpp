@@ -59,12 +59,11 @@ void check_external_links(hid_t file, const std::string& dir, const std::string&
       H5Oclose(obj);
       continue;
     }
-    const std::string advice = "; put it back, or make self-contained documents with --carry copy (grantraj pack)";
     if (!fs::exists(l.resolved))
-      throw DataError("the document refers to " + l.resolved + " for " + l.link + ", and that file is missing (moved or deleted?)" + advice, where);
-    throw DataError("the document refers to " + l.resolved + ":" + l.object + " for " + l.link +
-                        ", and that file or object cannot be opened (replaced?)" + advice,
-                    where);
+      throw BrokenLink("the document refers to " + l.resolved + " for " + l.link + ", and that file is missing (moved or deleted?)", where);
+    throw BrokenLink("the document refers to " + l.resolved + ":" + l.object + " for " + l.link +
+                         ", and that file or object cannot be opened (replaced?)",
+                     where);
   }
 }
 

@@ -119,7 +119,7 @@ Table make_table(hid_t file, const std::string& file_name, const TableRequest& r
         }
         return t;
       }
-      throw UsageError(path + " holds one row per particle and frame: choose --frame K or --particle ID");
+      throw RowsNotChosen(path);
     }
     if (h5::exists(file, path + "/step")) add_columns(file, path + "/step", "step", t, rows);
     if (h5::exists(file, path + "/time")) add_columns(file, path + "/time", "time", t, rows);

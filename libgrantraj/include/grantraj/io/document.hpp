@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "grantraj/error.hpp"
 #include "grantraj/hdf5/h5.hpp"
 
 namespace grantraj::io {
@@ -44,9 +45,16 @@ class InputDocument {
   size_t bytes_ = 0;
 };
 
+//! An HDF5 document asked for on stdout while stdout is a terminal.
+class TerminalOutput : public UsageError {
+ public:
+  TerminalOutput() : UsageError("refusing to write an HDF5 document to a terminal") {}
+};
+
 class OutputDocument {
  public:
-  //! Starts a new document for `path` ("-" = stdout; refused when stdout is a terminal).
+  //! Starts a new document for `path` ("-" = stdout; TerminalOutput when stdout is a
+  //! terminal).
   static OutputDocument create(const std::string& path);
   //! The output is the spooled input itself plus what the tool adds: a piped document is
   //! private to this process, so carrying it costs nothing.

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "grantraj/error.hpp"
 #include "grantraj/hdf5/h5.hpp"
 
 namespace grantraj::io {
@@ -28,8 +29,15 @@ std::optional<ExternalLink> read_external_link(hid_t loc, const std::string& pat
 //! empty for a piped document).
 std::vector<ExternalLink> external_links(hid_t file, const std::string& dir);
 
-//! Throws DataError naming the missing file and the document (`where`) when a link's
-//! target file or object cannot be opened: a moved or deleted source.
+//! A document refers to a file or object that cannot be opened: a moved or deleted
+//! source (the remedy is the caller's: put it back, or carry inputs by copy).
+class BrokenLink : public DataError {
+ public:
+  using DataError::DataError;
+};
+
+//! Throws BrokenLink naming the missing file and the document (`where`) when a link's
+//! target file or object cannot be opened.
 void check_external_links(hid_t file, const std::string& dir, const std::string& where);
 
 //! The distinct files `file` refers to (resolved), sorted.

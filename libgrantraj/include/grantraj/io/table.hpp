@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "grantraj/error.hpp"
 #include "grantraj/hdf5/h5.hpp"
 
 namespace grantraj::io {
@@ -29,7 +30,20 @@ struct TableRequest {
   std::optional<int64_t> particle;  //!< for [T][N][...] data: rows are frames of this particle id
 };
 
-//! Builds the table; DataError if the path is missing or the shapes do not line up.
+//! A request for per-particle data [T][N][...] that chooses neither a frame nor a particle.
+class RowsNotChosen : public UsageError {
+ public:
+  explicit RowsNotChosen(std::string path)
+      : UsageError(path + " holds one row per particle and frame: choose a frame or a particle"),
+        path_(std::move(path)) {}
+  const std::string& path() const noexcept { return path_; }
+
+ private:
+  std::string path_;
+};
+
+//! Builds the table; DataError if the path is missing or the shapes do not line up,
+//! RowsNotChosen for per-particle data without TableRequest::frame or particle.
 Table make_table(hid_t file, const std::string& file_name, const TableRequest& req);
 //! Writes `# source` then a header row `name[unit]` and the rows; sep is '\t' or ','.
 void write_table(const Table& t, std::ostream& os, char sep);
