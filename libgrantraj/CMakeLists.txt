@@ -8,6 +8,7 @@ add_library(grantraj
   src/provenance.cpp
   src/progress.cpp
   src/lammps_import.cpp
+  src/lammps_frames.cpp
   src/hdf5/h5.cpp
   src/io/document.cpp
   src/io/h5md.cpp
