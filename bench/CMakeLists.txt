@@ -1,7 +1,7 @@
 # Benchmarks, run by hand (never by ctest): see bench/README.md.
 #   bench_h5md_layout           chunk shapes of the H5MD [T][N][3] datasets
 #   bench_read_positions        reading a [T][N][3] element in particle blocks, as msd-tensor does; its phases
-#   bench_msd_fft               msd-tensor's FFT work alone: the current scheme against proposals
+#   bench_msd_fft               msd-tensor's FFT work alone, through msd::compute and msd::TensorFFT
 #   bench_fft_sizes             one FFTW r2c per size msd-tensor may pad to (FFTW_ESTIMATE)
 #   bench_spectrum_cost         spectrum per frame (deposition + FFT + shells) against a bare FFTW r2c of the grid
 #   bench_q6_scaling            q6 (12 nearest neighbours, cell list) time against N: linear

@@ -1,5 +1,5 @@
 // The generator's stepping speed on a prepared scene, and the LAMMPS deck of the same
-// state (bench/generator_speed.sh runs both side by side; see README.md section 5).
+// state (bench/generator_speed.sh runs both side by side; see README.md section 6).
 #include <omp.h>
 #include <sys/resource.h>
 

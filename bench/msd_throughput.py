@@ -32,8 +32,8 @@ Process cases report wall time around the process and user+sys CPU from wait4; P
 cases report the times measured inside the process (imports excluded).
 
 After the rounds, bench_msd_fft prints the FFT compute alone (one thread, no I/O):
-msd::TensorFFT as msd::compute calls it, against FFTW_MEASURE plans, spectra summed over
-particles before the inverse transforms, and power-of-two sizes.
+msd::compute, msd::TensorFFT summing the spectra of all particles before the inverse
+transforms (as msd::compute does), and TensorFFT::add transforming back per particle.
 
 Checks: FFT against --direct on /analysis/msd/value (target 1e-10 relative) at every
 T where both ran; MDAnalysis' scalar MSD against the trace of grantraj's tensor on the

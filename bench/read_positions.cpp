@@ -3,8 +3,8 @@
 //
 // Default mode: reads a whole [T][N][3] element (by default
 // /particles/all/nonaffine_displacement) through io::TrajectoryReader::read_particles, in
-// particle blocks of P = clamp(memory / (T * 24 B), 1, N) into one block buffer (at the
-// default 512M, all 8623 grains of the paper's scene in one block: the fastest read).
+// msd::compute's particle blocks (msd::block_particles: two fit --memory, in whole
+// chunks where one fits) into one block buffer.
 // --alloc picks the buffer:
 //   vector  std::vector<double>(P*T*3), zeroed before the clock starts (default);
 //   uninit  new double[] without zeroing: the page faults move into the read;
@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
   int threads = 0, passes = 1;
   app.add_option("FILE", path, "H5MD document (the output of grantraj unshear)")->required();
   app.add_option("--field", field, "element under /particles/all")->capture_default_str();
-  app.add_option("--memory", memory, "budget for one particle block, as msd-tensor --memory")->capture_default_str();
+  app.add_option("--memory", memory, "budget for the particle blocks, as msd-tensor --memory")->capture_default_str();
   app.add_option("--alloc", alloc, "block buffer: vector (zeroed first), uninit, huge")->capture_default_str();
   app.add_option("--passes", passes, "read everything this many times into the same buffer; the last is reported")
       ->check(CLI::PositiveNumber);
@@ -123,18 +123,16 @@ int main(int argc, char** argv) {
     io::TrajectoryReader tr(in.file(), in.name());
     const size_t t = tr.frames(), n = tr.particles();
     const double w1 = wall();
-    const size_t budget = parse_bytes(memory);
-    const size_t block =
-        std::clamp<size_t>(budget / std::max<size_t>(t * 3 * sizeof(double), 1), 1, std::max<size_t>(n, 1));
+    msd::Options opt;
+    opt.direct = direct;
+    opt.memory_bytes = parse_bytes(memory);
+    opt.threads = threads;
+    opt.particle_grain = tr.particle_chunk(field);
+    const size_t block = msd::block_particles(opt, t, std::max<size_t>(n, 1));
     double sum = 0, t_alloc = 0, t_read = 0, t_read_cpu = 0, t_compute = 0;
     size_t blocks = 0;
     std::string extra;
     if (run_msd) {
-      msd::Options opt;
-      opt.direct = direct;
-      opt.memory_bytes = budget;
-      opt.threads = threads;
-      opt.particle_grain = tr.particle_chunk(field);
       double first = -1, first_end = -1;
       const double c0 = wall();
       const msd::Result r = msd::compute(

@@ -154,15 +154,6 @@ Buffer block_buffer(size_t count) {
   return b;
 }
 
-//! Particles per block: two blocks fit the budget, in multiples of `grain` if one fits.
-size_t block_particles(const Options& opt, size_t frames, size_t particles) {
-  const size_t per_particle = std::max<size_t>(frames * 3 * sizeof(double), 1);
-  size_t n = std::clamp<size_t>(opt.memory_bytes / 2 / per_particle, 1, particles);
-  const size_t grain = std::max<size_t>(opt.particle_grain, 1);
-  if (n >= grain && n < particles) n -= n % grain;
-  return n;
-}
-
 //! One thread's sums for one particle block: per group, the whole run and each time block.
 struct Partial {
   std::vector<std::vector<double>> full;                 //!< [group][T*6]
@@ -251,6 +242,14 @@ std::vector<Partial> analyse_block(const double* buf, size_t np, size_t p0, size
 }
 
 }  // namespace
+
+size_t block_particles(const Options& opt, size_t frames, size_t particles) {
+  const size_t per_particle = std::max<size_t>(frames * 3 * sizeof(double), 1);
+  size_t n = std::clamp<size_t>(opt.memory_bytes / 2 / per_particle, 1, particles);
+  const size_t grain = std::max<size_t>(opt.particle_grain, 1);
+  if (n >= grain && n < particles) n -= n % grain;
+  return n;
+}
 
 std::vector<Result> compute_groups(size_t frames, size_t particles,
                                    const std::function<void(size_t, size_t, double*)>& read_block,

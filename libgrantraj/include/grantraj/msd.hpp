@@ -81,6 +81,10 @@ struct Result {
   std::vector<std::vector<double>> blocks;  //!< per block [Tb][6]
 };
 
+//! Particles per block of compute_groups: two blocks fit opt.memory_bytes, in multiples
+//! of opt.particle_grain where one fits (at least 1, at most `particles`).
+size_t block_particles(const Options& opt, size_t frames, size_t particles);
+
 //! Reads particles in blocks through `read_block(p0, p1, out[T][p1-p0][3])` and averages
 //! the MSD tensor over particles, for the whole run and for each time block. The next
 //! block is read on another thread while one is analysed; `read_block` is only ever
