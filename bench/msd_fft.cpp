@@ -6,10 +6,10 @@
 // `--blocks` time blocks; each is checked against the first:
 //   compute      msd::compute on one thread, as msd-tensor calls it (its read callback
 //                copies the walks from memory into its block buffer);
-//   accumulate   msd::TensorFFT::accumulate per particle and finish once per result
-//                (whole run, each block): 3 r2c per particle and series, 6 c2r per result;
-//   add          msd::TensorFFT::add per particle (accumulate + finish each time): 6 c2r
-//                per particle as well, the cost of not summing the spectra first.
+//   summed       msd::TensorFFT::add per particle and result once per sum (whole run,
+//                each block): 3 r2c per particle and series, 6 c2r per sum;
+//   per particle msd::TensorFFT::add and result for every particle: 6 c2r per particle
+//                as well, the cost of not summing the spectra first.
 // Prints the best wall time of --repeat runs, per particle, the speed-up against the
 // first, and the largest relative difference from it, or with --direct-ref from
 // msd::add_direct (the O(T^2) definition, an independent check of the FFT scheme),
@@ -81,7 +81,7 @@ Sums with_compute(const Walks& w) {
   return s;
 }
 
-//! TensorFFT per particle: `each` finishes after every particle (add), else once.
+//! TensorFFT: `each` takes the result after every particle, else once per sum.
 Sums with_tensor_fft(const Walks& w, bool each) {
   Sums s(w.t, w.nb, w.tb);
   msd::TensorFFT f(w.t);
@@ -89,12 +89,15 @@ Sums with_tensor_fft(const Walks& w, bool each) {
   for (size_t b = 0; b < w.nb; ++b) bf.push_back(std::make_unique<msd::TensorFFT>(w.tb));
   for (size_t i = 0; i < w.n; ++i) {
     const double* x = w.series(i);
-    each ? f.add(x, s.full.data()) : f.accumulate(x);
-    for (size_t b = 0; b < w.nb; ++b)
-      each ? bf[b]->add(x + 3 * b * w.tb, s.blocks[b].data()) : bf[b]->accumulate(x + 3 * b * w.tb);
+    f.add(x);
+    if (each) f.result(s.full.data());
+    for (size_t b = 0; b < w.nb; ++b) {
+      bf[b]->add(x + 3 * b * w.tb);
+      if (each) bf[b]->result(s.blocks[b].data());
+    }
   }
-  f.finish(s.full.data());
-  for (size_t b = 0; b < w.nb; ++b) bf[b]->finish(s.blocks[b].data());
+  f.result(s.full.data());
+  for (size_t b = 0; b < w.nb; ++b) bf[b]->result(s.blocks[b].data());
   return s;
 }
 
@@ -148,8 +151,8 @@ int main(int argc, char** argv) {
   };
   const std::vector<Variant> variants = {
       {"msd::compute, one thread", [&] { return with_compute(w); }},
-      {"TensorFFT::accumulate, finish per result", [&] { return with_tensor_fft(w, false); }},
-      {"TensorFFT::add per particle", [&] { return with_tensor_fft(w, true); }},
+      {"TensorFFT::add, result per sum", [&] { return with_tensor_fft(w, false); }},
+      {"TensorFFT::add, result per particle", [&] { return with_tensor_fft(w, true); }},
   };
   std::vector<double> best(variants.size(), 1e300);
   std::vector<Sums> results;
