@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <optional>
 #include <tuple>
 
@@ -26,6 +27,13 @@ size_t parse_bytes(const std::string& s) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--memory: ") + e.what());
   }
+}
+
+std::vector<double> flat(const Eigen::Matrix3d& m) {
+  std::vector<double> v(9);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) v[static_cast<size_t>(3 * a + b)] = m(a, b);
+  return v;
 }
 
 class MsdTensor final : public Tool {
@@ -118,9 +126,8 @@ Example:
     opt.particle_grain = tr.particle_chunk(field_);
     opt.threads = common_.threads;
     Progress progress("msd-tensor");
-    const msd::Result r = msd::compute(
-        t, tr.particles(), [&](size_t p0, size_t p1, double* out) { tr.read_particles(field_, first, t, every, p0, p1, out); }, opt,
-        [&](double f) { progress.update(f, "particles"); });
+    const auto read = [&](size_t p0, size_t p1, double* o) { tr.read_particles(field_, first, t, every, p0, p1, o); };
+    const msd::Result r = msd::compute(t, tr.particles(), read, opt, [&](double f) { progress.update(f, "particles"); });
     progress.finish();
 
     // Diffusive window.
@@ -172,69 +179,68 @@ Example:
       h5::write_attr(g, "every", static_cast<int64_t>(every));
     }
 
-    auto mat = [](const Eigen::Matrix3d& m) {
-      std::vector<double> v(9);
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) v[static_cast<size_t>(3 * a + b)] = m(a, b);
-      return v;
-    };
     h5::Handle d = h5::create_group(out.file(), "/analysis/diffusion");
     const std::string dunit = len2 + "/" + tu;
-    h5::write_dataset(d, "D", mat(fit.D), {3, 3}, dunit);
-    h5::write_dataset(d, "D_error", mat(fit.D_error), {3, 3}, dunit);
+    h5::write_dataset(d, "D", flat(fit.D), {3, 3}, dunit);
+    h5::write_dataset(d, "D_error", flat(fit.D_error), {3, 3}, dunit);
     h5::write_dataset(d, "fit_strain", std::vector<double>{static_cast<double>(lo) * dt * rate, static_cast<double>(hi) * dt * rate}, {2}, "1");
     h5::write_dataset(d, "fit_time", std::vector<double>{static_cast<double>(lo) * dt, static_cast<double>(hi) * dt}, {2}, tu);
     h5::write_dataset(d, "eigenvalues", std::vector<double>(fit.eigenvalues.data(), fit.eigenvalues.data() + 3), {3}, dunit);
     h5::write_dataset(d, "eigenvalues_error", std::vector<double>(fit.eigenvalues_error.data(), fit.eigenvalues_error.data() + 3), {3}, dunit);
-    h5::write_dataset(d, "eigenvectors", mat(fit.eigenvectors), {3, 3}, "1");
+    h5::write_dataset(d, "eigenvectors", flat(fit.eigenvectors), {3, 3}, "1");
     h5::write_scalar<double>(d, "anisotropy", fit.anisotropy, "1");
     h5::write_scalar<double>(d, "anisotropy_error", fit.anisotropy_error, "1");
     h5::write_scalar<int64_t>(d, "blocks", static_cast<int64_t>(fit.blocks));
     h5::write_attr(d, "error_method", std::string("block averaging over independent time blocks: std/sqrt(B)"));
-    if (diameter_bins_ > 0) {
-      // Equal-width bins over [d_min, d_max]; the top edge belongs to the last bin.
-      const auto& dia = tr.properties().diameter;
-      const auto [mn, mx] = std::minmax_element(dia.begin(), dia.end());
-      const size_t nbins = diameter_bins_;
-      std::vector<double> edges(nbins + 1);
-      for (size_t b = 0; b <= nbins; ++b) edges[b] = *mn + (*mx - *mn) * static_cast<double>(b) / static_cast<double>(nbins);
-      std::vector<int> group(dia.size());
-      for (size_t i = 0; i < dia.size(); ++i) {
-        const double w = *mx > *mn ? (dia[i] - *mn) / (*mx - *mn) : 0.0;
-        group[i] = static_cast<int>(std::min(nbins - 1, static_cast<size_t>(w * static_cast<double>(nbins))));
-      }
-      const auto per_bin = msd::compute_groups(
-          t, tr.particles(), [&](size_t p0, size_t p1, double* o) { tr.read_particles(field_, first, t, every, p0, p1, o); }, opt,
-          group, nbins);
-      std::vector<double> Db, Eb;
-      std::vector<int64_t> count;
-      for (const auto& res : per_bin) {
-        count.push_back(static_cast<int64_t>(res.particles));
-        diffusion::Fit fb;
-        if (res.particles > 0) fb = diffusion::fit(res, dt, lo, hi);
-        for (double v : mat(fb.D)) Db.push_back(res.particles > 0 ? v : std::nan(""));
-        for (double v : mat(fb.D_error)) Eb.push_back(v);
-      }
-      h5::Handle gb = h5::create_group(out.file(), "/analysis/diffusion_by_diameter");
-      h5::write_dataset(gb, "bin_edges", edges, {nbins + 1}, tr.unit("position"));
-      h5::write_dataset(gb, "count", count, {nbins});
-      h5::write_dataset(gb, "D", Db, {nbins, 3, 3}, dunit);
-      h5::write_dataset(gb, "D_error", Eb, {nbins, 3, 3}, dunit);
-    }
+    if (diameter_bins_ > 0)
+      write_by_diameter(out.file(), tr, read, opt, t, dt, {lo, hi}, dunit);
     finish_output(out, in.identity());
 
-    if (!quiet()) {
-      std::fprintf(stderr, "msd-tensor: D [%s] from lag strain %.3g..%.3g, %zu blocks\n", dunit.c_str(),
-                   static_cast<double>(lo) * dt * rate, static_cast<double>(hi) * dt * rate, fit.blocks);
-      const char* ax = "xyz";
-      for (size_t c = 0; c < 6; ++c) {
-        const auto [a, b] = msd::kPairs[c];
-        std::fprintf(stderr, "  D_%c%c = %.5g +- %.2g\n", ax[a], ax[b], fit.D(a, b), fit.D_error(a, b));
-      }
-    }
+    if (!quiet()) report(fit, dunit, {static_cast<double>(lo) * dt * rate, static_cast<double>(hi) * dt * rate});
   }
 
  private:
+  //! /analysis/diffusion_by_diameter: D in equal-width diameter bins over [d_min, d_max]
+  //! (the top edge in the last bin), the same window and blocks.
+  void write_by_diameter(hid_t file, const io::TrajectoryReader& tr,
+                         const std::function<void(size_t, size_t, double*)>& read, const msd::Options& opt,
+                         size_t frames, double dt, std::array<size_t, 2> window, const std::string& dunit) const {
+    const auto& dia = tr.properties().diameter;
+    const auto [mn, mx] = std::minmax_element(dia.begin(), dia.end());
+    const size_t nbins = diameter_bins_;
+    std::vector<double> edges(nbins + 1);
+    for (size_t b = 0; b <= nbins; ++b) edges[b] = *mn + (*mx - *mn) * static_cast<double>(b) / static_cast<double>(nbins);
+    std::vector<int> group(dia.size());
+    for (size_t i = 0; i < dia.size(); ++i) {
+      const double w = *mx > *mn ? (dia[i] - *mn) / (*mx - *mn) : 0.0;
+      group[i] = static_cast<int>(std::min(nbins - 1, static_cast<size_t>(w * static_cast<double>(nbins))));
+    }
+    const auto per_bin = msd::compute_groups(frames, tr.particles(), read, opt, group, nbins);
+    std::vector<double> Db, Eb;
+    std::vector<int64_t> count;
+    for (const auto& res : per_bin) {
+      count.push_back(static_cast<int64_t>(res.particles));
+      diffusion::Fit fb;
+      if (res.particles > 0) fb = diffusion::fit(res, dt, window[0], window[1]);
+      for (double v : flat(fb.D)) Db.push_back(res.particles > 0 ? v : std::nan(""));
+      for (double v : flat(fb.D_error)) Eb.push_back(v);
+    }
+    h5::Handle gb = h5::create_group(file, "/analysis/diffusion_by_diameter");
+    h5::write_dataset(gb, "bin_edges", edges, {nbins + 1}, tr.unit("position"));
+    h5::write_dataset(gb, "count", count, {nbins});
+    h5::write_dataset(gb, "D", Db, {nbins, 3, 3}, dunit);
+    h5::write_dataset(gb, "D_error", Eb, {nbins, 3, 3}, dunit);
+  }
+  static void report(const diffusion::Fit& fit, const std::string& dunit, std::array<double, 2> strain) {
+    std::fprintf(stderr, "msd-tensor: D [%s] from lag strain %.3g..%.3g, %zu blocks\n", dunit.c_str(), strain[0],
+                 strain[1], fit.blocks);
+    const char* ax = "xyz";
+    for (size_t c = 0; c < 6; ++c) {
+      const auto [a, b] = msd::kPairs[c];
+      std::fprintf(stderr, "  D_%c%c = %.5g +- %.2g\n", ax[a], ax[b], fit.D(a, b), fit.D_error(a, b));
+    }
+  }
+
   std::string input_ = "-", field_ = "nonaffine_displacement", memory_ = "512M";
   size_t blocks_ = 8, log_lags_ = 0, diameter_bins_ = 0;
   std::vector<double> fit_strain_, fit_time_;
