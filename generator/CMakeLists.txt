@@ -10,7 +10,13 @@ add_library(grantraj_generator STATIC
   src/plan.cpp
   src/lammps_deck.cpp
   src/engine_state.cpp
-  src/run.cpp
+  src/run/observables.cpp
+  src/run/parameters.cpp
+  src/run/part_file.cpp
+  src/run/checkpoint.cpp
+  src/run/health.cpp
+  src/run/finished.cpp
+  src/run/run.cpp
 )
 add_library(grantraj::generator ALIAS grantraj_generator)
 target_include_directories(grantraj_generator PUBLIC

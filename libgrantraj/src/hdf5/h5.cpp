@@ -428,6 +428,7 @@ GRANTRAJ_H5_INSTANTIATE(double)
 GRANTRAJ_H5_INSTANTIATE(float)
 GRANTRAJ_H5_INSTANTIATE(int32_t)
 GRANTRAJ_H5_INSTANTIATE(int64_t)
+GRANTRAJ_H5_INSTANTIATE(uint8_t)  // byte images (generator checkpoints)
 #undef GRANTRAJ_H5_INSTANTIATE
 
 }  // namespace grantraj::h5

@@ -44,6 +44,7 @@ template <> inline hid_t native_type<float>() { return H5T_NATIVE_FLOAT; }
 template <> inline hid_t native_type<int32_t>() { return H5T_NATIVE_INT32; }
 template <> inline hid_t native_type<int64_t>() { return H5T_NATIVE_INT64; }
 template <> inline hid_t native_type<uint64_t>() { return H5T_NATIVE_UINT64; }
+template <> inline hid_t native_type<uint8_t>() { return H5T_NATIVE_UINT8; }
 
 //! We report errors ourselves: turns off this thread's automatic error printing and
 //! records instead the system reason of each failed write (forgetting earlier ones).
