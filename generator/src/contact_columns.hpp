@@ -19,6 +19,17 @@ namespace grantraj::gen::detail {
 // apart they would alias in the load/store unit's 4 KiB disambiguation, every load of one
 // column waiting on the stores to another. The 8 spare slots take a vector's full store.
 constexpr size_t kStride = ContactScratch::kBlock + 8;
+// The columns, per touching pair p = (i, j) with j at its periodic image (written by pass):
+//   DX DY DZ     del = x_i - x_j, the separation                          (1: distances)
+//   RSQ          |del|^2                                                  (1)
+//   VR1 VR2 VR3  v_i - v_j, j's image streaming by sz tilt_rate in x     (1b: gathered)
+//   WS1 WS2 WS3  r_i omega_i + r_j omega_j (friction)                     (1b)
+//   RS           r_i + r_j (not when all grains are alike: radsum0)      (1b)
+//   MEFF         m_i m_j / (m_i + m_j) (not when alike: meff0)            (1b)
+//   S1 S2 S3     tangential history s: read in, the updated s out        (1b, 2)
+//   SL           1 where the Coulomb cap applied (sliding), else 0        (2: contact law)
+//   FX FY FZ     the force on i (normal and tangential)                  (2)
+//   T1 T2 T3     del x F_t / r (friction): pass 3 takes r_i times it off i's torque, r_j off j's  (2)
 enum Col { DX, DY, DZ, RSQ, VR1, VR2, VR3, WS1, WS2, WS3, RS, MEFF, S1, S2, S3, SL, FX, FY, FZ, T1, T2, T3, NCOL };
 
 struct ShiftTable {

@@ -108,21 +108,21 @@ double Engine::displacement2(const std::vector<double>& hold, double xz_hold, si
   return u2;
 }
 
-bool Engine::exceeds(double u2, double xz_hold, double skin) const {
+bool Engine::sheared_rule(double u2, double xz_hold, double skin) const {
   const double e = (s_.cell.xz - xz_hold) / s_.cell.L[2];
   const double u = std::sqrt(u2);
   return 2 * u + std::fabs(e) * (2 * r_max_ + skin + 2 * u) >= skin;
 }
 
-bool Engine::bound_exceeded(const std::vector<double>& hold, double xz_hold, double skin) const {
+bool Engine::outer_stale() const {
   const int nt = thread_count(s_.n);
   double u2 = 0;
 #pragma omp parallel num_threads(nt) reduction(max : u2)
   {
     const auto [g0, g1] = grains_of(omp_get_thread_num(), nt);
-    u2 = displacement2(hold, xz_hold, g0, g1);
+    u2 = displacement2(xhold_, xz_hold_, g0, g1);
   }
-  return exceeds(u2, xz_hold, skin);
+  return sheared_rule(u2, xz_hold_, skin_);
 }
 
 std::pair<size_t, size_t> Engine::grains_of(int t, int nt) const {
@@ -133,7 +133,7 @@ std::pair<size_t, size_t> Engine::grains_of(int t, int nt) const {
   return {s_.n * u / m, s_.n * (u + 1) / m};
 }
 
-bool Engine::must_rebuild(double u2) const {
+bool Engine::lammps_rule(double u2) const {
   // Neighbor::check_distance for a changing triclinic box: the two largest corner moves
   // eat into the skin. Only the four corners at the top of the cell move under xz.
   const double corner = std::fabs(s_.cell.xz - xz_hold_);
@@ -226,7 +226,7 @@ void Engine::flip() {
   rebuild();
 }
 
-void Engine::begin_step() {
+void Engine::open_step() {
   if (dtfm_.size() != 3 * s_.n) prepare_integration();
   ++s_.step;
   s_.time = static_cast<double>(s_.step) * model_.dt;
@@ -235,12 +235,12 @@ void Engine::begin_step() {
   if (method_ == ShearMethod::lees_edwards) lees_edwards_offset();
 }
 
-void Engine::end_step(bool settle) {
+void Engine::close_step(bool settle) {
   if (settle)
     kick_drift(thread_count(s_.n), false, false, nullptr, 0);
   else
     kick_pending_ = true;
-  if (method_ == ShearMethod::deform) end_of_step();
+  if (method_ == ShearMethod::deform) deform_tilt();
   if (nonaffine_) integrate_nonaffine_end();
 }
 
@@ -249,30 +249,34 @@ void Engine::step(ContactTally* tally, bool settle) {
   if (nt > 1 && !flip_pending_) {
     run_steps(1, nt, tally, settle);
   } else {
-    begin_step();
-    finish_step(tally, settle);
+    open_step();
+    step_body(tally, settle);
   }
 }
 
-void Engine::finish_step(ContactTally* tally, bool settle) {
+void Engine::step_body(ContactTally* tally, bool settle) {
   // The kick and the forces each in a region of their own (or none, on one thread).
   const int nt = thread_count(s_.n);
-  const bool sheared = rule_ == RebuildRule::sheared;
-  const double u2 = sheared ? kick_drift(nt, true, kick_pending_, &xhold_inner_, xz_hold_inner_)
-                            : kick_drift(nt, true, kick_pending_, &xhold_, s_.cell.xz);
+  const ListHold hold = list_hold();
+  const double u2 = kick_drift(nt, true, kick_pending_, &hold.x, hold.xz);
   kick_pending_ = false;
   if (flip_pending_)
     flip();
-  else if (stale(u2, sheared ? xz_hold_inner_ : s_.cell.xz))
+  else if (stale(u2, hold.xz))
     update_lists();
   compute_forces(model_, s_, pairs_, scratch_, true, tally);
-  end_step(settle);
+  close_step(settle);
+}
+
+Engine::ListHold Engine::list_hold() const {
+  if (rule_ == RebuildRule::sheared) return {xhold_inner_, xz_hold_inner_};
+  return {xhold_, s_.cell.xz};
 }
 
 bool Engine::stale(double u2, double xz_hold) const {
   // The move since the list's reference: non-affine for the sheared rule's inner list;
   // plain for LAMMPS's rule (a zero tilt change).
-  return rule_ == RebuildRule::sheared ? exceeds(u2, xz_hold, inner_skin_) : must_rebuild(u2);
+  return rule_ == RebuildRule::sheared ? sheared_rule(u2, xz_hold, inner_skin_) : lammps_rule(u2);
 }
 
 void Engine::advance(int64_t k) {
@@ -294,21 +298,20 @@ int64_t Engine::run_steps(int64_t k, int nt, ContactTally* tally, bool settle) {
   // takes in the force evaluation. A step whose lists are stale leaves the region after
   // its kick, a Lees-Edwards flip before it; either is finished outside, and ends the run,
   // as does a deform flip due.
-  const bool sheared = rule_ == RebuildRule::sheared;
-  const std::vector<double>& hold = sheared ? xhold_inner_ : xhold_;  // the lists change only outside the region
+  const std::vector<double>& hold = list_hold().x;  // the lists change only outside the region
   int64_t done = 0;
   const auto last = [&] { return done + 1 == k; };  // the step with the tally and the settle
-  begin_step();
+  open_step();
   if (flip_pending_) {
-    finish_step(k == 1 ? tally : nullptr, k == 1 && settle);
+    step_body(k == 1 ? tally : nullptr, k == 1 && settle);
     return 1;
   }
-  double xz_hold = sheared ? xz_hold_inner_ : s_.cell.xz;
+  double xz_hold = list_hold().xz;
   bool twice = kick_pending_;
   kick_pending_ = false;
   forces_begin(s_, pairs_, scratch_, last() ? tally : nullptr);
   double u2[ContactScratch::kMaxThreads] = {};
-  bool more = true, list_stale = false, begun = false, evaluated = false;
+  RegionExit why = RegionExit::running;  // set by thread 0 between barriers
   const auto n = static_cast<unsigned>(nt);
 #pragma omp parallel num_threads(nt)
   {
@@ -317,26 +320,25 @@ int64_t Engine::run_steps(int64_t k, int nt, ContactTally* tally, bool settle) {
       kick_grains(t, nt, true, twice, &hold, xz_hold, u2);
       scratch_.barrier.wait(n);
       if (stale(*std::max_element(u2, u2 + nt), xz_hold)) {  // the same on every thread
-        if (t == 0) list_stale = true;
+        if (t == 0) why = RegionExit::list_stale;
         break;
       }
       forces_thread(model_, s_, pairs_, scratch_, true, last() ? tally : nullptr, t);
       scratch_.barrier.wait(n);
       if (t == 0) {
-        if (last()) {  // its tally and settling kick come after the region
-          evaluated = true;
-          more = false;
+        if (last()) {
+          why = RegionExit::evaluated;
         } else {
-          end_step(false);
+          close_step(false);
           ++done;
-          more = !flip_pending_;
-          if (more) {
-            begin_step();
+          if (flip_pending_) {
+            why = RegionExit::flip_due;
+          } else {
+            open_step();
             if (flip_pending_) {
-              more = false;
-              begun = true;
+              why = RegionExit::flip_begun;
             } else {
-              xz_hold = sheared ? xz_hold_inner_ : s_.cell.xz;
+              xz_hold = list_hold().xz;
               twice = kick_pending_;
               kick_pending_ = false;
               forces_begin(s_, pairs_, scratch_, last() ? tally : nullptr);
@@ -345,28 +347,32 @@ int64_t Engine::run_steps(int64_t k, int nt, ContactTally* tally, bool settle) {
         }
       }
       scratch_.barrier.wait(n);
-      if (!more) break;
+      if (why != RegionExit::running) break;
     }
   }
-  if (evaluated) {
-    forces_end(scratch_, tally);
-  } else if (list_stale) {
-    update_lists();
-    compute_forces(model_, s_, pairs_, scratch_, true, last() ? tally : nullptr);
-  } else if (begun) {
-    finish_step(last() ? tally : nullptr, last() && settle);
-    return done + 1;
-  } else {
-    return done;  // a deform flip due: the next step flips
+  switch (why) {
+    case RegionExit::evaluated:
+      forces_end(scratch_, tally);
+      break;
+    case RegionExit::list_stale:
+      update_lists();
+      compute_forces(model_, s_, pairs_, scratch_, true, last() ? tally : nullptr);
+      break;
+    case RegionExit::flip_begun:
+      step_body(last() ? tally : nullptr, last() && settle);
+      return done + 1;
+    case RegionExit::flip_due:  // the next step flips
+    case RegionExit::running:   // (not reached)
+      return done;
   }
-  end_step(last() && settle);
+  close_step(last() && settle);
   return done + 1;
 }
 
 void Engine::update_lists() {
   // The inner list may be refiltered only while the outer one still holds every pair
   // that could touch.
-  if (rule_ == RebuildRule::sheared && !bound_exceeded(xhold_, xz_hold_, skin_)) {
+  if (rule_ == RebuildRule::sheared && !outer_stale()) {
     refilter(false);
   } else {
     wrap_all(false);
@@ -378,7 +384,7 @@ void Engine::lees_edwards_offset() {
   Cell& c = s_.cell;
   s_.offset = le_base_ + rate_ * c.L[2] * s_.time;
   const double tilt = s_.offset - static_cast<double>(s_.flips) * c.L[0];
-  if (!schedule_flip(tilt)) c.xz = tilt;  // else step() applies the flip before this step's forces
+  if (!schedule_flip(tilt)) c.xz = tilt;  // else step_body() applies the flip before this step's forces
 }
 
 bool Engine::schedule_flip(double tilt) {
@@ -398,7 +404,7 @@ bool Engine::schedule_flip(double tilt) {
   return true;
 }
 
-void Engine::end_of_step() {
+void Engine::deform_tilt() {
   Cell& c = s_.cell;
   const double delta = static_cast<double>(s_.step - seg_begin_) / static_cast<double>(seg_end_ - seg_begin_);
   double tilt = tilt_start_ + delta * (tilt_stop_ - tilt_start_);

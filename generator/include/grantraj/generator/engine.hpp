@@ -76,29 +76,52 @@ class Engine {
  private:
   void wrap_all(bool image_flip);  // Domain::pbc with remap v, in fractional coordinates
   void rebuild();
-  bool must_rebuild(double u2) const;  // LAMMPS's check, for the largest squared move u2 since xhold_
-  //! 2U + e (2 r_max + skin + 2U) >= skin, measured from `hold` and its tilt.
-  bool bound_exceeded(const std::vector<double>& hold, double xz_hold, double skin) const;
-  //! The largest squared non-affine move of grains [g0, g1) since `hold` (at tilt xz_hold).
-  double displacement2(const std::vector<double>& hold, double xz_hold, size_t g0, size_t g1) const;
-  //! Whether a move sqrt(u2), with the tilt change since xz_hold, may have eaten the skin.
-  bool exceeds(double u2, double xz_hold, double skin) const;
   void refilter(bool outer_rebuilt);  // the inner list from outer_ (just rebuilt, or as before)
   template <class Self, class Archive>
   static void fields(Self& e, Archive& a);  // engine_state.cpp: what a checkpoint holds
-  void begin_step();  // the step's clock and (Lees-Edwards) cell
-  void finish_step(ContactTally* tally, bool settle);  // the rest of a step, without a shared region
-  void end_step(bool settle);  // its last half kick or its deferral, the deform cell, the non-affine sum
-  bool stale(double u2, double xz_hold) const;  // the kick's largest move u2 calls for a list update
+
+  // A step, in three parts (step() and run_steps() call them):
+  //   open_step   the step's clock and (Lees-Edwards) cell
+  //   step_body   kick and drift, a pending flip or a list update, the forces; outside a shared region
+  //   close_step  the last half kick or its deferral, the deform tilt, the non-affine sum
+  void open_step();
+  void step_body(ContactTally* tally, bool settle);
+  void close_step(bool settle);
+  //! Why run_steps' shared region ended.
+  enum class RegionExit {
+    running,     // not yet
+    evaluated,   // the k-th step's forces: its tally and settling kick follow outside
+    list_stale,  // a kick made the lists stale: updated, and the forces evaluated, outside
+    flip_begun,  // a Lees-Edwards flip at the step just begun: its body runs outside
+    flip_due,    // a deform flip at the next step: that step runs outside
+  };
   //! Up to k steps on nt > 1 threads in one region, the k-th with tally and settle;
   //! returns the steps done (at least 1).
   int64_t run_steps(int64_t k, int nt, ContactTally* tally, bool settle);
-  void end_of_step();
+  void deform_tilt();  // FixDeform::end_of_step: this step's tilt, scheduling a flip
   void lees_edwards_offset();  // the offset of the current time, re-basing past +-Lx/2
   bool schedule_flip(double tilt);  // a tilt beyond +-Lx/2: sets the pending flip, true
   void flip();                 // apply the pending flip: new tilt, image_flip, remap, rebuild
+
+  // The lists are stale when a pair they leave out could touch. The force loop's list
+  // (the inner one of the sheared rule) is checked against the positions and tilt of
+  // its last update, list_hold(), after each kick, with u2 the largest squared move.
+  struct ListHold {
+    const std::vector<double>& x;
+    double xz;  // LAMMPS's rule measures plain moves: the current tilt, no change
+  };
+  ListHold list_hold() const;
+  bool stale(double u2, double xz_hold) const;  // the force loop's list, by the engine's rule
+  bool outer_stale() const;                     // the sheared rule's outer (binned) list
+  //! The sheared rule's bound: a non-affine move sqrt(u2) and the tilt change since
+  //! xz_hold, 2U + e (2 r_max + skin + 2U) >= skin.
+  bool sheared_rule(double u2, double xz_hold, double skin) const;
+  bool lammps_rule(double u2) const;  // Neighbor::check_distance, the move u2 since xhold_
+  //! The largest squared non-affine move of grains [g0, g1) since `hold` (at tilt xz_hold).
+  double displacement2(const std::vector<double>& hold, double xz_hold, size_t g0, size_t g1) const;
+  void update_lists();  // stale lists: refilter the inner one, or rebuild both
+
   void prepare_integration();
-  void update_lists();  // the moves since the lists' reference ate the inner skin: refilter or rebuild
   //! Half kick (twice: a pending one first) and drift; with `hold`, returns
   //! displacement2(*hold, xz_hold) over all grains, taken in the same pass.
   double kick_drift(int threads, bool drift, bool twice, const std::vector<double>* hold, double xz_hold);
