@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   } else {
     s = make_initial_state(sc);
   }
-  const ContactModel m{sc.kn, sc.kn * sc.kt_over_kn, sc.damping(), sc.mu, sc.dt};
+  const ContactModel m = contact_model(sc);
   {
     // Preparation from the packing (strain 1 at the default prep): slow, so cached.
     Engine e(m, sc.shear_rate, sc.skin, s);

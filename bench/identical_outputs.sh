@@ -10,6 +10,7 @@
 #      variants of the first) at --threads 1 and 2: the finished document and the report;
 #      then a run stopped by SIGINT at its first chance (step 64: strace injects the signal
 #      as the .part is created), its .part, .ckpt and message, and what its --resume finishes;
+#      and `lammps-deck` of the first scene (in.lammps, data.grantraj);
 #  (b) datasets/demo.sh's pipeline on datasets/scenes/demo.toml, at its full length (552
 #      grains, 220000 steps, 800 frames; ~10 s a run): generate, then
 #      unshear | vpdf | msd-tensor | ktcompare | spectrum | integral-length | q6, and its exports;
@@ -137,6 +138,8 @@ cp "$SRC/tests/data/scene_small.toml" "$W/in/small.toml"
 sed 's|^method = "deform"|method = "lees-edwards"|' "$S" >"$W/in/lees_edwards.toml"
 sed -e 's/^L = .*/L = 16.0/' -e 's/^prep_strain = .*/prep_strain = 0.02/' -e 's/^prod_strain = .*/prod_strain = 0.06/' \
   -e 's/^force = .*/force = true/' "$S" >"$W/in/big.toml"
+want a && in_both deck "\$G lammps-deck $W/in/generate.toml -o deck -q"
+want a && report deck deck/in.lammps deck/data.grantraj
 want a && for scene in generate small lees_edwards big; do
   for t in 1 2; do
     gen="\$G generate $W/in/$scene.toml --threads $t --no-provenance -o run.h5"

@@ -383,21 +383,4 @@ void derive_pair_data(const System& s, PairList& pl) {
   make_blocks(pl);
 }
 
-size_t count_contacts_brute_force(const System& s) {
-  size_t count = 0;
-  const Cell& c = s.cell;
-  for (size_t i = 0; i < s.n; ++i)
-    for (size_t j = i + 1; j < s.n; ++j)
-      for (int sz = -1; sz <= 1; ++sz)
-        for (int sy = -1; sy <= 1; ++sy)
-          for (int sx = -1; sx <= 1; ++sx) {
-            const double dx = s.x[3 * i] - s.x[3 * j] - (sx * c.L[0] + sz * c.xz);
-            const double dy = s.x[3 * i + 1] - s.x[3 * j + 1] - sy * c.L[1];
-            const double dz = s.x[3 * i + 2] - s.x[3 * j + 2] - sz * c.L[2];
-            const double rs = s.radius[i] + s.radius[j];
-            if (dx * dx + dy * dy + dz * dz < rs * rs) ++count;
-          }
-  return count;
-}
-
 }  // namespace grantraj::gen

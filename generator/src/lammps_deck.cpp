@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "grantraj/error.hpp"
+#include "grantraj/generator/forces.hpp"
 
 namespace grantraj::gen {
 namespace {
@@ -50,6 +51,7 @@ void write_lammps_deck(const Scene& sc, const System& s, const Plan& plan, const
   std::ofstream o(path);
   if (!o) throw DataError("cannot write", path);
   const int64_t every = sc.snapshot_every;
+  const ContactModel m = contact_model(sc);
   o << "# LAMMPS input written by grantraj lammps-deck for scene \"" << sc.name << "\" (hash " << scene_hash(sc)
     << ").\n# Run it with:  lmp -in in.lammps   or   mpirun -np 4 lmp -in in.lammps\n"
     << "# The same model as `grantraj generate`: pair gran/hooke/history, fix nve/sphere,\n"
@@ -57,8 +59,8 @@ void write_lammps_deck(const Scene& sc, const System& s, const Plan& plan, const
     << "units lj\natom_style sphere\ndimension 3\nboundary p p p\ncomm_modify vel yes\n"
     << "read_data data.grantraj\n\n"
     << "# kn kt gamma_n gamma_t mu dampflag (gamma_n derived from e_n = " << g17(sc.en) << ")\n"
-    << "pair_style gran/hooke/history " << g17(sc.kn) << ' ' << g17(sc.kn * sc.kt_over_kn) << ' '
-    << g17(sc.damping()) << " 0 " << g17(sc.mu) << " 0\npair_coeff * *\n"
+    << "pair_style gran/hooke/history " << g17(m.kn) << ' ' << g17(m.kt) << ' ' << g17(m.gamma_n) << " 0 "
+    << g17(m.mu) << " 0\npair_coeff * *\n"
     << "neighbor " << g17(sc.skin) << " bin\nneigh_modify delay 0 every 1 check yes\n"
     << "timestep " << g17(sc.dt) << "\n\n"
     << "fix integrate all nve/sphere\n"

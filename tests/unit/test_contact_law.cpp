@@ -161,7 +161,7 @@ TEST(InitialState, NoOverlapsUpTo061) {
     System s = make_initial_state(sc, &rep);
     EXPECT_GT(rep.min_gap, 0.0) << phi;
     EXPECT_NEAR(rep.phi, phi, 0.002) << phi;
-    EXPECT_EQ(count_contacts_brute_force(s), 0u) << phi;
+    EXPECT_EQ(fixtures::count_pairs_brute_force(s, 0, false), 0u) << phi;
     std::printf("phi %.2f: N %zu, achieved %.5f, min gap %.2e, %d stages, %lld sweeps\n", phi, s.n, rep.phi,
                 rep.min_gap, rep.stages, static_cast<long long>(rep.iterations));
   }

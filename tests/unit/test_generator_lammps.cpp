@@ -150,8 +150,7 @@ Both::Both(RebuildRule rule) {
   System s = make_initial_state(scene);
   n = s.n;
   plan = make_plan(scene);
-  ContactModel m{scene.kn, scene.kn * scene.kt_over_kn, scene.damping(), scene.mu, scene.dt};
-  Engine e(m, scene.shear_rate, scene.skin, s, rule);
+  Engine e(contact_model(scene), scene.shear_rate, scene.skin, s, rule);
   for (const Segment& seg : plan.segments) {
     e.begin_segment(seg.steps);
     for (int64_t k = 0; k < seg.steps; ++k) {

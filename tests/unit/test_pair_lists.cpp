@@ -13,6 +13,7 @@
 #include "grantraj/generator/cell_math.hpp"
 #include "grantraj/generator/contacts.hpp"
 #include "grantraj/generator/initial_state.hpp"
+#include "generator_fixtures.hpp"
 
 using namespace grantraj::gen;
 
@@ -73,24 +74,8 @@ TEST(PairLists, BinnedBuildListsEveryPairWithinTheCutOnceAndNothingElse) {
   const double skin = 0.2;
   PairList none, pl;
   build_pairs(s, skin, false, none, pl);
-  // Brute force over the 27 images: each pair closer than r_i + r_j + skin, once.
-  size_t expected = 0;
-  const Cell& c = s.cell;
-  for (size_t i = 0; i < s.n; ++i)
-    for (size_t j = i + 1; j < s.n; ++j)
-      for (int sz = -1; sz <= 1; ++sz) {
-        const double cut = s.radius[i] + s.radius[j] + skin;
-        const double dz = s.x[3 * i + 2] - s.x[3 * j + 2] - sz * c.L[2];
-        if (std::fabs(dz) > cut) continue;  // (only to save time)
-        for (int sy = -1; sy <= 1; ++sy) {
-          const double dy = s.x[3 * i + 1] - s.x[3 * j + 1] - sy * c.L[1];
-          if (std::fabs(dy) > cut) continue;
-          for (int sx = -1; sx <= 1; ++sx) {
-            const double dx = s.x[3 * i] - s.x[3 * j] - (sx * c.L[0] + sz * c.xz);
-            expected += dx * dx + dy * dy + dz * dz <= cut * cut;
-          }
-        }
-      }
+  // Brute force over the 27 images: each pair within r_i + r_j + skin, once.
+  const size_t expected = fixtures::count_pairs_brute_force(s, skin, true);
   std::printf("N %zu: %zu pairs within the cut\n", s.n, expected);
   ASSERT_GT(expected, 3 * s.n);
   EXPECT_EQ(pl.size(), expected);

@@ -166,9 +166,8 @@ void Run::start() {
   } else {
     s_ = make_initial_state(sc_, &facts_.packing);
   }
-  const ContactModel model{sc_.kn, sc_.kn * sc_.kt_over_kn, sc_.damping(), sc_.mu, sc_.dt};
   // Resumed: the grains, and all the engine derives from them, come from the state image.
-  e_.emplace(model, sc_.shear_rate, sc_.skin, s_, RebuildRule::sheared, sc_.method);
+  e_.emplace(contact_model(sc_), sc_.shear_rate, sc_.skin, s_, RebuildRule::sheared, sc_.method);
   if (resume_) e_->load_state(loaded.engine, ckpt_);
   facts_.grains = s_.n;
   facts_.mean_diameter = mean_diameter(s_);

@@ -64,7 +64,4 @@ void derive_pair_data(const System& s, PairList& pl);
 //! Fills block from offset (derive_pair_data and filter_pairs do it).
 void make_blocks(PairList& pl);
 
-//! Grains i, j closer than r_i + r_j by brute force over 27 images (tests only).
-size_t count_contacts_brute_force(const System& s);
-
 }  // namespace grantraj::gen

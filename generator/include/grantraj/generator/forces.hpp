@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "grantraj/generator/contacts.hpp"
+#include "grantraj/generator/scene.hpp"
 #include "grantraj/generator/spin_barrier.hpp"
 #include "grantraj/generator/system.hpp"
 
@@ -22,6 +23,11 @@ struct ContactModel {
   bool friction() const { return mu > 0; }
   bool damping() const { return gamma_n > 0; }
 };
+
+//! The scene's contact law (the engine's, and the LAMMPS deck's pair_style coefficients).
+inline ContactModel contact_model(const Scene& sc) {
+  return {sc.kn, sc.kn * sc.kt_over_kn, sc.damping(), sc.mu, sc.dt};
+}
 
 //! Sums over contacts at one force evaluation (filled only when asked for).
 struct ContactTally {
