@@ -47,8 +47,9 @@ std::optional<BlowUp> overlap(const PairList& p, const System& s, const ContactT
       }
     }
   if (!(worst > bound)) return std::nullopt;
-  return BlowUp{"grains " + std::to_string(std::min(wi, wj) + 1) + " and " + std::to_string(std::max(wi, wj) + 1) +
-                " overlap by " + fmt(worst, 3) + " d (more than " + fmt(bound, 3) + " d, half a mean diameter)"};
+  return BlowUp{"grains " + std::to_string(std::min(wi, wj) + 1) + " and " +
+                std::to_string(std::max(wi, wj) + 1) + " overlap by " + fmt(worst, 3) + " d (more than " +
+                fmt(bound, 3) + " d, half a mean diameter)"};
 }
 
 std::optional<BlowUp> too_fast(const System& s, const Scene& sc) {
@@ -77,8 +78,8 @@ std::string fmt(double v, int digits) {
   return buf;
 }
 
-std::optional<BlowUp> check_health(const PairList& pairs, const System& s, const ContactTally& t, const Scene& sc,
-                                   double d_mean, double r_max) {
+std::optional<BlowUp> check_health(const PairList& pairs, const System& s, const ContactTally& t,
+                                   const Scene& sc, double d_mean, double r_max) {
   if (auto b = non_finite(s)) return b;
   if (auto b = overlap(pairs, s, t, d_mean, r_max)) return b;
   return too_fast(s, sc);

@@ -17,8 +17,8 @@ struct BlowUp {
 
 //! The first failed check, if any; `t` is the tally of the step's force evaluation over
 //! `pairs`, r_max the largest radius.
-std::optional<BlowUp> check_health(const PairList& pairs, const System& s, const ContactTally& t, const Scene& sc,
-                                   double d_mean, double r_max);
+std::optional<BlowUp> check_health(const PairList& pairs, const System& s, const ContactTally& t,
+                                   const Scene& sc, double d_mean, double r_max);
 
 //! v with `digits` significant digits (%g).
 std::string fmt(double v, int digits);

@@ -22,8 +22,8 @@ struct FrameSums {
   FrameSums(const System& s, const ContactTally& t, double shear_rate);
   const System& s;
   const ContactTally& t;
-  std::array<double, 9> pk{};  //!< sum m dv (x) dv / V, dv = v - shear_rate (z - zlo) x
-  std::array<double, 9> pv{};  //!< the virial tensor / V
+  std::array<double, 9> pk{};           //!< sum m dv (x) dv / V, dv = v - shear_rate (z - zlo) x
+  std::array<double, 9> pv{};           //!< the virial tensor / V
   double ke = 0, ke_lab = 0, erot = 0;  //!< sums of m |dv|^2, m |v|^2, I |omega|^2
 };
 

@@ -9,7 +9,9 @@
 namespace grantraj::gen::run {
 namespace {
 
-void num(hid_t loc, const char* name, double v, const char* unit) { h5::write_scalar<double>(loc, name, v, unit); }
+void num(hid_t loc, const char* name, double v, const char* unit) {
+  h5::write_scalar<double>(loc, name, v, unit);
+}
 void flag(hid_t loc, const char* name, bool v) { h5::write_scalar<int32_t>(loc, name, v ? 1 : 0, "1"); }
 
 //! The scene's fields, one group per TOML table.

@@ -74,8 +74,8 @@ void PartFile::close() {
   file_.reset();
 }
 
-void PartFile::start(const Scene& sc, const RunFacts& facts, const Plan& plan, const ParticleProperties& props,
-                     const Observables& obs) {
+void PartFile::start(const Scene& sc, const RunFacts& facts, const Plan& plan,
+                     const ParticleProperties& props, const Observables& obs) {
   traj_ = std::make_unique<io::TrajectoryWriter>(file_, props, fields_of(sc), kUnits);
   ShearHistory meta;
   meta.nominal_rate = sc.shear_rate;

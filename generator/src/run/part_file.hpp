@@ -36,7 +36,8 @@ class PartFile {
   PartFile(const std::string& path, const Scene& sc, const RunFacts& facts, const Plan& plan,
            const ParticleProperties& props, const Observables& obs);
   //! A frame, its shear sample, the exact non-affine displacement (if recorded), its observables.
-  void append(const Frame& f, const io::ShearSample& sh, const std::vector<double>* nonaffine, const Row& row);
+  void append(const Frame& f, const io::ShearSample& sh, const std::vector<double>* nonaffine,
+              const Row& row);
   //! Marks the observables group as incomplete with `status` (a blow-up).
   void mark(const std::string& status);
   void close();

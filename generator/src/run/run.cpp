@@ -274,8 +274,8 @@ void Run::blow_up(const BlowUp& b) {
   pf_->close();
   temp_part_.keep = true;
   remove_file(ckpt_);  // resuming would only repeat it
-  throw DataError(status + " (strain " + fmt(s_.offset / s_.cell.L[2], 6) + ")" + "; " + std::to_string(frames_) +
-                      " good frame(s) kept in " + part_ + "; try a smaller run.dt",
+  throw DataError(status + " (strain " + fmt(s_.offset / s_.cell.L[2], 6) + ")" + "; " +
+                      std::to_string(frames_) + " good frame(s) kept in " + part_ + "; try a smaller run.dt",
                   opt_.source.empty() ? sc_.name : opt_.source);
 }
 
@@ -329,9 +329,9 @@ RunReport Run::report() const {
   rep.frames = frames_;
   rep.wall_seconds = std::chrono::duration<double>(clock::now() - t_start_).count();
   rep.stepping_seconds = stepping_seconds_;
-  rep.atom_steps_per_second = stepping_seconds_ > 0 ? static_cast<double>(s_.n) * static_cast<double>(steps_run_) /
-                                                          stepping_seconds_
-                                                    : 0.0;
+  rep.atom_steps_per_second =
+      stepping_seconds_ > 0 ? static_cast<double>(s_.n) * static_cast<double>(steps_run_) / stepping_seconds_
+                            : 0.0;
   rep.rebuilds = e_->rebuilds();
   rep.checkpoints = checkpoints_;
   rep.packing = facts_.packing;
