@@ -4,12 +4,13 @@
 # link), and every text output the same text. One line per case; exit 1 on any difference.
 #   bench/identical_outputs.sh OLD_GRANTRAJ NEW_GRANTRAJ [WORKDIR]
 #   CASES="b c" bench/identical_outputs.sh ...   # only some of the cases below (default "a b c")
-# Cases (about 3 minutes on the 2-core VM):
+# Cases (about 2-3 minutes on the shared 2-core VM):
 #  (a) `generate` of the four scenes the generator tests run (tests/data/scene_generate.toml,
 #      tests/data/scene_small.toml, and test_generate.sh's lees-edwards and 4260-grain
 #      variants of the first) at --threads 1 and 2: the finished document and the report;
 #      then a run stopped by SIGINT at its first chance (step 64: strace injects the signal
 #      as the .part is created), its .part, .ckpt and message, and what its --resume finishes;
+#      the 4260-grain scene through a flip (prod_strain 0.6) at --threads 2, both methods;
 #      and `lammps-deck` of the first scene (in.lammps, data.grantraj);
 #  (b) datasets/demo.sh's pipeline on datasets/scenes/demo.toml, at its full length (552
 #      grains, 220000 steps, 800 frames; ~10 s a run): generate, then
@@ -150,6 +151,16 @@ want a && for scene in generate small lees_edwards big; do
       $gen -q --resume"
     report "$scene-t$t-stop" part.h5.part ckpt.h5.ckpt stop.txt run.h5
   done
+done
+
+# Through a flip on two threads (the engine's shared region ends at one), both methods.
+sed -e 's/^prod_strain = .*/prod_strain = 0.6/' -e 's/^snapshot_every = .*/snapshot_every = 200/' "$W/in/big.toml" \
+  >"$W/in/big_flip.toml"
+sed 's|^method = "deform"|method = "lees-edwards"|' "$W/in/big_flip.toml" >"$W/in/big_flip_lees_edwards.toml"
+want a && for scene in big_flip big_flip_lees_edwards; do
+  in_both "$scene-t2" "\$G generate $W/in/$scene.toml --threads 2 --no-provenance -o run.h5 2>report.raw
+    sed '$untimed' report.raw >report.txt"
+  report "$scene-t2" run.h5 report.txt
 done
 
 # --- (b) the demo pipeline (datasets/demo.sh) ---
