@@ -71,6 +71,10 @@ grantraj_python_test(python_h5md_readers test_h5md_readers.py "python;io")
 grantraj_python_test(python_msd_selection test_msd_selection.py "python;analysis")
 # GSD export (tools/export_gsd.py) read back with Debian's gsd module.
 grantraj_python_test(python_export_gsd test_export_gsd.py "python;io")
+# No function over 150 lines outside the list in ARCHITECTURE.md.
+add_test(NAME function_length COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/function_length.py
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(function_length PROPERTIES LABELS "structure")
 # The Python module against the CLI on the same input (pytest; Debian's python3).
 if(TARGET grantraj_python)
   add_test(NAME python_module COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
