@@ -21,7 +21,10 @@
 # checkpoint's root attribute grantraj_version (also the revision) is not compared, nor
 # /parameters/provenance if any. Needs h5py for /usr/bin/python3, and strace. Byte equality of each HDF5 file is reported too
 # ("bytes same"), but only content decides: a derived document written through pipes
-# (demo.h5, msd.h5) differs in bytes between two runs of one binary.
+# (demo.h5, msd.h5) depends in bytes on its directory (its links are absolute while it is
+# piped and made relative when it lands; the link heap keeps the longer names' room), and
+# the two binaries run in different directories. Run twice in one place it is the same
+# bytes.
 set -euo pipefail
 [ $# -ge 2 ] || { echo "usage: $0 OLD_GRANTRAJ NEW_GRANTRAJ [WORKDIR]" >&2; exit 2; }
 OLD=$(realpath "$1") NEW=$(realpath "$2")
