@@ -74,7 +74,7 @@ compute(dv, shear_rate=None, diameter=None)
   T = mean variance; errors by `blocks` contiguous blocks of frames, std/sqrt(B). PDFs
   of (dv_i - mean_i)/sigma_i over [-range, range]; tail slope: the MLE of
   exp(-beta |x|) above tail_threshold (1/sigma). With shear_rate and diameter:
-  variance / (rate d)^2. Units: the velocity's (docs/physics.md b).)")
+  variance / (rate d)^2. Units: the velocity's (docs/physics.md i).)")
       .def(py::init<size_t, size_t, double, double>(), py::arg("blocks") = 10, py::arg("bins") = 101,
            py::arg("range") = 8.0, py::arg("tail_threshold") = 2.0)
       .def("compute", returns_self(&V::compute), py::arg("dv"), py::arg("shear_rate") = py::none(),
