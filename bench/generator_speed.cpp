@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
     const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
-    std::printf("grantraj %s skin %g threads %d: N %zu steps %lld wall %.3f s (cpu %.3f s)  %.4g atom-steps/s  rebuilds %lld refilters %lld  pairs/grain %.2f  coordination %.4f  peak RSS %.1f MB\n", rule.c_str(), skin > 0 ? skin : sc.skin, t,
+    std::printf("grantraj %s isa %s skin %g threads %d: N %zu steps %lld wall %.3f s (cpu %.3f s)  %.4g atom-steps/s  rebuilds %lld refilters %lld  pairs/grain %.2f  coordination %.4f  peak RSS %.1f MB\n", rule.c_str(), isa_name(selected_isa()), skin > 0 ? skin : sc.skin, t,
                 copy.n, static_cast<long long>(steps), wall, cpu, static_cast<double>(copy.n) * static_cast<double>(steps) / wall,
                 static_cast<long long>(e.rebuilds()), static_cast<long long>(e.refilters()), static_cast<double>(e.pairs().size()) / static_cast<double>(copy.n), 2.0 * static_cast<double>(tally.contacts) / static_cast<double>(copy.n),
                 static_cast<double>(ru.ru_maxrss) / 1024);

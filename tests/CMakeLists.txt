@@ -97,6 +97,19 @@ grantraj_unit_test(test_pair_lists LABELS generator)
 target_link_libraries(test_pair_lists PRIVATE grantraj::generator OpenMP::OpenMP_CXX)
 grantraj_unit_test(test_force_split LABELS generator)
 target_link_libraries(test_force_split PRIVATE grantraj::generator OpenMP::OpenMP_CXX)
+# The force tests once per path (GRANTRAJ_ISA, generator/include/grantraj/generator/forces.hpp):
+# every evaluation in them then runs that path; a path this CPU lacks is skipped.
+foreach(isa default avx2 avx512)
+  foreach(t test_force_split test_contact_law)
+    add_test(NAME ${t}_isa_${isa} COMMAND ${t} --gtest_brief=1)
+    set_tests_properties(${t}_isa_${isa} PROPERTIES LABELS "unit;generator" ENVIRONMENT GRANTRAJ_ISA=${isa}
+      SKIP_REGULAR_EXPRESSION "GRANTRAJ_ISA=${isa}: this CPU has no")
+  endforeach()
+endforeach()
+add_test(NAME generate_isa_refused COMMAND grantraj_cli generate ${PROJECT_SOURCE_DIR}/datasets/scenes/demo.toml
+  --set box.L=6 -o ${CMAKE_CURRENT_BINARY_DIR}/isa_refused.h5)
+set_tests_properties(generate_isa_refused PROPERTIES LABELS "cli;generator" ENVIRONMENT GRANTRAJ_ISA=avx9
+  PASS_REGULAR_EXPRESSION "generate: GRANTRAJ_ISA=avx9: not an instruction set")
 grantraj_unit_test(test_generator_lammps LABELS "generator;lammps")
 target_link_libraries(test_generator_lammps PRIVATE grantraj::generator)
 grantraj_unit_test(test_generator_run LABELS generator)

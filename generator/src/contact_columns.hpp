@@ -1,16 +1,17 @@
 // The force loop's working layout, shared by its scalar passes (forces.cpp) and its
-// AVX-512 passes (forces_avx512.cpp): the scratch columns of a block's touching pairs
-// and the step's table of periodic image shifts.
+// vector distance passes (forces_avx2.cpp, forces_avx512.cpp): the scratch columns of a
+// block's touching pairs and the step's table of periodic image shifts.
 #pragma once
 #include <cstddef>
 
 #include "grantraj/generator/forces.hpp"
 
-// The AVX-512 pass is built by gcc for x86-64 (forces_avx512.cpp, compiled for AVX-512)
-// and called only where has_avx512(); clang (the fuzzing build) and other CPUs run the
-// scalar loop.
+// The AVX2 and AVX-512 paths are built by gcc for x86-64 (their distance passes in files
+// compiled for them, the contact law through target attributes in forces.cpp) and taken
+// only where the CPU has them (ContactScratch::isa); clang (the fuzzing build) and other
+// CPUs have the baseline path alone.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define GRANTRAJ_AVX512_PASSES 1
+#define GRANTRAJ_X86_PATHS 1
 #endif
 
 namespace grantraj::gen::detail {
@@ -34,11 +35,9 @@ struct ShiftTable {
   }
 };
 
-#ifdef GRANTRAJ_AVX512_PASSES
-//! The CPU has AVX-512 F, VL, BW and DQ.
-bool has_avx512();
+#ifdef GRANTRAJ_X86_PATHS
 //! distances (forces.cpp) 8 pairs at once, filling the pair, DX, DY, DZ and RSQ columns
-//! of w; the same bits. Returns how many touch.
+//! of w; the same bits. Returns how many touch. Needs AVX-512 F, VL, BW and DQ.
 template <bool Friction, bool Uniform>
 size_t distances_avx512(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1, ContactScratch::Thread& w);
 #endif

@@ -4,15 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 #include "contact_columns.hpp"
-
-// gcc clones templates for several instruction sets; clang (the fuzzing build) cannot.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define GRANTRAJ_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define GRANTRAJ_VECTOR_CLONES
-#endif
+#include "grantraj/error.hpp"
 
 namespace grantraj::gen {
 namespace {
@@ -67,16 +63,17 @@ size_t distances(const System& s, PairList& pl, const ShiftTable& t, size_t p0, 
   return nt;
 }
 
-// Pass 1 (on AVX-512 where the CPU has it), then what the contact law needs of the
-// touching pairs gathered into contiguous columns. Returns how many touch.
+// Pass 1 (the vector pass of the path's instruction set, if it has one), then what the
+// contact law needs of the touching pairs gathered into contiguous columns. Returns how
+// many touch.
 template <bool Friction, bool Uniform>
 size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1,
-                      ContactScratch::Thread& w, bool simd) {
-#ifdef GRANTRAJ_AVX512_PASSES
-  const size_t nt = simd && has_avx512() ? distances_avx512<Friction, Uniform>(s, pl, t, p0, p1, w)
-                                         : distances<Friction, Uniform>(s, pl, t, p0, p1, w);
+                      ContactScratch::Thread& w, Isa isa) {
+#ifdef GRANTRAJ_X86_PATHS
+  const size_t nt = isa == Isa::avx512 ? distances_avx512<Friction, Uniform>(s, pl, t, p0, p1, w)
+                                       : distances<Friction, Uniform>(s, pl, t, p0, p1, w);
 #else
-  (void)simd;
+  (void)isa;
   const size_t nt = distances<Friction, Uniform>(s, pl, t, p0, p1, w);
 #endif
   constexpr size_t cap = kStride;
@@ -131,12 +128,13 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
 // over contiguous columns so that the compiler vectorises it.
 // Uniform: one radius and mass for all grains, so r_i + r_j and m_eff are constants.
 // Update: LAMMPS's shearupdate, a template parameter because a branch in the loop
-// keeps gcc from vectorising it. Cloned for AVX-512 and AVX2, chosen at load time: 8 or
-// 4 lanes instead of SSE2's 2 (1.4x the whole step on AVX-512, bench/README.md 6).
-// -ffp-contract=off (generator/CMakeLists.txt) keeps the AVX-512 clone from fusing
-// multiply-adds, so every lane rounds as the SSE2 code (and LAMMPS) does.
+// keeps gcc from vectorising it. Inlined into one function per instruction set below,
+// each vectorised for its target: 8 or 4 lanes instead of SSE2's 2 (1.4x the whole step
+// on AVX-512, bench/README.md 6). -ffp-contract=off (generator/CMakeLists.txt) keeps
+// the AVX-512 one from fusing multiply-adds, so every lane rounds as the SSE2 code (and
+// LAMMPS) does.
 template <bool Friction, bool Damping, bool Uniform, bool Update>
-GRANTRAJ_VECTOR_CLONES void contact_law(const ContactModel& m, const PairList& pl, double* __restrict a, size_t k1) {
+[[gnu::always_inline]] inline void contact_law(const ContactModel& m, const PairList& pl, double* __restrict a, size_t k1) {
   constexpr size_t cap = kStride;
   const double rs0 = pl.radsum0, meff0 = pl.meff0;
   const double kn = m.kn, kt = m.kt, gamman = m.gamma_n, xmu = m.mu, dt = m.dt;
@@ -224,6 +222,37 @@ GRANTRAJ_VECTOR_CLONES void contact_law(const ContactModel& m, const PairList& p
     fya[k] = dely * ccel + fs2;
     fza[k] = delz * ccel + fs3;
   }
+}
+
+// The contact law compiled for each path: explicit functions instead of gcc's
+// target_clones, whose choice (at load time, by the CPU) cannot be forced. The targets
+// are those the clones had, so the code is theirs.
+template <bool Friction, bool Damping, bool Uniform, bool Update>
+void contact_law_baseline(const ContactModel& m, const PairList& pl, double* __restrict a, size_t k1) {
+  contact_law<Friction, Damping, Uniform, Update>(m, pl, a, k1);
+}
+#ifdef GRANTRAJ_X86_PATHS
+template <bool Friction, bool Damping, bool Uniform, bool Update>
+__attribute__((target("avx2"))) void contact_law_avx2(const ContactModel& m, const PairList& pl, double* __restrict a,
+                                                      size_t k1) {
+  contact_law<Friction, Damping, Uniform, Update>(m, pl, a, k1);
+}
+template <bool Friction, bool Damping, bool Uniform, bool Update>
+__attribute__((target("avx512f"))) void contact_law_avx512(const ContactModel& m, const PairList& pl,
+                                                           double* __restrict a, size_t k1) {
+  contact_law<Friction, Damping, Uniform, Update>(m, pl, a, k1);
+}
+#endif
+
+template <bool Friction, bool Damping, bool Uniform, bool Update>
+void contact_law_on(Isa isa, const ContactModel& m, const PairList& pl, double* __restrict a, size_t k1) {
+#ifdef GRANTRAJ_X86_PATHS
+  if (isa == Isa::avx512) return contact_law_avx512<Friction, Damping, Uniform, Update>(m, pl, a, k1);
+  if (isa == Isa::avx2) return contact_law_avx2<Friction, Damping, Uniform, Update>(m, pl, a, k1);
+#else
+  (void)isa;
+#endif
+  contact_law_baseline<Friction, Damping, Uniform, Update>(m, pl, a, k1);
 }
 
 // Pass 3, for the grains of one block: force and torque from their own pairs (as i) in
@@ -336,11 +365,11 @@ void evaluate_thread(const ContactModel& m, System& s, PairList& pl, ContactScra
   const double start = omp_get_wtime();
   for (size_t b = w.blocks[t]; b < w.blocks[t + 1]; ++b) {
     const size_t g0 = pl.block[b], g1 = pl.block[b + 1];
-    const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, pl.offset[g0], pl.offset[g1], th, w.simd);
+    const size_t count = touching_pairs<Friction, Uniform>(s, pl, table, pl.offset[g0], pl.offset[g1], th, w.isa);
     if (update)
-      contact_law<Friction, Damping, Uniform, true>(m, pl, th.a.data(), count);
+      contact_law_on<Friction, Damping, Uniform, true>(w.isa, m, pl, th.a.data(), count);
     else
-      contact_law<Friction, Damping, Uniform, false>(m, pl, th.a.data(), count);
+      contact_law_on<Friction, Damping, Uniform, false>(w.isa, m, pl, th.a.data(), count);
     if (tally)
       finish_block<Friction, Uniform, true>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count,
                                            &w.tallies[b]);
@@ -407,20 +436,54 @@ void ContactScratch::partition(int nt, const PairList& pl) {
                                            owner.begin() + static_cast<std::ptrdiff_t>(grains[t + 1]), static_cast<uint8_t>(t));
 }
 
-#ifdef GRANTRAJ_AVX512_PASSES
-bool detail::has_avx512() {
-  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq");
-  return yes;
+const char* isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::avx512: return "avx512";
+    case Isa::avx2: return "avx2";
+    case Isa::baseline: break;
+  }
+  return "default";
 }
-#endif
 
-bool avx512_distances() {
-#ifdef GRANTRAJ_AVX512_PASSES
-  return has_avx512();
-#else
-  return false;
+bool isa_available(Isa isa) {
+#ifdef GRANTRAJ_X86_PATHS
+  switch (isa) {
+    case Isa::avx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq");
+    case Isa::avx2: return __builtin_cpu_supports("avx2");
+    case Isa::baseline: return true;
+  }
 #endif
+  return isa == Isa::baseline;
+}
+
+namespace {
+Isa isa_from_environment() {
+  const char* env = std::getenv("GRANTRAJ_ISA");
+  const std::string want = env ? env : "";
+  if (want.empty() || want == "auto")
+    return isa_available(Isa::avx512) ? Isa::avx512 : isa_available(Isa::avx2) ? Isa::avx2 : Isa::baseline;
+  for (Isa isa : {Isa::baseline, Isa::avx2, Isa::avx512}) {
+    if (want != isa_name(isa)) continue;
+    if (!isa_available(isa))
+      throw grantraj::UsageError("GRANTRAJ_ISA=" + want + ": this " +
+#ifdef GRANTRAJ_X86_PATHS
+                                 "CPU has no " + (isa == Isa::avx2 ? "AVX2" : "AVX-512 (F, VL, BW and DQ)") +
+#else
+                                 "build has only the default path" +
+#endif
+                                 "; unset it or choose " + (isa_available(Isa::avx2) ? "default or avx2" : "default"));
+    return isa;
+  }
+  throw grantraj::UsageError("GRANTRAJ_ISA=" + want + ": not an instruction set (default, avx2, avx512 or auto)");
+}
+}  // namespace
+
+Isa selected_isa() {
+  // Read once: a static whose initialiser throws is tried again at the next call.
+  static const Isa isa = isa_from_environment();
+  return isa;
 }
 
 int thread_count(size_t n) {

@@ -5,10 +5,10 @@
 // (test_force_split). Gathering the contacts' velocities, spins and history 8 at a time
 // too was 15 % slower than touching_pairs' scalar loop, so that stays scalar. This file
 // alone is compiled for AVX-512 (generator/CMakeLists.txt); forces.cpp calls into it
-// only where has_avx512().
+// only on the AVX-512 path (ContactScratch::isa).
 #include "contact_columns.hpp"
 
-#ifdef GRANTRAJ_AVX512_PASSES
+#ifdef GRANTRAJ_X86_PATHS
 #include <immintrin.h>
 
 namespace grantraj::gen::detail {

@@ -101,13 +101,17 @@ TEST(ForceSplit, SameBitsForAnyThreadCountAndSplit) {
   omp_set_num_threads(1);
 }
 
-TEST(ForceSplit, VectorDistancePassGivesTheSameBitsAsTheScalarLoop) {
-  // The AVX-512 pass 1 against the scalar loop, over evaluations with the grains moved
-  // in between, so that contacts form and break (the history of those that break is
-  // zeroed in the pass). On the dense list and on one that keeps the pairs of every
-  // third grain only, where 8 consecutive pairs often belong to grains 8 or more apart,
-  // so that the pass's gathers run as well as its loads and shuffles.
-  if (!avx512_distances()) GTEST_SKIP() << "this CPU has no AVX-512: only the scalar loop runs";
+TEST(ForceSplit, EveryInstructionSetGivesTheBitsOfTheBaseline) {
+  // Each vector path this CPU has (distance pass and contact law) against the baseline
+  // (the scalar distance loop, SSE2), over evaluations with the grains moved in between,
+  // so that contacts form and break (the history of those that break is zeroed in the
+  // pass). On the dense list and on one that keeps the pairs of every third grain only,
+  // where 8 consecutive pairs often belong to grains 8 or more apart, so that the AVX-512
+  // pass's gathers run as well as its loads and shuffles.
+  std::vector<Isa> paths = {Isa::baseline};
+  for (Isa isa : {Isa::avx2, Isa::avx512})
+    if (isa_available(isa)) paths.push_back(isa);
+  if (paths.size() == 1) GTEST_SKIP() << "this CPU has no AVX2: only the baseline runs";
   const System& s0 = dense_state();
   PairList dense, sparse, none;
   build_pairs(s0, 0.1, true, none, dense);
@@ -132,11 +136,11 @@ TEST(ForceSplit, VectorDistancePassGivesTheSameBitsAsTheScalarLoop) {
         wide += pl0->i[std::min(p + 7, p1 - 1)] - pl0->i[p] >= 8;
     std::vector<Forces> got;
     size_t broke = 0;
-    for (bool simd : {false, true}) {
+    for (Isa isa : paths) {
       System s = s0;
       PairList pl = *pl0;
       ContactScratch w;
-      w.simd = simd;
+      w.isa = isa;
       Random rng(5);
       Forces out;
       for (int k = 0; k < 4; ++k) {
@@ -151,16 +155,18 @@ TEST(ForceSplit, VectorDistancePassGivesTheSameBitsAsTheScalarLoop) {
       got.push_back(out);
     }
     std::printf("%zu pairs, %zu groups of 8 over 8 or more grains, %zu contacts broke between evaluations\n",
-                pl0->size(), wide, broke / 2);
+                pl0->size(), wide, broke / paths.size());
     ASSERT_GT(broke, 100u);
     if (pl0 == &sparse) {
       ASSERT_GT(wide, 100u);
     }
-    EXPECT_EQ(got[1].f, got[0].f);
-    EXPECT_EQ(got[1].torque, got[0].torque);
-    EXPECT_EQ(got[1].history, got[0].history);
-    EXPECT_EQ(got[1].tally.virial, got[0].tally.virial);
-    EXPECT_EQ(got[1].tally.contacts, got[0].tally.contacts);
+    for (size_t k = 1; k < paths.size(); ++k) {
+      EXPECT_EQ(got[k].f, got[0].f) << isa_name(paths[k]);
+      EXPECT_EQ(got[k].torque, got[0].torque) << isa_name(paths[k]);
+      EXPECT_EQ(got[k].history, got[0].history) << isa_name(paths[k]);
+      EXPECT_EQ(got[k].tally.virial, got[0].tally.virial) << isa_name(paths[k]);
+      EXPECT_EQ(got[k].tally.contacts, got[0].tally.contacts) << isa_name(paths[k]);
+    }
   }
 }
 

@@ -32,6 +32,20 @@ struct ContactTally {
   double max_overlap = 0;          //!< largest (r_i + r_j - r) / (r_i + r_j)
 };
 
+//! The instruction sets the force loop has a path for: baseline x86-64 (SSE2: the scalar
+//! distance pass, the contact law on 2 lanes), AVX2 (4 lanes) and AVX-512 (8). Every path
+//! gives the same bits (no fused multiply-adds; test_force_split, test_contact_law).
+enum class Isa : uint8_t { baseline, avx2, avx512 };
+//! "default", "avx2" or "avx512", as GRANTRAJ_ISA spells them.
+const char* isa_name(Isa isa);
+//! Whether this build and this CPU can run isa's path (baseline always).
+bool isa_available(Isa isa);
+//! The path force evaluations take: the widest available, or the one the environment
+//! variable GRANTRAJ_ISA names (default, avx2, avx512; auto or unset: the widest), so that
+//! every path can be timed and tested on one machine. Read once; an unknown name or a path
+//! this CPU or build lacks is a UsageError.
+Isa selected_isa();
+
 //! Threads used for n grains: all OpenMP allows, but none below ~2000 grains per thread,
 //! where a step is too short to share (a barrier costs more than it saves).
 int thread_count(size_t n);
@@ -66,14 +80,11 @@ struct ContactScratch {
   std::vector<size_t> grains;         // and so grains grains[t] .. grains[t+1]
   std::vector<uint8_t> owner;         // [N]: the thread that takes each grain
   int calls = 0;                      // evaluations since the last re-balance
-  bool simd = true;                   // the AVX-512 distance pass where the CPU has it (false: the scalar loop; tests)
+  Isa isa = selected_isa();           // the path taken (tests set others)
   SpinBarrier barrier;                // the evaluation's (passes, then partners' shares) and the step's (kick, then forces)
   //! Sets blocks, grains and owner for nt threads, re-balancing the shares now and then.
   void partition(int nt, const PairList& pl);
 };
-
-//! Whether this CPU runs the AVX-512 distance pass (ContactScratch::simd).
-bool avx512_distances();
 
 //! f and torque := contact forces at the current x, v, omega and cell. update_history =
 //! false is LAMMPS's setup evaluation (shearupdate = 0). tally may be null. Every
