@@ -24,6 +24,7 @@ enum Col { DX, DY, DZ, RSQ, VR1, VR2, VR3, WS1, WS2, WS3, RS, MEFF, S1, S2, S3, 
 
 struct ShiftTable {
   double x[32] = {}, y[32] = {}, z[32] = {}, vx[32] = {};  // 27 used: 32 fill whole vectors
+  alignas(32) double xyz[32][4] = {};                       // x, y, z, 0: one vector a code (AVX2)
   explicit ShiftTable(const Cell& c) {
     for (int code = 0; code < 27; ++code) {
       const int sx = code % 3 - 1, sy = (code / 3) % 3 - 1, sz = code / 9 - 1;
@@ -31,6 +32,9 @@ struct ShiftTable {
       y[code] = sy * c.L[1];
       z[code] = sz * c.L[2];
       vx[code] = sz * c.tilt_rate;  // j's image streams faster by sz * rate * Lz (remap v ghosts)
+      xyz[code][0] = x[code];
+      xyz[code][1] = y[code];
+      xyz[code][2] = z[code];
     }
   }
 };
@@ -40,6 +44,9 @@ struct ShiftTable {
 //! of w; the same bits. Returns how many touch. Needs AVX-512 F, VL, BW and DQ.
 template <bool Friction, bool Uniform>
 size_t distances_avx512(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1, ContactScratch::Thread& w);
+//! The same 4 pairs at once, on AVX2.
+template <bool Friction, bool Uniform>
+size_t distances_avx2(const System& s, PairList& pl, const ShiftTable& t, size_t p0, size_t p1, ContactScratch::Thread& w);
 #endif
 
 }  // namespace grantraj::gen::detail

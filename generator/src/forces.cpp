@@ -71,7 +71,8 @@ size_t touching_pairs(const System& s, PairList& pl, const ShiftTable& t, size_t
                       ContactScratch::Thread& w, Isa isa) {
 #ifdef GRANTRAJ_X86_PATHS
   const size_t nt = isa == Isa::avx512 ? distances_avx512<Friction, Uniform>(s, pl, t, p0, p1, w)
-                                       : distances<Friction, Uniform>(s, pl, t, p0, p1, w);
+                    : isa == Isa::avx2   ? distances_avx2<Friction, Uniform>(s, pl, t, p0, p1, w)
+                                         : distances<Friction, Uniform>(s, pl, t, p0, p1, w);
 #else
   (void)isa;
   const size_t nt = distances<Friction, Uniform>(s, pl, t, p0, p1, w);
