@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   double inner = -1;
   app.add_option("--inner-skin", inner, "inner-list skin of the sheared rule (default: the engine's)");
   app.add_option("--write-deck", deck, "write the prepared state as a LAMMPS deck running --steps into this directory");
+  bool deck_frames = false;
+  app.add_flag("--deck-frames", deck_frames, "the deck dumps frames and observables as lammps-deck's production does");
   CLI11_PARSE(app, argc, argv);
 
   const Scene sc = load_scene(scene_file);
@@ -78,7 +80,7 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(deck);
     Plan p;
     p.prod_steps = steps;
-    p.segments = {{0, steps, false}};
+    p.segments = {{0, steps, deck_frames}};
     write_lammps_deck(sc, s, p, deck);
   }
   for (int t : threads) {
