@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   double inner = -1;
   app.add_option("--inner-skin", inner, "inner-list skin of the sheared rule (default: the engine's)");
   app.add_option("--write-deck", deck, "write the prepared state as a LAMMPS deck running --steps into this directory");
+  bool deck_frames = false;
+  app.add_flag("--deck-frames", deck_frames, "the deck dumps frames and observables as lammps-deck's production does");
   CLI11_PARSE(app, argc, argv);
 
   const Scene sc = load_scene(scene_file);
@@ -78,7 +80,7 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(deck);
     Plan p;
     p.prod_steps = steps;
-    p.segments = {{0, steps, false}};
+    p.segments = {{0, steps, deck_frames}};
     write_lammps_deck(sc, s, p, deck);
   }
   for (int t : threads) {
@@ -96,7 +98,7 @@ int main(int argc, char** argv) {
     const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
-    std::printf("grantraj %s skin %g threads %d: N %zu steps %lld wall %.3f s (cpu %.3f s)  %.4g atom-steps/s  rebuilds %lld refilters %lld  pairs/grain %.2f  coordination %.4f  peak RSS %.1f MB\n", rule.c_str(), skin > 0 ? skin : sc.skin, t,
+    std::printf("grantraj %s isa %s skin %g threads %d: N %zu steps %lld wall %.3f s (cpu %.3f s)  %.4g atom-steps/s  rebuilds %lld refilters %lld  pairs/grain %.2f  coordination %.4f  peak RSS %.1f MB\n", rule.c_str(), isa_name(selected_isa()), skin > 0 ? skin : sc.skin, t,
                 copy.n, static_cast<long long>(steps), wall, cpu, static_cast<double>(copy.n) * static_cast<double>(steps) / wall,
                 static_cast<long long>(e.rebuilds()), static_cast<long long>(e.refilters()), static_cast<double>(e.pairs().size()) / static_cast<double>(copy.n), 2.0 * static_cast<double>(tally.contacts) / static_cast<double>(copy.n),
                 static_cast<double>(ru.ru_maxrss) / 1024);
