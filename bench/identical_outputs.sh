@@ -3,7 +3,9 @@
 # content (each dataset's dtype, shape, chunks, filters and bytes, each attribute, each
 # link), and every text output the same text. One line per case; exit 1 on any difference.
 #   bench/identical_outputs.sh OLD_GRANTRAJ NEW_GRANTRAJ [WORKDIR]
-#   CASES="b c" bench/identical_outputs.sh ...   # only some of the cases below (default "a b c")
+#   CASES="b c" bench/identical_outputs.sh ...   # only some of the cases below (default "a b c d")
+#   NEW_ISA=avx2 bench/identical_outputs.sh ...   # NEW's force loop forced (GRANTRAJ_ISA, NEW only:
+#                                                 # OLD may predate it), so each path meets OLD's
 # Cases (about 2-3 minutes on the shared 2-core VM):
 #  (a) `generate` of the four scenes the generator tests run (tests/data/scene_generate.toml,
 #      tests/data/scene_small.toml, and test_generate.sh's lees-edwards and 4260-grain
@@ -16,7 +18,10 @@
 #      grains, 220000 steps, 800 frames; ~10 s a run): generate, then
 #      unshear | vpdf | msd-tensor | ktcompare | spectrum | integral-length | q6, and its exports;
 #  (c) the import benchmark's dump (bench/make_lammps_dump.py: 1001 frames x 1078 grains)
-#      -> import-lammps -> unshear | msd-tensor.
+#      -> import-lammps -> unshear | msd-tensor;
+#  (d) the paper's scene (datasets/scenes/phi0.57_en0.7.toml, 8623 grains) shortened to
+#      strain 0.02 + 0.3, in the variants that compile different force loops (polydisperse,
+#      monodisperse, mu = 0 with e_n = 1, Lees-Edwards), at --threads 1 and 2.
 # Every tool runs with --no-provenance (the provenance records the git revision); the
 # checkpoint's root attribute grantraj_version (also the revision) is not compared, nor
 # /parameters/provenance if any. Needs h5py for /usr/bin/python3, and strace. Byte equality of each HDF5 file is reported too
@@ -34,7 +39,7 @@ PY=/usr/bin/python3
 rm -rf "$W"
 mkdir -p "$W/in" "$W/old" "$W/new"
 failed=0
-want() { [[ " ${CASES:-a b c} " == *" $1 "* ]]; }
+want() { [[ " ${CASES:-a b c d} " == *" $1 "* ]]; }
 
 cat >"$W/h5walk.py" <<'EOF'
 """h5walk.py A B: compares two HDF5 files object by object; prints the differences."""
@@ -122,9 +127,9 @@ in_both() {
   shift
   for side in old new; do
     mkdir -p "$W/$side/$label"
-    local bin=$OLD
-    [[ $side == new ]] && bin=$NEW
-    (cd "$W/$side/$label" && G=$bin PY=$PY W=$W bash -euo pipefail -c "$*") ||
+    local bin=$OLD isa=${GRANTRAJ_ISA:-}
+    [[ $side == new ]] && bin=$NEW isa=${NEW_ISA:-$isa}
+    (cd "$W/$side/$label" && G=$bin PY=$PY W=$W GRANTRAJ_ISA=$isa bash -euo pipefail -c "$*") ||
       { echo "FAILED    $label ($side): $*" >&2; failed=1; }
   done
 }
@@ -181,6 +186,17 @@ want c && $PY "$SRC/bench/make_lammps_dump.py" "$W/in/dump.txt" >/dev/null
 want c && in_both import "\$G import-lammps $W/in/dump.txt --dt 0.02 $q -o imported.h5
   \$G unshear $q imported.h5 | \$G msd-tensor $q -o msd.h5"
 want c && report import imported.h5 msd.h5
+
+# --- (d) the paper's scene shortened, one variant per compiled force loop ---
+paper="\$G generate $SRC/datasets/scenes/phi0.57_en0.7.toml --set run.prep_strain=0.02 --set run.prod_strain=0.3"
+declare -A variant=([poly]="" [mono]="--set particles.diameter.min=1 --set particles.diameter.max=1"
+  [mu0_en1]="--set contact.mu=0 --set contact.en=1" [lees_edwards]="--set run.method=lees-edwards")
+want d && for name in poly mono mu0_en1 lees_edwards; do
+  for t in 1 2; do
+    in_both "paper_$name-t$t" "$paper ${variant[$name]} --threads $t -q --no-provenance -o run.h5"
+    report "paper_$name-t$t" run.h5
+  done
+done
 
 if [[ $failed -ne 0 ]]; then
   echo "outputs differ ($OLD vs $NEW)"
