@@ -29,13 +29,6 @@ size_t parse_bytes(const std::string& s) {
   }
 }
 
-std::vector<double> flat(const Eigen::Matrix3d& m) {
-  std::vector<double> v(9);
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) v[static_cast<size_t>(3 * a + b)] = m(a, b);
-  return v;
-}
-
 class MsdTensor final : public Tool {
  public:
   std::string name() const override { return "msd-tensor"; }
@@ -153,27 +146,22 @@ Example:
     const std::string len2 = len + "^2";
     const auto lags = diffusion::lags(t, log_lags_);
     const size_t nl = lags.size();
-    std::vector<int64_t> lag_step(nl), n_origins(nl);
-    std::vector<double> lag_time(nl), lag_strain(nl);
+    std::vector<int64_t> lag_step(nl);
     const double step_per_frame = static_cast<double>(step.back() - step.front()) / static_cast<double>(t - 1);
-    for (size_t i = 0; i < nl; ++i) {
-      const size_t m = lags[i];
-      lag_step[i] = static_cast<int64_t>(std::llround(static_cast<double>(m) * step_per_frame));
-      lag_time[i] = static_cast<double>(m) * dt;
-      lag_strain[i] = lag_time[i] * rate;
-      n_origins[i] = static_cast<int64_t>(t - m);
-    }
+    for (size_t i = 0; i < nl; ++i)
+      lag_step[i] = static_cast<int64_t>(std::llround(static_cast<double>(lags[i]) * step_per_frame));
+    const diffusion::LagAxis axis = diffusion::lag_axis(lags, t, dt, rate);
     const std::vector<double> value = diffusion::tensors_at(r.full, lags);
     const auto alpha = diffusion::alpha(r.full, t, lags);
     h5::Handle g = h5::create_group(out.file(), "/analysis/msd");
     h5::write_attr(g, "method", std::string(direct_ ? "direct" : "fft"));
     h5::write_attr(g, "field", field_);
     h5::write_dataset(g, "lag_step", lag_step, {nl});
-    h5::write_dataset(g, "lag_time", lag_time, {nl}, tu);
-    h5::write_dataset(g, "lag_strain", lag_strain, {nl}, "1");
+    h5::write_dataset(g, "lag_time", axis.time, {nl}, tu);
+    h5::write_dataset(g, "lag_strain", axis.strain, {nl}, "1");
     h5::write_dataset(g, "value", value, {nl, 3, 3}, len2);
     h5::write_dataset(g, "alpha", alpha, {nl, 3}, "1");
-    h5::write_dataset(g, "n_origins", n_origins, {nl});
+    h5::write_dataset(g, "n_origins", axis.origins, {nl});
     if (t != tr.frames()) {
       h5::write_attr(g, "frames", std::to_string(first) + ":" + std::to_string(last));
       h5::write_attr(g, "every", static_cast<int64_t>(every));
@@ -181,13 +169,14 @@ Example:
 
     h5::Handle d = h5::create_group(out.file(), "/analysis/diffusion");
     const std::string dunit = len2 + "/" + tu;
-    h5::write_dataset(d, "D", flat(fit.D), {3, 3}, dunit);
-    h5::write_dataset(d, "D_error", flat(fit.D_error), {3, 3}, dunit);
-    h5::write_dataset(d, "fit_strain", std::vector<double>{static_cast<double>(lo) * dt * rate, static_cast<double>(hi) * dt * rate}, {2}, "1");
-    h5::write_dataset(d, "fit_time", std::vector<double>{static_cast<double>(lo) * dt, static_cast<double>(hi) * dt}, {2}, tu);
+    h5::write_dataset(d, "D", diffusion::row_major(fit.D), {3, 3}, dunit);
+    h5::write_dataset(d, "D_error", diffusion::row_major(fit.D_error), {3, 3}, dunit);
+    const diffusion::LagAxis ends = diffusion::lag_axis({lo, hi}, t, dt, rate);
+    h5::write_dataset(d, "fit_strain", ends.strain, {2}, "1");
+    h5::write_dataset(d, "fit_time", ends.time, {2}, tu);
     h5::write_dataset(d, "eigenvalues", std::vector<double>(fit.eigenvalues.data(), fit.eigenvalues.data() + 3), {3}, dunit);
     h5::write_dataset(d, "eigenvalues_error", std::vector<double>(fit.eigenvalues_error.data(), fit.eigenvalues_error.data() + 3), {3}, dunit);
-    h5::write_dataset(d, "eigenvectors", flat(fit.eigenvectors), {3, 3}, "1");
+    h5::write_dataset(d, "eigenvectors", diffusion::row_major(fit.eigenvectors), {3, 3}, "1");
     h5::write_scalar<double>(d, "anisotropy", fit.anisotropy, "1");
     h5::write_scalar<double>(d, "anisotropy_error", fit.anisotropy_error, "1");
     h5::write_scalar<int64_t>(d, "blocks", static_cast<int64_t>(fit.blocks));
@@ -196,7 +185,7 @@ Example:
       write_by_diameter(out.file(), tr, read, opt, t, dt, {lo, hi}, dunit);
     finish_output(out, in.identity());
 
-    if (!quiet()) report(fit, dunit, {static_cast<double>(lo) * dt * rate, static_cast<double>(hi) * dt * rate});
+    if (!quiet()) report(fit, dunit, {ends.strain[0], ends.strain[1]});
   }
 
  private:
@@ -222,8 +211,8 @@ Example:
       count.push_back(static_cast<int64_t>(res.particles));
       diffusion::Fit fb;
       if (res.particles > 0) fb = diffusion::fit(res, dt, window[0], window[1]);
-      for (double v : flat(fb.D)) Db.push_back(res.particles > 0 ? v : std::nan(""));
-      for (double v : flat(fb.D_error)) Eb.push_back(v);
+      for (double v : diffusion::row_major(fb.D)) Db.push_back(res.particles > 0 ? v : std::nan(""));
+      for (double v : diffusion::row_major(fb.D_error)) Eb.push_back(v);
     }
     h5::Handle gb = h5::create_group(file, "/analysis/diffusion_by_diameter");
     h5::write_dataset(gb, "bin_edges", edges, {nbins + 1}, tr.unit("position"));

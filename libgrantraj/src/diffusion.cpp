@@ -89,12 +89,29 @@ std::array<size_t, 2> window_lags(const std::array<double, 2>& lag_time, double 
   return {lo, hi};
 }
 
+std::vector<double> row_major(const Eigen::Matrix3d& m) {
+  std::vector<double> v(9);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) v[static_cast<size_t>(3 * a + b)] = m(a, b);
+  return v;
+}
+
+LagAxis lag_axis(const std::vector<size_t>& lags, size_t frames, double dt, double rate) {
+  LagAxis ax;
+  for (size_t m : lags) {
+    ax.time.push_back(static_cast<double>(m) * dt);
+    ax.strain.push_back(ax.time.back() * std::abs(rate));
+    ax.origins.push_back(static_cast<int64_t>(frames - m));
+  }
+  return ax;
+}
+
 std::vector<double> tensors_at(const std::vector<double>& msd6, const std::vector<size_t>& lags) {
-  std::vector<double> out(lags.size() * 9);
-  for (size_t i = 0; i < lags.size(); ++i) {
-    const Eigen::Matrix3d m = tensor(&msd6[lags[i] * 6]);
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) out[i * 9 + static_cast<size_t>(3 * a + b)] = m(a, b);
+  std::vector<double> out;
+  out.reserve(lags.size() * 9);
+  for (size_t m : lags) {
+    const std::vector<double> v = row_major(tensor(&msd6[m * 6]));
+    out.insert(out.end(), v.begin(), v.end());
   }
   return out;
 }

@@ -4,6 +4,15 @@
 
 namespace grantraj::python {
 
+Box box_at(const double* edges, const double* origin) {
+  Box b;
+  for (int a = 0; a < 3; ++a) {
+    b.origin[a] = origin[a];
+    for (int c = 0; c < 3; ++c) b.edges(a, c) = edges[3 * a + c];
+  }
+  return b;
+}
+
 void require(bool ok, const std::string& message) {
   if (!ok) throw py::value_error(message);
 }

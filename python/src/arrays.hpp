@@ -14,9 +14,14 @@
 #include <type_traits>
 #include <vector>
 
+#include "grantraj/box.hpp"
+
 namespace grantraj::python {
 
 namespace py = pybind11;
+
+//! The cell of one frame from its rows: edges [3][3] (a, b, c as rows) and origin [3].
+Box box_at(const double* edges, const double* origin);
 
 //! ValueError unless `ok`.
 void require(bool ok, const std::string& message);

@@ -35,14 +35,7 @@ struct FieldFrames {
     require(t >= 1 && n >= 1, "need at least one frame and one grain");
     mass = mass_in.data ? std::vector<double>(mass_in.data, mass_in.data + n) : std::vector<double>(n, 1.0);
   }
-  Box box(size_t k) const {
-    Box b;
-    for (int a = 0; a < 3; ++a) {
-      b.origin[a] = origin.data[k * 3 + static_cast<size_t>(a)];
-      for (int c = 0; c < 3; ++c) b.edges(a, c) = edges.data[k * 9 + static_cast<size_t>(3 * a + c)];
-    }
-    return b;
-  }
+  Box box(size_t k) const { return box_at(edges.data + k * 9, origin.data + k * 3); }
   std::array<size_t, 3> grid(const Grid& given, double cell) const {
     if (given) return *given;
     require(cell > 0 && std::isfinite(cell), "cell must be positive (length)");

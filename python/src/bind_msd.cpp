@@ -25,8 +25,8 @@ struct MsdCompute {
   size_t frames = 0, particles = 0;
   double dt = 0, rate = 0;
   std::vector<int64_t> lag;
-  std::vector<double> lag_time, lag_strain, value, alpha, fit_time, fit_strain, block_value;
-  std::vector<int64_t> n_origins;
+  std::vector<double> value, alpha, block_value;
+  diffusion::LagAxis axis, window;  //!< of the lags kept, of the fit window's two ends
   size_t block_frames = 0;
   diffusion::Fit fit;
 
@@ -70,21 +70,14 @@ struct MsdCompute {
       };
       r = msd::compute(t, n, read, opt);
     }
-    const auto window = diffusion::window_time(fit_time_in, fit_strain_in, rate, r.block_frames, dt);
-    const auto [lo, hi] = diffusion::window_lags(window, dt, r.block_frames, t);
+    const auto [lo, hi] =
+        diffusion::window_lags(diffusion::window_time(fit_time_in, fit_strain_in, rate, r.block_frames, dt), dt,
+                               r.block_frames, t);
     fit = diffusion::fit(r, dt, lo, hi);
-    fit_time = {static_cast<double>(lo) * dt, static_cast<double>(hi) * dt};
-    fit_strain = {fit_time[0] * rate, fit_time[1] * rate};
+    window = diffusion::lag_axis({lo, hi}, t, dt, rate);
     const auto lags = diffusion::lags(t, log_lags);
     lag.assign(lags.begin(), lags.end());
-    lag_time.resize(lags.size());
-    lag_strain.resize(lags.size());
-    n_origins.resize(lags.size());
-    for (size_t i = 0; i < lags.size(); ++i) {
-      lag_time[i] = static_cast<double>(lags[i]) * dt;
-      lag_strain[i] = lag_time[i] * rate;
-      n_origins[i] = static_cast<int64_t>(t - lags[i]);
-    }
+    axis = diffusion::lag_axis(lags, t, dt, rate);
     value = diffusion::tensors_at(r.full, lags);
     alpha = diffusion::alpha(r.full, t, lags);
     block_frames = r.block_frames;
@@ -97,13 +90,6 @@ struct MsdCompute {
     }
   }
 };
-
-std::vector<double> flat(const Eigen::Matrix3d& m) {
-  std::vector<double> v(9);
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) v[static_cast<size_t>(3 * a + b)] = m(a, b);
-  return v;
-}
 
 }  // namespace
 
@@ -130,11 +116,11 @@ compute(u, dt=None, time=None, shear_rate=0.0, fit_strain=None, fit_time=None, l
            py::arg("fit_time") = py::none(), py::arg("log_lags") = 0, "computes; returns self")
       .def_property_readonly("lag", [=](py::object self) { return view(self_of(self).lag, {L(self_of(self))}, self); },
                              "[L] lags in frames")
-      .def_property_readonly("lag_time", [=](py::object self) { return view(self_of(self).lag_time, {L(self_of(self))}, self); },
+      .def_property_readonly("lag_time", [=](py::object self) { return view(self_of(self).axis.time, {L(self_of(self))}, self); },
                              "[L] lag time (time)")
-      .def_property_readonly("lag_strain", [=](py::object self) { return view(self_of(self).lag_strain, {L(self_of(self))}, self); },
+      .def_property_readonly("lag_strain", [=](py::object self) { return view(self_of(self).axis.strain, {L(self_of(self))}, self); },
                              "[L] lag strain |rate| lag time (1)")
-      .def_property_readonly("n_origins", [=](py::object self) { return view(self_of(self).n_origins, {L(self_of(self))}, self); },
+      .def_property_readonly("n_origins", [=](py::object self) { return view(self_of(self).axis.origins, {L(self_of(self))}, self); },
                              "[L] time origins averaged over")
       .def_property_readonly("msd", [=](py::object self) { return view(self_of(self).value, {L(self_of(self)), 3, 3}, self); },
                              "[L][3][3] the MSD tensor (length^2)")
@@ -145,9 +131,9 @@ compute(u, dt=None, time=None, shear_rate=0.0, fit_strain=None, fit_time=None, l
         const auto bf = static_cast<py::ssize_t>(c.block_frames);
         return view(c.block_value, {bf > 0 ? static_cast<py::ssize_t>(c.block_value.size()) / (9 * bf) : 0, bf, 3, 3}, self);
       }, "[B][T/B][3][3] the MSD tensor of each time block (length^2)")
-      .def_property_readonly("D", [](const M& c) { return copy(flat(c.fit.D), {3, 3}); },
+      .def_property_readonly("D", [](const M& c) { return copy(diffusion::row_major(c.fit.D), {3, 3}); },
                              "[3][3] self-diffusion tensor (length^2/time)")
-      .def_property_readonly("D_error", [](const M& c) { return copy(flat(c.fit.D_error), {3, 3}); },
+      .def_property_readonly("D_error", [](const M& c) { return copy(diffusion::row_major(c.fit.D_error), {3, 3}); },
                              "[3][3] block error of D (length^2/time)")
       .def_property_readonly("eigenvalues", [](const M& c) {
         return copy(std::vector<double>(c.fit.eigenvalues.data(), c.fit.eigenvalues.data() + 3), {3});
@@ -155,15 +141,15 @@ compute(u, dt=None, time=None, shear_rate=0.0, fit_strain=None, fit_time=None, l
       .def_property_readonly("eigenvalues_error", [](const M& c) {
         return copy(std::vector<double>(c.fit.eigenvalues_error.data(), c.fit.eigenvalues_error.data() + 3), {3});
       }, "[3] their block errors")
-      .def_property_readonly("eigenvectors", [](const M& c) { return copy(flat(c.fit.eigenvectors), {3, 3}); },
+      .def_property_readonly("eigenvectors", [](const M& c) { return copy(diffusion::row_major(c.fit.eigenvectors), {3, 3}); },
                              "[3][3] eigenvectors as columns, matching eigenvalues")
       .def_property_readonly("anisotropy", [](const M& c) { return c.fit.anisotropy; }, "anisotropy of D (1)")
       .def_property_readonly("anisotropy_error", [](const M& c) { return c.fit.anisotropy_error; })
       .def_property_readonly("fit_lags", [](const M& c) { return std::make_pair(c.fit.lag_lo, c.fit.lag_hi); },
                              "(lo, hi) the window in frames, inclusive")
-      .def_property_readonly("fit_time", [=](py::object self) { return view(self_of(self).fit_time, {2}, self); },
+      .def_property_readonly("fit_time", [=](py::object self) { return view(self_of(self).window.time, {2}, self); },
                              "[2] the window in lag time")
-      .def_property_readonly("fit_strain", [=](py::object self) { return view(self_of(self).fit_strain, {2}, self); },
+      .def_property_readonly("fit_strain", [=](py::object self) { return view(self_of(self).window.strain, {2}, self); },
                              "[2] the window in lag strain")
       .def_readonly("frame_interval", &M::dt, "dt (time)")
       .def_property_readonly("blocks", [](const M& c) { return c.fit.blocks; }, "time blocks the errors came from");

@@ -34,11 +34,7 @@ struct SteinhardtCompute {
     require(opt.cutoff > 0 || n >= opt.neighbours + 1,
             std::to_string(opt.neighbours) + " nearest neighbours need at least " +
                 std::to_string(opt.neighbours + 1) + " particles, got " + std::to_string(n));
-    Box box;
-    for (int a = 0; a < 3; ++a) {
-      box.origin[a] = o.data[a];
-      for (int b = 0; b < 3; ++b) box.edges(a, b) = e.data[3 * a + b];
-    }
+    const Box box = box_at(e.data, o.data);
     py::gil_scoped_release release;
     r = steinhardt(box, x.data, n, opt);
   }

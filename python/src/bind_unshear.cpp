@@ -42,10 +42,7 @@ struct UnshearCompute {
     Frame f;
     f.position.assign(x.data + k * n * 3, x.data + (k + 1) * n * 3);
     f.image.assign(img.data + k * n * 3, img.data + (k + 1) * n * 3);
-    for (int a = 0; a < 3; ++a) {
-      f.box.origin[a] = origin.data[k * 3 + static_cast<size_t>(a)];
-      for (int b = 0; b < 3; ++b) f.box.edges(a, b) = edges.data[k * 9 + static_cast<size_t>(3 * a + b)];
-    }
+    f.box = box_at(edges.data + k * 9, origin.data + k * 3);
     f.time = time.data ? time.data[k] : 0.0;
     if (v.data) f.velocity.assign(v.data + k * n * 3, v.data + (k + 1) * n * 3);
     return f;

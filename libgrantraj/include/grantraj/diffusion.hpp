@@ -7,6 +7,7 @@
 #pragma once
 #include <Eigen/Dense>
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -54,6 +55,17 @@ std::array<double, 2> window_time(const std::optional<std::array<double, 2>>& ti
 //! when it does not fit in a block (lo < 1, hi <= lo, or hi beyond the block or run).
 std::array<size_t, 2> window_lags(const std::array<double, 2>& lag_time, double frame_interval,
                                   size_t block_frames, size_t frames);
+
+//! The nine elements of m, row-major (as the outputs store [3][3] tensors).
+std::vector<double> row_major(const Eigen::Matrix3d& m);
+
+//! The lag axis of the outputs: per lag m (frames), lag time m dt, lag strain |rate| m dt
+//! and the T - m origins averaged over.
+struct LagAxis {
+  std::vector<double> time, strain;
+  std::vector<int64_t> origins;
+};
+LagAxis lag_axis(const std::vector<size_t>& lags, size_t frames, double frame_interval, double rate);
 
 //! The [T][6] sums at `lags` as symmetric [L][3][3] tensors, row-major.
 std::vector<double> tensors_at(const std::vector<double>& msd6, const std::vector<size_t>& lags);
