@@ -13,10 +13,11 @@ namespace {
 
 struct SteinhardtCompute {
   SteinhardtOptions opt;
+  int threads = 0;
   SteinhardtResult r;
-  std::vector<double> bonds;
 
-  SteinhardtCompute(int l, size_t neighbours, double cutoff, bool keep_qlm) {
+  SteinhardtCompute(int l, size_t neighbours, double cutoff, bool keep_qlm, int th) : threads(th) {
+    require(th >= 0, "threads must be >= 0 (0 = all cores)");
     require(l >= 0 && l <= 128, "l must be in 0..128");
     require(cutoff >= 0 && std::isfinite(cutoff), "cutoff must be >= 0 (0: the nearest `neighbours`)");
     require(cutoff > 0 || neighbours >= 1, "neighbours must be >= 1");
@@ -35,6 +36,7 @@ struct SteinhardtCompute {
             std::to_string(opt.neighbours) + " nearest neighbours need at least " +
                 std::to_string(opt.neighbours + 1) + " particles, got " + std::to_string(n));
     const Box box = box_at(e.data, o.data);
+    const Threads scope(threads);
     py::gil_scoped_release release;
     r = steinhardt(box, x.data, n, opt);
   }
@@ -46,14 +48,15 @@ void bind_steinhardt(py::module_& m) {
   using S = SteinhardtCompute;
   py::class_<S>(m, "Steinhardt", R"(Steinhardt bond order of one frame, as `grantraj q6` computes it per frame.
 
-Steinhardt(l=6, neighbours=12, cutoff=0.0, keep_qlm=False)
+Steinhardt(l=6, neighbours=12, cutoff=0.0, keep_qlm=False, threads=0)
 compute(edges, origin, position)
   edges [3][3] cell edge rows, origin [3], position [N][3]. Bonds to the `neighbours`
   nearest (periodic images included), or to all within `cutoff` (length) if > 0.
   q_l(i) = sqrt(4 pi/(2l+1) sum_m |q_lm(i)|^2), Q_l from the particle mean of q_lm;
-  Q_random: its level for uniform random bond directions (docs/physics.md h).)")
-      .def(py::init<int, size_t, double, bool>(), py::arg("l") = 6, py::arg("neighbours") = 12,
-           py::arg("cutoff") = 0.0, py::arg("keep_qlm") = false)
+  Q_random: its level for uniform random bond directions (docs/physics.md h). The same
+  bits for any number of threads.)")
+      .def(py::init<int, size_t, double, bool, int>(), py::arg("l") = 6, py::arg("neighbours") = 12,
+           py::arg("cutoff") = 0.0, py::arg("keep_qlm") = false, py::arg("threads") = 0)
       .def("compute", returns_self(&S::compute), py::arg("edges"), py::arg("origin"), py::arg("position"),
            "computes; returns self")
       .def_property_readonly("q", [](py::object o) {

@@ -201,6 +201,8 @@ def test_steinhardt_is_the_cli(run, traj):
         assert s.Q == h5(f, g + "Q6")[i] and s.q_mean == h5(f, g + "q6_mean")[i]
         assert s.Q_random == h5(f, g + "Q6_random")[i] and s.bonds_mean == h5(f, g + "n_bonds_mean")[i]
         assert s.q.shape == (traj.particles,) and np.all(s.bonds == 12)
+        one = grantraj.Steinhardt(threads=1).compute(traj.edges[k], traj.origin[k], x[k])
+        assert same(one.q, s.q) and one.Q == s.Q  # the same bits on one thread
 
 
 def test_fcc_q6():
