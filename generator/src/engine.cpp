@@ -204,9 +204,10 @@ void Engine::kick_grains(int t, int nt, bool drift, bool twice, const std::vecto
   }
   // In the same pass: these x are in this thread's cache now.
   if (hold) u2[t] = displacement2(*hold, xz_hold, g0, g1);
-  // Counted with the force evaluation's work: the split that balances both (a slow
-  // core can be slower still at this store-heavy loop).
-  if (scratch_.threads.size() == static_cast<size_t>(nt)) scratch_.threads[static_cast<size_t>(t)].busy += omp_get_wtime() - start;
+  // Counted with the partners' shares, the other work on a thread's grains: the split
+  // that balances both (a slow core can be slower still at this store-heavy loop).
+  if (scratch_.threads.size() == static_cast<size_t>(nt))
+    scratch_.threads[static_cast<size_t>(t)].grain_busy += omp_get_wtime() - start;
 }
 
 void Engine::settle() {
@@ -293,11 +294,14 @@ void Engine::advance(int64_t k) {
 
 int64_t Engine::run_steps(int64_t k, int nt, ContactTally* tally, bool settle) {
   // One region for the kick and the forces of each step, kept from one step to the
-  // next: thread 0 ends a step and begins the next between two spinning barriers (each
-  // fork and join of a region costs a futex call). Each thread kicks the grains it then
-  // takes in the force evaluation. A step whose lists are stale leaves the region after
-  // its kick, a Lees-Edwards flip before it; either is finished outside, and ends the run,
-  // as does a deform flip due.
+  // next (each fork and join of a region costs a futex call), with two spinning barriers
+  // a step: one after the kick (the forces need every grain moved), one after the
+  // blocks (the partners' shares need every block's). The work of one thread runs in
+  // the barriers, by the last to arrive: the staleness check and the forces' split after
+  // the kick; the end of a step and the start of the next after the blocks. Each thread
+  // then adds its grains' partners' shares and kicks those grains. A step whose lists
+  // are stale leaves the region after its kick, a Lees-Edwards flip before it; either is
+  // finished outside, and ends the run, as does a deform flip due.
   const std::vector<double>& hold = list_hold().x;  // the lists change only outside the region
   int64_t done = 0;
   const auto last = [&] { return done + 1 == k; };  // the step with the tally and the settle
@@ -309,44 +313,45 @@ int64_t Engine::run_steps(int64_t k, int nt, ContactTally* tally, bool settle) {
   double xz_hold = list_hold().xz;
   bool twice = kick_pending_;
   kick_pending_ = false;
-  forces_begin(s_, pairs_, scratch_, last() ? tally : nullptr);
   double u2[ContactScratch::kMaxThreads] = {};
-  RegionExit why = RegionExit::running;  // set by thread 0 between barriers
+  RegionExit why = RegionExit::running;  // set in the barriers' serial parts
+  const auto after_kick = [&] {
+    if (stale(*std::max_element(u2, u2 + nt), xz_hold))
+      why = RegionExit::list_stale;
+    else
+      forces_begin(s_, pairs_, scratch_, last() ? tally : nullptr);
+  };
+  const auto after_blocks = [&] {
+    if (last()) {
+      why = RegionExit::evaluated;
+      return;
+    }
+    close_step(false);
+    ++done;
+    if (flip_pending_) {
+      why = RegionExit::flip_due;
+      return;
+    }
+    open_step();
+    if (flip_pending_) {
+      why = RegionExit::flip_begun;
+      return;
+    }
+    xz_hold = list_hold().xz;
+    twice = kick_pending_;
+    kick_pending_ = false;
+  };
   const auto n = static_cast<unsigned>(nt);
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
     for (;;) {
       kick_grains(t, nt, true, twice, &hold, xz_hold, u2);
-      scratch_.barrier.wait(n);
-      if (stale(*std::max_element(u2, u2 + nt), xz_hold)) {  // the same on every thread
-        if (t == 0) why = RegionExit::list_stale;
-        break;
-      }
-      forces_thread(model_, s_, pairs_, scratch_, true, last() ? tally : nullptr, t);
-      scratch_.barrier.wait(n);
-      if (t == 0) {
-        if (last()) {
-          why = RegionExit::evaluated;
-        } else {
-          close_step(false);
-          ++done;
-          if (flip_pending_) {
-            why = RegionExit::flip_due;
-          } else {
-            open_step();
-            if (flip_pending_) {
-              why = RegionExit::flip_begun;
-            } else {
-              xz_hold = list_hold().xz;
-              twice = kick_pending_;
-              kick_pending_ = false;
-              forces_begin(s_, pairs_, scratch_, last() ? tally : nullptr);
-            }
-          }
-        }
-      }
-      scratch_.barrier.wait(n);
+      scratch_.barrier.wait(n, after_kick);
+      if (why != RegionExit::running) break;
+      forces_blocks(model_, s_, pairs_, scratch_, true, last() ? tally : nullptr, t);
+      scratch_.barrier.wait(n, after_blocks);
+      forces_partners(model_, s_, scratch_, t);
       if (why != RegionExit::running) break;
     }
   }

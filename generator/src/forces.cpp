@@ -357,10 +357,10 @@ void add_partner_forces(System& s, const std::vector<ContactScratch::Thread>& th
     }
 }
 
-// One thread's part of a force evaluation: its blocks, the barrier, its partners' shares.
+// Thread t's blocks of a force evaluation: passes 1 to 3.
 template <bool Friction, bool Damping, bool Uniform>
-void evaluate_thread(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update,
-                     ContactTally* tally, size_t t, int nt) {
+void evaluate_blocks(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update,
+                     ContactTally* tally, size_t t) {
   const ShiftTable table(s.cell);
   ContactScratch::Thread& th = w.threads[t];
   const double start = omp_get_wtime();
@@ -377,61 +377,73 @@ void evaluate_thread(const ContactModel& m, System& s, PairList& pl, ContactScra
     else
       finish_block<Friction, Uniform, false>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count, nullptr);
   }
-  double busy = omp_get_wtime() - start;
-  if (nt > 1) w.barrier.wait(static_cast<unsigned>(nt));
-  const double resume = omp_get_wtime();
-  add_partner_forces<Friction>(s, w.threads, t);
-  th.busy += busy + (omp_get_wtime() - resume);
+  th.busy += omp_get_wtime() - start;
 }
 
 // Only the physics the scene needs is compiled into the loop it runs.
 template <bool Friction, bool Damping>
 void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update, ContactTally* tally,
-             size_t t, int nt) {
+             size_t t) {
   if (pl.uniform)
-    evaluate_thread<Friction, Damping, true>(m, s, pl, w, update, tally, t, nt);
+    evaluate_blocks<Friction, Damping, true>(m, s, pl, w, update, tally, t);
   else
-    evaluate_thread<Friction, Damping, false>(m, s, pl, w, update, tally, t, nt);
+    evaluate_blocks<Friction, Damping, false>(m, s, pl, w, update, tally, t);
+}
+
+}  // namespace
+
+namespace {
+
+// Re-balanced from the work times of a window of evaluations, a quarter of the way to
+// equal times and by at most 0.02 at once: a VM's pauses make single windows noisy.
+void rebalance(std::vector<double>& share, std::vector<ContactScratch::Thread>& threads,
+               double ContactScratch::Thread::*busy) {
+  const size_t m = share.size();
+  double total = 0;
+  std::vector<double> speed(m);  // work per second
+  for (size_t t = 0; t < m; ++t) total += speed[t] = share[t] / std::max(threads[t].*busy, 1e-9);
+  double sum = 0;
+  for (size_t t = 0; t < m; ++t) {
+    share[t] += std::clamp(0.25 * (speed[t] / total - share[t]), -0.02, 0.02);
+    sum += share[t];
+    threads[t].*busy = 0;
+  }
+  for (double& f : share) f = std::max(f / sum, 0.02 / static_cast<double>(m));  // a share of 0 could never recover
+}
+
+// Bounds of [0, n) cut at the cumulative shares, at multiples of `align`.
+void cut(const std::vector<double>& share, size_t n, size_t align, std::vector<size_t>& at) {
+  const size_t m = share.size();
+  at.resize(m + 1);
+  double cumulative = 0;
+  for (size_t t = 0; t <= m; ++t) {
+    if (t > 0) cumulative += share[t - 1];
+    const auto near = static_cast<size_t>(std::lround(cumulative * static_cast<double>(n) / static_cast<double>(align)));
+    at[t] = t == 0 ? 0 : t == m ? n : std::clamp(near * align, at[t - 1], n);
+  }
 }
 
 }  // namespace
 
 void ContactScratch::partition(int nt, const PairList& pl) {
-  // Re-balanced from the work times of a window of evaluations, a quarter of the way to
-  // equal times and by at most 0.02 at once: a VM's pauses make single windows noisy.
   constexpr int kWindow = 256;
   const auto m = static_cast<size_t>(nt);
-  if (share.size() != m) {
-    share.assign(m, 1.0 / nt);
+  if (share.size() != m || grain_share.size() != m) {
+    if (share.size() != m) share.assign(m, 1.0 / nt);
+    if (grain_share.size() != m) grain_share.assign(m, 1.0 / nt);
     calls = 0;
-    for (Thread& th : threads) th.busy = 0;
+    for (Thread& th : threads) th.busy = th.grain_busy = 0;
   } else if (nt > 1 && ++calls == kWindow) {
-    double total = 0;
-    std::vector<double> speed(m);  // blocks per second
-    for (size_t t = 0; t < m; ++t) total += speed[t] = share[t] / std::max(threads[t].busy, 1e-9);
-    double sum = 0;
-    for (size_t t = 0; t < m; ++t) {
-      share[t] += std::clamp(0.25 * (speed[t] / total - share[t]), -0.02, 0.02);
-      sum += share[t];
-      threads[t].busy = 0;
-    }
-    for (double& f : share) f = std::max(f / sum, 0.02 / nt);  // a share of 0 could never recover
+    rebalance(share, threads, &Thread::busy);
+    rebalance(grain_share, threads, &Thread::grain_busy);
     calls = 0;
   }
-  const size_t nb = pl.block.size() - 1, n = pl.block.back();
-  bool same = grains.size() == m + 1 && owner.size() == n;
-  blocks.resize(m + 1);
-  grains.resize(m + 1);
-  double cumulative = 0;
-  for (size_t t = 0; t <= m; ++t) {
-    if (t > 0) cumulative += share[t - 1];
-    const size_t b = t == 0 ? 0 : t == m ? nb
-                   : std::clamp(static_cast<size_t>(std::lround(cumulative * static_cast<double>(nb))), blocks[t - 1], nb);
-    same = same && grains[t] == pl.block[b];
-    blocks[t] = b;
-    grains[t] = pl.block[b];
-  }
-  if (same) return;  // most steps: the owners are as they were
+  const size_t n = pl.block.back();
+  cut(share, pl.block.size() - 1, 1, blocks);
+  // Grains by 8: 24 doubles, whole cache lines of x, v, f, ... to each thread.
+  const std::vector<size_t> before = grains;
+  cut(grain_share, n, 8, grains);
+  if (grains == before && owner.size() == n) return;  // most steps: the owners are as they were
   owner.resize(n);
   for (size_t t = 0; t < m; ++t) std::fill(owner.begin() + static_cast<std::ptrdiff_t>(grains[t]),
                                            owner.begin() + static_cast<std::ptrdiff_t>(grains[t + 1]), static_cast<uint8_t>(t));
@@ -506,18 +518,35 @@ void forces_begin(System& s, PairList& pl, ContactScratch& w, ContactTally* tall
   w.partition(nt, pl);
 }
 
-void forces_thread(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update_history,
+void forces_blocks(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update_history,
                    ContactTally* tally, int t) {
-  const int nt = static_cast<int>(w.threads.size());
   const auto u = static_cast<size_t>(t);
   if (m.friction() && m.damping())
-    by_size<true, true>(m, s, pl, w, update_history, tally, u, nt);
+    by_size<true, true>(m, s, pl, w, update_history, tally, u);
   else if (m.friction())
-    by_size<true, false>(m, s, pl, w, update_history, tally, u, nt);
+    by_size<true, false>(m, s, pl, w, update_history, tally, u);
   else if (m.damping())
-    by_size<false, true>(m, s, pl, w, update_history, tally, u, nt);
+    by_size<false, true>(m, s, pl, w, update_history, tally, u);
   else
-    by_size<false, false>(m, s, pl, w, update_history, tally, u, nt);
+    by_size<false, false>(m, s, pl, w, update_history, tally, u);
+}
+
+void forces_partners(const ContactModel& m, System& s, ContactScratch& w, int t) {
+  const auto u = static_cast<size_t>(t);
+  const double start = omp_get_wtime();
+  if (m.friction())
+    add_partner_forces<true>(s, w.threads, u);
+  else
+    add_partner_forces<false>(s, w.threads, u);
+  w.threads[u].grain_busy += omp_get_wtime() - start;
+}
+
+void forces_thread(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update_history,
+                   ContactTally* tally, int t) {
+  const auto nt = static_cast<unsigned>(w.threads.size());
+  forces_blocks(m, s, pl, w, update_history, tally, t);
+  if (nt > 1) w.barrier.wait(nt);
+  forces_partners(m, s, w, t);
 }
 
 void forces_end(const ContactScratch& w, ContactTally* tally) {

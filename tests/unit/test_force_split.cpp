@@ -44,7 +44,8 @@ struct Forces {
   ContactTally tally;
 };
 
-// Three evaluations (history accumulating) with `threads` threads, the blocks split by `share`.
+// Three evaluations (history accumulating) with `threads` threads, the blocks split by
+// `share` and the grains by the same shares in reverse (the two splits are independent).
 Forces evaluate(const System& s0, const PairList& pl0, int threads, std::vector<double> share) {
   System s = s0;
   PairList pl = pl0;
@@ -54,10 +55,14 @@ Forces evaluate(const System& s0, const PairList& pl0, int threads, std::vector<
   omp_set_num_threads(threads);
   Forces out;
   for (int k = 0; k < 3; ++k) {
-    w.share = share;  // partition() keeps a share of the right size (and re-balances only every 64 calls)
+    w.share = share;  // partition() keeps shares of the right size (and re-balances only every 256 calls)
+    w.grain_share.assign(share.rbegin(), share.rend());
     compute_forces(m, s, pl, w, true, &out.tally);
   }
   EXPECT_EQ(w.blocks.size(), share.size() + 1);
+  EXPECT_EQ(w.grains.size(), share.size() + 1);
+  for (size_t t = 0; t < share.size(); ++t)  // the grains cut where the reversed shares say, by 8
+    EXPECT_NEAR(static_cast<double>(w.grains[t + 1] - w.grains[t]), share[share.size() - 1 - t] * static_cast<double>(s.n), 8.0);
   out.f = s.f;
   out.torque = s.torque;
   out.history = pl.history;

@@ -77,13 +77,18 @@ struct ContactScratch {
     std::vector<uint32_t> pair;  // touching pairs of the block, compacted
     std::vector<double> a;       // per touching pair: geometry, velocities, results
     std::vector<Partners> to;    // [thread owning j]: in pair order
-    double busy = 0;             // seconds of work since the last re-balance
+    double busy = 0;             // seconds of block work since the last re-balance
+    double grain_busy = 0;       // and of work on its grains (partners' shares, kick)
   };
   std::vector<Thread> threads;
   std::vector<ContactTally> tallies;  // one per block, summed in block order
+  // Two splits, each balanced on its own work: the blocks (passes 1-3) and the grains
+  // (the partners' shares, and the engine's kick). They need not match: a barrier
+  // separates the two kinds of work, and the sums' order is the pairs' either way.
   std::vector<double> share;          // fraction of the blocks each thread takes
+  std::vector<double> grain_share;    // and of the grains
   std::vector<size_t> blocks;         // thread t takes blocks blocks[t] .. blocks[t+1]
-  std::vector<size_t> grains;         // and so grains grains[t] .. grains[t+1]
+  std::vector<size_t> grains;         // and grains grains[t] .. grains[t+1]
   std::vector<uint8_t> owner;         // [N]: the thread that takes each grain
   int calls = 0;                      // evaluations since the last re-balance
   Isa isa = selected_isa();           // the path taken (tests set others)
@@ -98,11 +103,15 @@ struct ContactScratch {
 //! whichever thread computes what, so results are the same bits for any thread count.
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, ContactScratch& scratch,
                     bool update_history, ContactTally* tally);
-//! compute_forces in three parts, for a caller's own OpenMP region (the engine's step
-//! runs its kick in the same one): forces_begin serially (it fixes the split), then
-//! forces_thread(t) on each of the scratch's threads (t = 0 .. thread_count(s.n) - 1,
-//! all of them, as it holds a barrier), then forces_end serially (the tally's sums).
+//! compute_forces in parts, for a caller's own OpenMP region (the engine's step runs its
+//! kick in the same one): forces_begin serially (it fixes the splits), then on each of
+//! the scratch's threads (t = 0 .. thread_count(s.n) - 1) forces_blocks(t), a barrier
+//! and forces_partners(t), or forces_thread(t), which holds the barrier; then forces_end
+//! serially (the tally's sums).
 void forces_begin(System& s, PairList& pairs, ContactScratch& scratch, ContactTally* tally);
+void forces_blocks(const ContactModel& m, System& s, PairList& pairs, ContactScratch& scratch, bool update_history,
+                   ContactTally* tally, int t);
+void forces_partners(const ContactModel& m, System& s, ContactScratch& scratch, int t);
 void forces_thread(const ContactModel& m, System& s, PairList& pairs, ContactScratch& scratch, bool update_history,
                    ContactTally* tally, int t);
 void forces_end(const ContactScratch& scratch, ContactTally* tally);

@@ -18,8 +18,15 @@ class SpinBarrier {
   SpinBarrier& operator=(const SpinBarrier&) { return *this; }
   //! Returns once `threads` threads have called it.
   void wait(unsigned threads) {
+    wait(threads, [] {});
+  }
+  //! The same, the last thread to arrive running `serial` before any returns: work of one
+  //! thread between two phases without a second barrier.
+  template <class Serial>
+  void wait(unsigned threads, Serial&& serial) {
     const unsigned g = generation_.load(std::memory_order_acquire);
     if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == threads) {
+      serial();
       arrived_.store(0, std::memory_order_relaxed);
       generation_.store(g + 1, std::memory_order_release);
       return;
