@@ -102,6 +102,17 @@ int main(int argc, char** argv) {
                 copy.n, static_cast<long long>(steps), wall, cpu, static_cast<double>(copy.n) * static_cast<double>(steps) / wall,
                 static_cast<long long>(e.rebuilds()), static_cast<long long>(e.refilters()), static_cast<double>(e.pairs().size()) / static_cast<double>(copy.n), 2.0 * static_cast<double>(tally.contacts) / static_cast<double>(copy.n),
                 static_cast<double>(ru.ru_maxrss) / 1024);
+    // Where the time went: each thread's blocks and grains, the list updates, and the
+    // rest (waits at the barriers, serial parts, the evaluations after list updates).
+    const Engine::PhaseTimes ph = e.phase_times();
+    std::printf("  phases, s: lists %.3f", ph.lists);
+    for (size_t u = 0; u < ph.blocks.size(); ++u)
+      std::printf("; thread %zu blocks %.3f grains %.3f rest %.3f", u, ph.blocks[u], ph.grains[u],
+                  wall - ph.lists - ph.blocks[u] - ph.grains[u]);
+    std::printf("\n");
+    for (size_t u = 0; u < ph.interface.size(); ++u)
+      std::printf("  thread %zu: %zu grains, %zu with a pair across the split, in %zu lines of x\n", u, ph.owned[u],
+                  ph.interface[u], ph.interface_lines[u]);
   }
   return 0;
 }

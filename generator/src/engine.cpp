@@ -206,8 +206,12 @@ void Engine::kick_grains(int t, int nt, bool drift, bool twice, const std::vecto
   if (hold) u2[t] = displacement2(*hold, xz_hold, g0, g1);
   // Counted with the partners' shares, the other work on a thread's grains: the split
   // that balances both (a slow core can be slower still at this store-heavy loop).
-  if (scratch_.threads.size() == static_cast<size_t>(nt))
-    scratch_.threads[static_cast<size_t>(t)].grain_busy += omp_get_wtime() - start;
+  if (scratch_.threads.size() == static_cast<size_t>(nt)) {
+    ContactScratch::Thread& th = scratch_.threads[static_cast<size_t>(t)];
+    const double took = omp_get_wtime() - start;
+    th.grain_busy += took;
+    th.grains_total += took;
+  }
 }
 
 void Engine::settle() {
@@ -375,6 +379,7 @@ int64_t Engine::run_steps(int64_t k, int nt, ContactTally* tally, bool settle) {
 }
 
 void Engine::update_lists() {
+  const double start = omp_get_wtime();
   // The inner list may be refiltered only while the outer one still holds every pair
   // that could touch.
   if (rule_ == RebuildRule::sheared && !outer_stale()) {
@@ -383,6 +388,37 @@ void Engine::update_lists() {
     wrap_all(false);
     rebuild();
   }
+  list_seconds_ += omp_get_wtime() - start;
+}
+
+Engine::PhaseTimes Engine::phase_times() const {
+  PhaseTimes p;
+  p.lists = list_seconds_;
+  for (const ContactScratch::Thread& th : scratch_.threads) {
+    p.blocks.push_back(th.blocks_total);
+    p.grains.push_back(th.grains_total);
+  }
+  const size_t m = scratch_.threads.size();
+  const std::vector<uint8_t>& owner = scratch_.owner;
+  if (m < 2 || owner.size() != s_.n) return p;
+  // The grains with a pair across the split, and the 64-byte lines of x holding them.
+  std::vector<char> across(s_.n, 0);
+  for (size_t i = 0; i < s_.n; ++i)
+    for (uint32_t q = pairs_.offset[i]; q < pairs_.offset[i + 1]; ++q)
+      if (owner[i] != owner[pairs_.j[q]]) across[i] = across[pairs_.j[q]] = 1;
+  p.owned.assign(m, 0);
+  p.interface.assign(m, 0);
+  p.interface_lines.assign(m, 0);
+  size_t line = SIZE_MAX;
+  for (size_t i = 0; i < s_.n; ++i) {
+    ++p.owned[owner[i]];
+    if (!across[i]) continue;
+    ++p.interface[owner[i]];
+    const size_t l = 24 * i / 64;
+    if (l != line) ++p.interface_lines[owner[i]];
+    line = l;
+  }
+  return p;
 }
 
 void Engine::lees_edwards_offset() {

@@ -377,7 +377,9 @@ void evaluate_blocks(const ContactModel& m, System& s, PairList& pl, ContactScra
     else
       finish_block<Friction, Uniform, false>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count, nullptr);
   }
-  th.busy += omp_get_wtime() - start;
+  const double took = omp_get_wtime() - start;
+  th.busy += took;
+  th.blocks_total += took;
 }
 
 // Only the physics the scene needs is compiled into the loop it runs.
@@ -538,7 +540,9 @@ void forces_partners(const ContactModel& m, System& s, ContactScratch& w, int t)
     add_partner_forces<true>(s, w.threads, u);
   else
     add_partner_forces<false>(s, w.threads, u);
-  w.threads[u].grain_busy += omp_get_wtime() - start;
+  const double took = omp_get_wtime() - start;
+  w.threads[u].grain_busy += took;
+  w.threads[u].grains_total += took;
 }
 
 void forces_thread(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update_history,

@@ -58,6 +58,18 @@ class Engine {
 
   int64_t rebuilds() const { return rebuilds_; }  //!< binned (outer) list builds
   int64_t refilters() const { return refilters_; }  //!< inner list filterings
+  //! Where the stepping's time went (seconds since the engine was made): per thread of
+  //! the last thread count, the force passes over its blocks and the work on its grains
+  //! (partners' shares and kick); and the list updates of steps (wall). The rest of a
+  //! thread's wall time is waiting and serial work (bench_generator_speed prints it).
+  //! With the current split, per thread: its grains, those with a pair across the split
+  //! (their x, v and omega cross between the cores each step) and their lines of x.
+  struct PhaseTimes {
+    std::vector<double> blocks, grains;
+    double lists = 0;
+    std::vector<size_t> owned, interface, interface_lines;
+  };
+  PhaseTimes phase_times() const;
   //! The inner skin of the `sheared` rule (default: 0.015 of the largest radius).
   void set_inner_skin(double skin) { inner_skin_ = skin; }
   const PairList& pairs() const { return pairs_; }
@@ -155,6 +167,7 @@ class Engine {
   double tilt_flip_ = 0;
   int flip_sign_ = 0;
   int64_t rebuilds_ = 0, refilters_ = 0;
+  double list_seconds_ = 0;  // update_lists, wall
   bool nonaffine_ = false;
   std::vector<double> u_, xu_prev_;
   double strain_prev_ = 0;

@@ -79,6 +79,7 @@ struct ContactScratch {
     std::vector<Partners> to;    // [thread owning j]: in pair order
     double busy = 0;             // seconds of block work since the last re-balance
     double grain_busy = 0;       // and of work on its grains (partners' shares, kick)
+    double blocks_total = 0, grains_total = 0;  // the same since the scratch was made
   };
   std::vector<Thread> threads;
   std::vector<ContactTally> tallies;  // one per block, summed in block order
