@@ -7,6 +7,7 @@
 #   bench_q6_scaling            q6 (12 nearest neighbours, cell list) time against N: linear
 #   bench_cpu_stream            a load/store stream and a multiply chain, to compare CPUs (taskset)
 #   bench_sync_cost             a futex wake, OpenMP fork+join and barrier, the generator's SpinBarrier
+#   bench_shared_lines          what a line the other core has read costs the core that writes it
 #   bench/import_throughput.sh  import-lammps vs cat, zcat and MDAnalysis (a script)
 #   bench/msd_throughput.sh     msd-tensor (FFT, --direct) vs MDAnalysis EinsteinMSD and plain reads (a script)
 add_executable(bench_h5md_layout h5md_layout.cpp)
@@ -21,6 +22,8 @@ add_executable(bench_generator_speed generator_speed.cpp)
 target_link_libraries(bench_generator_speed PRIVATE grantraj::generator CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
 add_executable(bench_sync_cost sync_cost.cpp)
 target_link_libraries(bench_sync_cost PRIVATE grantraj::generator CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
+add_executable(bench_shared_lines shared_lines.cpp)
+target_link_libraries(bench_shared_lines PRIVATE grantraj::generator CLI11::CLI11 OpenMP::OpenMP_CXX grantraj_warnings)
 add_executable(bench_cpu_stream cpu_stream.cpp)
 target_link_libraries(bench_cpu_stream PRIVATE grantraj_warnings)
 add_executable(bench_fft_sizes fft_sizes.cpp)

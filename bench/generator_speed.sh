@@ -13,6 +13,9 @@
 # checkpoint after --prep steps of preparation (the same strain from the same packing),
 # against `lmp` on the prepared state's deck with the dump and observables of
 # lammps-deck's production (--no-e2e: not run). --isa sets GRANTRAJ_ISA for grantraj (by default the widest path the CPU has).
+# spin_us, each round: bench_sync_cost's SpinBarrier on CPUs 0 and 1 just before the
+# 2-core runs: a VM's two cores can be near or far apart for minutes at a time, and two
+# threads pay far cores more than two MPI ranks do (bench/README.md section 6).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 steps=20000 rounds=3 prep=100000 scene=$root/datasets/scenes/phi0.57_en0.7.toml e2e=1
@@ -87,17 +90,22 @@ e2e_ours() {  # threads cpus -> seconds
   cp "$start/run.h5.part" "$tmp/e2e.h5.part"
   OMP_NUM_THREADS=$1 seconds taskset -c "$2" "$grantraj" generate "$scene" "${e2e_set[@]}" --resume --threads "$1" -q -o "$tmp/e2e.h5"
 }
+sync=$(dirname "$bench")/bench_sync_cost
+spin() {  # -> the SpinBarrier's microseconds on CPUs 0,1 (a cache line's round trip between the cores)
+  if [ -x "$sync" ]; then taskset -c 0,1 "$sync" --reps 20000 --rounds 1 | awk 'NR == 2 {print $5}'; else echo -; fi
+}
 e2e_rows=
-printf "%-6s %-9s %-9s %-9s %-9s %-9s %-9s %-7s %-7s %-7s %-7s %-7s\n" round lmp_1@0 ours_1@0 lmp_1@1 ours_1@1 lmp_2 ours_2 ratio@0 ratio@1 ratio_2 rss_lmp rss_ours
+printf "%-6s %-9s %-9s %-9s %-9s %-9s %-9s %-7s %-7s %-7s %-7s %-7s %-7s\n" round lmp_1@0 ours_1@0 lmp_1@1 ours_1@1 lmp_2 ours_2 ratio@0 ratio@1 ratio_2 rss_lmp rss_ours spin_us
 for r in $(seq "$rounds"); do
   read -r a0 ma <<<"$(lammps 1 0)"
   read -r b0 mb <<<"$(ours 1 0)"
   read -r a1 _ <<<"$(lammps 1 1)"
   read -r b1 _ <<<"$(ours 1 1)"
+  sp=$(spin)
   read -r a2 _ <<<"$(lammps 2 0,1)"
   read -r b2 _ <<<"$(ours 2 0,1)"
-  awk -v r="$r" -v a0="$a0" -v b0="$b0" -v a1="$a1" -v b1="$b1" -v a2="$a2" -v b2="$b2" -v ma="$ma" -v mb="$mb" \
-    'BEGIN {printf "%-6s %-9.3g %-9.3g %-9.3g %-9.3g %-9.3g %-9.3g %-7.2f %-7.2f %-7.2f %-7.1f %-7.1f\n", r, a0, b0, a1, b1, a2, b2, b0/a0, b1/a1, b2/a2, ma, mb}' |
+  awk -v r="$r" -v a0="$a0" -v b0="$b0" -v a1="$a1" -v b1="$b1" -v a2="$a2" -v b2="$b2" -v ma="$ma" -v mb="$mb" -v sp="$sp" \
+    'BEGIN {printf "%-6s %-9.3g %-9.3g %-9.3g %-9.3g %-9.3g %-9.3g %-7.2f %-7.2f %-7.2f %-7.1f %-7.1f %-7s\n", r, a0, b0, a1, b1, a2, b2, b0/a0, b1/a1, b2/a2, ma, mb, sp}' |
     tee -a "$tmp/rows.txt"
   if [ "$e2e" = 1 ]; then
     l1=$(e2e_lmp 1 0) o1=$(e2e_ours 1 0) l2=$(e2e_lmp 2 0,1) o2=$(e2e_ours 2 0,1)
@@ -110,7 +118,7 @@ median() {  # column numbers... of rows.txt -> "median (min-max)" over all of th
     awk '{v[NR] = $1} END {printf "%.2f (%.2f-%.2f)", (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2, v[1], v[NR]}'
 }
 load=$(cut -d' ' -f1-3 /proc/loadavg)
-echo "atom-steps/s; ratio = grantraj / LAMMPS (@c: both on CPU c, 1 thread vs 1 rank; _2: 2 threads vs 2 MPI ranks on CPUs 0,1); peak RSS in MB of a 1-core run ($(uname -n), isa ${GRANTRAJ_ISA:-auto}, load $load)"
+echo "atom-steps/s; ratio = grantraj / LAMMPS (@c: both on CPU c, 1 thread vs 1 rank; _2: 2 threads vs 2 MPI ranks on CPUs 0,1); peak RSS in MB of a 1-core run; spin_us: a SpinBarrier on CPUs 0,1 before the 2-core runs ($(uname -n), isa ${GRANTRAJ_ISA:-auto}, load $load)"
 echo "stepping ratio, median (range): 1 core $(median 8 9), 2 cores $(median 10)"
 if [ "$e2e" = 1 ]; then
   rm "$tmp/rows.txt"
