@@ -392,10 +392,6 @@ void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, 
     evaluate_blocks<Friction, Damping, false>(m, s, pl, w, update, tally, t);
 }
 
-}  // namespace
-
-namespace {
-
 // Re-balanced from the work times of a window of evaluations, a quarter of the way to
 // equal times and by at most 0.02 at once: a VM's pauses make single windows noisy.
 void rebalance(std::vector<double>& share, std::vector<ContactScratch::Thread>& threads,
@@ -413,10 +409,9 @@ void rebalance(std::vector<double>& share, std::vector<ContactScratch::Thread>& 
   for (double& f : share) f = std::max(f / sum, 0.02 / static_cast<double>(m));  // a share of 0 could never recover
 }
 
-// Bounds of [0, n) cut at the cumulative shares, at multiples of `align`.
-void cut(const std::vector<double>& share, size_t n, size_t align, std::vector<size_t>& at) {
+// at[0 .. m]: bounds of [0, n) cut at the m cumulative shares, at multiples of `align`.
+void cut(const std::vector<double>& share, size_t n, size_t align, size_t* at) {
   const size_t m = share.size();
-  at.resize(m + 1);
   double cumulative = 0;
   for (size_t t = 0; t <= m; ++t) {
     if (t > 0) cumulative += share[t - 1];
@@ -441,11 +436,14 @@ void ContactScratch::partition(int nt, const PairList& pl) {
     calls = 0;
   }
   const size_t n = pl.block.back();
-  cut(share, pl.block.size() - 1, 1, blocks);
+  size_t at[kMaxThreads + 1];
+  cut(share, pl.block.size() - 1, 1, at);
+  blocks.assign(at, at + m + 1);
   // Grains by 8: 24 doubles, whole cache lines of x, v, f, ... to each thread.
-  const std::vector<size_t> before = grains;
-  cut(grain_share, n, 8, grains);
-  if (grains == before && owner.size() == n) return;  // most steps: the owners are as they were
+  cut(grain_share, n, 8, at);
+  if (owner.size() == n && grains.size() == m + 1 && std::equal(at, at + m + 1, grains.begin()))
+    return;  // most steps: the owners are as they were
+  grains.assign(at, at + m + 1);
   owner.resize(n);
   for (size_t t = 0; t < m; ++t) std::fill(owner.begin() + static_cast<std::ptrdiff_t>(grains[t]),
                                            owner.begin() + static_cast<std::ptrdiff_t>(grains[t + 1]), static_cast<uint8_t>(t));
