@@ -206,12 +206,8 @@ void Engine::kick_grains(int t, int nt, bool drift, bool twice, const std::vecto
   if (hold) u2[t] = displacement2(*hold, xz_hold, g0, g1);
   // Counted with the partners' shares, the other work on a thread's grains: the split
   // that balances both (a slow core can be slower still at this store-heavy loop).
-  if (scratch_.threads.size() == static_cast<size_t>(nt)) {
-    ContactScratch::Thread& th = scratch_.threads[static_cast<size_t>(t)];
-    const double took = omp_get_wtime() - start;
-    th.grain_busy += took;
-    th.grains_total += took;
-  }
+  if (scratch_.threads.size() == static_cast<size_t>(nt))
+    scratch_.threads[static_cast<size_t>(t)].grains.add(omp_get_wtime() - start);
 }
 
 void Engine::settle() {
@@ -395,8 +391,8 @@ Engine::PhaseTimes Engine::phase_times() const {
   PhaseTimes p;
   p.lists = list_seconds_;
   for (const ContactScratch::Thread& th : scratch_.threads) {
-    p.blocks.push_back(th.blocks_total);
-    p.grains.push_back(th.grains_total);
+    p.blocks.push_back(th.blocks.total);
+    p.grains.push_back(th.grains.total);
   }
   const size_t m = scratch_.threads.size();
   const std::vector<uint8_t>& owner = scratch_.owner;

@@ -377,9 +377,7 @@ void evaluate_blocks(const ContactModel& m, System& s, PairList& pl, ContactScra
     else
       finish_block<Friction, Uniform, false>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count, nullptr);
   }
-  const double took = omp_get_wtime() - start;
-  th.busy += took;
-  th.blocks_total += took;
+  th.blocks.add(omp_get_wtime() - start);
 }
 
 // Only the physics the scene needs is compiled into the loop it runs.
@@ -395,16 +393,16 @@ void by_size(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, 
 // Re-balanced from the work times of a window of evaluations, a quarter of the way to
 // equal times and by at most 0.02 at once: a VM's pauses make single windows noisy.
 void rebalance(std::vector<double>& share, std::vector<ContactScratch::Thread>& threads,
-               double ContactScratch::Thread::*busy) {
+               ContactScratch::WorkTime ContactScratch::Thread::*work) {
   const size_t m = share.size();
   double total = 0;
   std::vector<double> speed(m);  // work per second
-  for (size_t t = 0; t < m; ++t) total += speed[t] = share[t] / std::max(threads[t].*busy, 1e-9);
+  for (size_t t = 0; t < m; ++t) total += speed[t] = share[t] / std::max((threads[t].*work).window, 1e-9);
   double sum = 0;
   for (size_t t = 0; t < m; ++t) {
     share[t] += std::clamp(0.25 * (speed[t] / total - share[t]), -0.02, 0.02);
     sum += share[t];
-    threads[t].*busy = 0;
+    (threads[t].*work).window = 0;
   }
   for (double& f : share) f = std::max(f / sum, 0.02 / static_cast<double>(m));  // a share of 0 could never recover
 }
@@ -429,10 +427,10 @@ void ContactScratch::partition(int nt, const PairList& pl) {
     if (share.size() != m) share.assign(m, 1.0 / nt);
     if (grain_share.size() != m) grain_share.assign(m, 1.0 / nt);
     calls = 0;
-    for (Thread& th : threads) th.busy = th.grain_busy = 0;
+    for (Thread& th : threads) th.blocks.window = th.grains.window = 0;
   } else if (nt > 1 && ++calls == kWindow) {
-    rebalance(share, threads, &Thread::busy);
-    rebalance(grain_share, threads, &Thread::grain_busy);
+    rebalance(share, threads, &Thread::blocks);
+    rebalance(grain_share, threads, &Thread::grains);
     calls = 0;
   }
   const size_t n = pl.block.back();
@@ -538,9 +536,7 @@ void forces_partners(const ContactModel& m, System& s, ContactScratch& w, int t)
     add_partner_forces<true>(s, w.threads, u);
   else
     add_partner_forces<false>(s, w.threads, u);
-  const double took = omp_get_wtime() - start;
-  w.threads[u].grain_busy += took;
-  w.threads[u].grains_total += took;
+  w.threads[u].grains.add(omp_get_wtime() - start);
 }
 
 void forces_thread(const ContactModel& m, System& s, PairList& pl, ContactScratch& w, bool update_history,

@@ -73,13 +73,20 @@ struct ContactScratch {
     std::vector<Partner> buf;
     size_t used = 0;
   };
+  //! Seconds of one kind of work: since the last re-balance, and in all.
+  struct WorkTime {
+    double window = 0, total = 0;
+    void add(double seconds) {
+      window += seconds;
+      total += seconds;
+    }
+  };
   struct Thread {
     std::vector<uint32_t> pair;  // touching pairs of the block, compacted
     std::vector<double> a;       // per touching pair: geometry, velocities, results
     std::vector<Partners> to;    // [thread owning j]: in pair order
-    double busy = 0;             // seconds of block work since the last re-balance
-    double grain_busy = 0;       // and of work on its grains (partners' shares, kick)
-    double blocks_total = 0, grains_total = 0;  // the same since the scratch was made
+    WorkTime blocks;             // on its blocks (passes 1-3)
+    WorkTime grains;             // on its grains (the partners' shares, the engine's kick)
   };
   std::vector<Thread> threads;
   std::vector<ContactTally> tallies;  // one per block, summed in block order
