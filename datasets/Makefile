@@ -2,6 +2,7 @@
 # make -C datasets paper: the paper's 15 state points, results.tsv and fig1-fig5 in
 #   paper/ (paper.mk; STRAIN=200 for the paper's length);
 # make -C datasets tradeoffs: the speed-accuracy study, ../docs/tradeoffs.md (tradeoffs.mk);
+# make -C datasets rates: the shear-rate sweep, regime/rates.tsv and .png (regime.mk);
 # make -C datasets dump: the shipped LAMMPS dump.
 OUT ?= ../out
 G ?= ../build/tools/grantraj
@@ -10,7 +11,7 @@ PYTHON ?= /usr/bin/python3
 .PHONY: all demo dump clean
 .DEFAULT_GOAL := demo
 
-include paper.mk tradeoffs.mk
+include paper.mk tradeoffs.mk regime.mk
 
 all: demo
 demo: $(OUT)/msd.png

@@ -29,11 +29,12 @@ SETTING := strain$(STRAIN)_every$(EVERY)
 RUNS := $(PAPER_WORK)/$(SETTING)
 PAPER_DIR := paper
 
-# generate SCENE_FILE OUTPUT [--set ...]: resumes from OUTPUT.ckpt after an interruption;
-# OUTPUT.time gets wall, user and system seconds and the peak RSS in kB (GNU time).
+# generate SCENE_FILE OUTPUT [--set ...] [PREFIX]: resumes from OUTPUT.ckpt after an
+# interruption; OUTPUT.time gets wall, user and system seconds and the peak RSS in kB (GNU
+# time); PREFIX (such as `nice -n 19`) goes before the command.
 define generate
 	mkdir -p $(dir $(2))
-	$(timed) $(G) generate $(1) -q --threads $(THREADS) $(3) -o $(2) $$(test -e $(2).ckpt && echo --resume)
+	$(timed) $(4) $(G) generate $(1) -q --threads $(THREADS) $(3) -o $(2) $$(test -e $(2).ckpt && echo --resume)
 endef
 
 $(RUNS)/%/run.h5: scenes/%.toml | $(G)

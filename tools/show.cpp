@@ -36,6 +36,37 @@ std::string unit_at(hid_t f, const std::string& p) {
   return h5::read_unit(d);
 }
 
+// The mean over frames of component `at` of a generator series of `stride` values a
+// frame (the largest when `largest`); NaN when the document has no such series.
+double frame_mean(hid_t f, const std::string& name, size_t stride = 1, size_t at = 0, bool largest = false) {
+  const std::string path = io::generator_observable(f, name);
+  if (path.empty()) return std::nan("");
+  const auto v = h5::read_dataset<double>(f, path);
+  double sum = 0, hi = -HUGE_VAL;
+  size_t n = 0;
+  for (size_t k = at; k < v.size(); k += stride, ++n) {
+    sum += v[k];
+    hi = std::max(hi, v[k]);
+  }
+  if (n == 0) return std::nan("");
+  return largest ? hi : sum / static_cast<double>(n);
+}
+
+// The generator's per-frame stress and contacts, and the run's regime (docs/physics.md).
+void print_generator(hid_t f) {
+  if (io::generator_observable(f, "coordination").empty()) return;
+  std::printf("generator, mean over frames: coordination %.4g, pressure (virial) xx %.4g yy %.4g zz %.4g xz %.4g [%s]\n",
+              frame_mean(f, "coordination"), frame_mean(f, "pressure_virial", 9, 0),
+              frame_mean(f, "pressure_virial", 9, 4), frame_mean(f, "pressure_virial", 9, 8),
+              frame_mean(f, "pressure_virial", 9, 2),
+              unit_at(f, io::generator_observable(f, "pressure_virial")).c_str());
+  if (io::generator_observable(f, "inertial_number").empty()) return;
+  std::printf("regime, mean over frames: inertial number I %.4g, stiffness p d/kn %.4g, p/(rho d^2 gdot^2) %.5g,\n"
+              "  overlap/d mean %.3g, largest %.3g\n",
+              frame_mean(f, "inertial_number"), frame_mean(f, "stiffness_number"), frame_mean(f, "scaled_pressure"),
+              frame_mean(f, "mean_overlap"), frame_mean(f, "max_overlap", 1, 0, true));
+}
+
 // The results of the analysis tools, as a table a person reads.
 void print_observables(hid_t f) {
   static const char* ax = "xyz";
@@ -96,21 +127,7 @@ void print_observables(hid_t f) {
                 scalar(f, g + "D_KT_error"), scalar(f, g + "xi"), scalar(f, g + "xi_error"),
                 scalar(f, g + "empirical_ratio"), scalar(f, g + "empirical_ratio_error"));
   }
-  if (const std::string coord = io::generator_observable(f, "coordination"); !coord.empty()) {
-    const auto mean = [&](const std::string& name, size_t stride, size_t at) {
-      const std::string path = io::generator_observable(f, name);
-      if (path.empty()) return std::nan("");
-      const auto v = h5::read_dataset<double>(f, path);
-      double sum = 0;
-      size_t n = 0;
-      for (size_t k = at; k < v.size(); k += stride, ++n) sum += v[k];
-      return n ? sum / static_cast<double>(n) : std::nan("");
-    };
-    std::printf("generator, mean over frames: coordination %.4g, pressure (virial) xx %.4g yy %.4g zz %.4g xz %.4g [%s]\n",
-                mean("coordination", 1, 0), mean("pressure_virial", 9, 0), mean("pressure_virial", 9, 4),
-                mean("pressure_virial", 9, 8), mean("pressure_virial", 9, 2),
-                unit_at(f, io::generator_observable(f, "pressure_virial")).c_str());
-  }
+  print_generator(f);
   if (h5::exists(f, res("spectrum") + "E_normalised")) {
     const std::string g = res("spectrum");
     const auto k = h5::read_dataset<double>(f, g + "k"), e = h5::read_dataset<double>(f, g + "E_normalised");
@@ -194,6 +211,9 @@ Example:
           if (tr.has(f)) std::printf(" %s", f);
         std::printf("\n");
       }
+      if (io::generator_observable(doc.file(), "pressure").empty())
+        std::printf("  regime    inertial number, stiffness number and overlaps unknown: the document has no\n"
+                    "            pressure series (grantraj generate records them per frame)\n");
     }
     print_observables(doc.file());
     if (all_) std::printf("datasets:\n");

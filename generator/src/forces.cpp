@@ -328,6 +328,7 @@ void finish_block(const ContactModel& m, System& s, PairList& pl, ContactScratch
       }
       ++t.contacts;
       t.max_overlap = std::max(t.max_overlap, overlap / rs);
+      t.overlap_sum += overlap / rs;
     }
   }
   end[me] = mine;
@@ -556,6 +557,7 @@ void forces_end(const ContactScratch& w, ContactTally* tally) {
     tally->contacts += t.contacts;
     tally->sliding += t.sliding;
     tally->max_overlap = std::max(tally->max_overlap, t.max_overlap);
+    tally->overlap_sum += t.overlap_sum;
   }
 }
 

@@ -29,6 +29,7 @@ if [[ ! -e $T/a/run.h5.part && ! -e $T/a/run.h5.ckpt ]]; then ok; else bad "in-p
 out=$("$G" show "$T/a/run.h5")
 if grep -q "trajectory: 225 particles, $FRAMES frames" <<<"$out" && grep -q 'strain 0.056 .. 2.4, 2 flips' <<<"$out" &&
   grep -q '/observables/pressure_virial/value  *\[294\]\[3\]\[3\] \[m/(d\*tau^2)\]' <<<"$out" &&
+  grep -qE '^regime, mean over frames: inertial number I 0\.[0-9]+, stiffness p d/kn [0-9.e-]+, ' <<<"$out" &&
   grep -q 'generate' <<<"$out"; then ok; else bad "show: $out"; fi
 if [[ $("$G" export "$T/a/run.h5" coordination | wc -l) -eq $((FRAMES + 2)) ]]; then ok; else bad "export coordination"; fi
 if "$PY" - "$T/a/run.h5" "$S" <<'EOF'; then ok; else bad "h5py cross-check of the generated file"; fi
@@ -65,7 +66,8 @@ u = pa["nonaffine_displacement_exact/value"]
 need(np.all(u[0] == 0) and np.abs(u[-1]).max() > 0.01, "exact non-affine displacement: 0 at the first frame, then grows")
 need(np.array_equal(ob["step"][()], step), "observables' steps")
 for name in ("time", "strain", "kinetic_energy", "kinetic_energy_lab", "rotational_energy", "elastic_energy",
-             "coordination", "sliding_fraction", "max_overlap"):
+             "coordination", "sliding_fraction", "max_overlap", "mean_overlap", "pressure", "inertial_number",
+             "stiffness_number", "scaled_pressure"):
     need(ob[name].shape == (T,) and "unit" in ob[name].attrs, name)
 for name in ("pressure_virial", "pressure_kinetic"):
     p = ob[name][()]
@@ -80,6 +82,15 @@ need(np.allclose(pk, ob["pressure_kinetic"][-1], rtol=1e-12, atol=0), "pressure_
 need(np.isclose(ob["kinetic_energy"][-1], 0.5 * (m * (dv ** 2).sum(axis=1)).sum(), rtol=1e-12), "kinetic_energy recomputed")
 need(np.all((ob["coordination"][()] > 1) & (ob["coordination"][()] < 8)), "coordination")
 need(np.all(ob["max_overlap"][()] < 0.05), "small overlaps")
+# The regime groups (docs/physics.md l), recomputed from the recorded tensors.
+pt = (np.trace(ob["pressure_virial"][()], axis1=1, axis2=2) + np.trace(ob["pressure_kinetic"][()], axis1=1, axis2=2)) / 3
+need(np.allclose(ob["pressure"][()], pt, rtol=1e-14, atol=0), "pressure = trace / 3")
+dm, rho = pa["diameter"][()].mean(), 6 / np.pi
+need(np.allclose(ob["inertial_number"][()], 0.01 * dm / np.sqrt(pt / rho), rtol=1e-12), "inertial number")
+need(np.allclose(ob["stiffness_number"][()], pt * dm / 1.0, rtol=1e-12), "stiffness number p d / kn")
+need(np.allclose(ob["scaled_pressure"][()], ob["inertial_number"][()] ** -2, rtol=1e-12), "p/(rho d^2 rate^2) = 1/I^2")
+mo = ob["mean_overlap"][()]
+need(np.all((mo > 0) & (mo <= ob["max_overlap"][()])), "0 < mean overlap <= max overlap")
 need(abs(sc["phi"][()] - 0.55) < 0.01 and sc["phi"][()] == sc["packing/phi"][()], "achieved phi")
 need(sc["packing/min_gap"][()] >= 0, "overlap-free packing")
 need(sc["restitution"][()] == 0.7 and sc["shear_rate"][()] == 0.01 and sc["dt"][()] == 0.02, "ktcompare's names")

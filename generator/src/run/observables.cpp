@@ -1,6 +1,7 @@
 #include "observables.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string_view>
 
 #include "grantraj/error.hpp"
@@ -12,6 +13,15 @@ namespace {
 bool always(const Scene&) { return true; }
 bool stress(const Scene& sc) { return sc.record_stress; }
 bool contacts(const Scene& sc) { return sc.record_contacts; }
+
+// The regime of dense granular rheology (docs/physics.md): p = tr(P_virial + P_kinetic)/3.
+double pressure(const FrameSums& f) {
+  return (f.pv[0] + f.pv[4] + f.pv[8] + f.pk[0] + f.pk[4] + f.pk[8]) / 3;
+}
+double inertial_number(const FrameSums& f) {
+  const double p = pressure(f);
+  return p > 0 ? std::abs(f.rate) * f.d / std::sqrt(p / f.density) : std::nan("");
+}
 
 // The table, in the order the datasets are written (the files' bytes depend on it).
 constexpr ObservableColumn kColumns[] = {
@@ -45,6 +55,20 @@ constexpr ObservableColumn kColumns[] = {
      }},
     {"max_overlap", "1", 1, "largest overlap (r_i + r_j - r) / (r_i + r_j)", always,
      [](const FrameSums& f, double* o) { *o = f.t.max_overlap; }},
+    {"mean_overlap", "1", 1, "mean overlap (r_i + r_j - r) / (r_i + r_j) over touching pairs (0 without any)",
+     always, [](const FrameSums& f, double* o) {
+       *o = f.t.contacts ? f.t.overlap_sum / static_cast<double>(f.t.contacts) : 0.0;
+     }},
+    {"pressure", "m/(d*tau^2)", 1, "p = trace of the pressure tensor (virial + kinetic) / 3", stress,
+     [](const FrameSums& f, double* o) { *o = pressure(f); }},
+    {"inertial_number", "1", 1, "I = shear_rate d / sqrt(p / density), d the mean diameter", stress,
+     [](const FrameSums& f, double* o) { *o = inertial_number(f); }},
+    {"stiffness_number", "1", 1, "kappa = p d / kn: the typical overlap over d that the pressure imposes",
+     stress, [](const FrameSums& f, double* o) { *o = pressure(f) * f.d / f.kn; }},
+    {"scaled_pressure", "1", 1, "p / (density d^2 shear_rate^2) = 1 / I^2: rate-independent in Bagnold flow",
+     stress, [](const FrameSums& f, double* o) {
+       *o = f.rate != 0 ? pressure(f) / (f.density * f.d * f.d * f.rate * f.rate) : std::nan("");
+     }},
 };
 // The H5MD elements share the time column's values.
 static_assert(std::string_view(kColumns[0].name) == "time");
@@ -68,7 +92,8 @@ std::vector<hsize_t> dims_of(const ObservableColumn& c, hsize_t rows) {
 
 }  // namespace
 
-FrameSums::FrameSums(const System& sys, const ContactTally& tally, double rate) : s(sys), t(tally) {
+FrameSums::FrameSums(const System& sys, const ContactTally& tally, double shear_rate, const Scene& sc)
+    : s(sys), t(tally), rate(shear_rate), kn(sc.kn), density(sc.density) {
   const double V = s.cell.volume();
   const double zlo = s.cell.lo[2];
   for (size_t i = 0; i < s.n; ++i) {
@@ -81,7 +106,9 @@ FrameSums::FrameSums(const System& sys, const ContactTally& tally, double rate) 
     ke_lab += m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     const double* w = &s.omega[3 * i];
     erot += 0.4 * m * s.radius[i] * s.radius[i] * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    d += 2 * s.radius[i];
   }
+  if (s.n) d /= static_cast<double>(s.n);
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < a; ++b) pk[static_cast<size_t>(3 * a + b)] = pk[static_cast<size_t>(3 * b + a)];
   for (double& x : pk) x /= V;
@@ -92,14 +119,14 @@ std::vector<hsize_t> row_dims(const ObservableColumn& c) {
   return c.width == 9 ? std::vector<hsize_t>{3, 3} : std::vector<hsize_t>{};
 }
 
-Observables::Observables(const Scene& sc) {
+Observables::Observables(const Scene& sc) : sc_(sc) {
   for (const ObservableColumn& c : kColumns)
     if (c.recorded(sc)) cols_.push_back(&c);
   values_.resize(cols_.size());
 }
 
 Row Observables::measure(const System& s, const ContactTally& t, double shear_rate) const {
-  const FrameSums sums(s, t, shear_rate);
+  const FrameSums sums(s, t, shear_rate, sc_);
   Row r;
   r.step = s.step;
   for (const ObservableColumn* c : cols_) {

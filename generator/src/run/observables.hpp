@@ -19,9 +19,11 @@ namespace grantraj::gen::run {
 //! What a frame's columns are measured from: the state, the contact sums of the step's
 //! force evaluation, and the sums over grains (taken once per frame).
 struct FrameSums {
-  FrameSums(const System& s, const ContactTally& t, double shear_rate);
+  FrameSums(const System& s, const ContactTally& t, double shear_rate, const Scene& sc);
   const System& s;
   const ContactTally& t;
+  double rate, kn, density;             //!< the imposed shear rate, k_n and the grains' density
+  double d = 0;                         //!< mean diameter
   std::array<double, 9> pk{};           //!< sum m dv (x) dv / V, dv = v - shear_rate (z - zlo) x
   std::array<double, 9> pv{};           //!< the virial tensor / V
   double ke = 0, ke_lab = 0, erot = 0;  //!< sums of m |dv|^2, m |v|^2, I |omega|^2
@@ -46,6 +48,7 @@ struct Row {
 class Observables {
  public:
   explicit Observables(const Scene& sc);
+  //! `sc` must outlive the table (the regime columns read k_n and the density from it).
   const std::vector<const ObservableColumn*>& columns() const { return cols_; }
   size_t rows() const { return step_.size(); }
   const std::vector<int64_t>& steps() const { return step_; }
@@ -60,6 +63,7 @@ class Observables {
   void write_elements(hid_t file) const;
 
  private:
+  const Scene& sc_;
   std::vector<const ObservableColumn*> cols_;  // the first is time
   std::vector<int64_t> step_;
   std::vector<std::vector<double>> values_;  // per column, rows x width

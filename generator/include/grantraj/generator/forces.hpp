@@ -36,6 +36,7 @@ struct ContactTally {
   size_t contacts = 0;             //!< touching pairs
   size_t sliding = 0;              //!< pairs at the Coulomb limit
   double max_overlap = 0;          //!< largest (r_i + r_j - r) / (r_i + r_j)
+  double overlap_sum = 0;          //!< sum of (r_i + r_j - r) / (r_i + r_j) over touching pairs
 };
 
 //! The instruction sets the force loop has a path for: baseline x86-64 (SSE2: the scalar

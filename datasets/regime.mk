@@ -1,0 +1,71 @@
+# The shear-rate sweep (`make -C datasets rates`, docs/regime.md): is the paper's rate in
+# its rate-independent regime? phi in RATE_PHIS at e_n = 0.7, L = RATE_L, at every rate of
+# RATES, the same strains and a frame at the same strain interval for each rate:
+#   $(RATE_WORK)/phi<phi>/rate<rate>/{run,u,v,msd,kt}.h5
+# and one table, datasets/regime/rates.tsv (regime_table.py), and its figure.
+# A rate costs 1/rate per unit strain: 1e-6 is 1000x the paper's 1e-3. The slowest rates
+# take their own strains (RATE_SLOW_*): make keeps finished runs and an interrupted
+# generate resumes from its checkpoint (RATE_WORK outside the work tree keeps them for
+# a later session on the same machine).
+RATE_WORK ?= $(OUT)/regime
+RATES ?= 5e-3 2e-3 1e-3 3e-4 1e-4 1e-5 1e-6
+RATE_PHIS ?= 0.55 0.57 0.586
+RATE_L ?= 10
+RATE_PREP ?= 3
+RATE_STRAIN ?= 10
+# The strain between frames: 0.015 is a whole number of steps at every rate above
+# (steps = 0.015 / (rate dt), dt 0.02).
+RATE_DSTRAIN ?= 0.015
+# Rates slower than RATE_SLOW_BELOW run RATE_SLOW_PREP + RATE_SLOW_STRAIN (the
+# "as long as is affordable" of the issue; docs/regime.md says what they reached).
+RATE_SLOW_BELOW ?= 5e-6
+RATE_SLOW_PREP ?= 1
+RATE_SLOW_STRAIN ?= 2
+RATE_FIT ?= 1,2
+RATE_NICE ?= nice -n 19
+REGIME_DIR := regime
+
+rate_of = $(patsubst rate%,%,$(notdir $(patsubst %/,%,$(dir $(1)))))
+phi_of = $(patsubst phi%,%,$(notdir $(patsubst %/,%,$(dir $(patsubst %/,%,$(dir $(1)))))))
+rate_slow = $(shell awk 'BEGIN { print ($(1) < $(RATE_SLOW_BELOW)) ? 1 : 0 }')
+rate_every = $(shell awk 'BEGIN { printf "%d", $(RATE_DSTRAIN) / ($(1) * 0.02) + 0.5 }')
+rate_strains = $(if $(filter 1,$(call rate_slow,$(1))),--set run.prep_strain=$(RATE_SLOW_PREP) --set run.prod_strain=$(RATE_SLOW_STRAIN),--set run.prep_strain=$(RATE_PREP) --set run.prod_strain=$(RATE_STRAIN))
+# Time blocks for the errors: each holds the fit window (a block of strain >= 2).
+rate_blocks = $(if $(filter 1,$(call rate_slow,$(1))),1,$(shell echo $$(( $(RATE_STRAIN) / 2 ))))
+# A checkpoint every 5e6 steps: a few minutes of one core at L = 10 (1e-6: strain 0.1).
+RATE_CKPT ?= 5000000
+# The slow runs' window: their whole production is strain 2.
+RATE_SLOW_FIT ?= 0.5,1
+rate_fit = $(if $(filter 1,$(call rate_slow,$(1))),$(RATE_SLOW_FIT),$(RATE_FIT))
+
+RATE_RUNS := $(foreach p,$(RATE_PHIS),$(foreach r,$(RATES),$(RATE_WORK)/phi$(p)/rate$(r)))
+
+$(RATE_WORK)/%/run.h5: | $(G)
+	$(call generate,scenes/phi$(call phi_of,$@)_en0.7.toml,$@,--set box.L=$(RATE_L) --set run.shear_rate=$(call rate_of,$@) \
+	  --set run.snapshot_every=$(call rate_every,$(call rate_of,$@)) --set run.checkpoint_every=$(RATE_CKPT) \
+	  $(call rate_strains,$(call rate_of,$@)),$(RATE_NICE))
+
+$(RATE_WORK)/%/u.h5: $(RATE_WORK)/%/run.h5
+	$(timed) $(G) unshear -q $< -o $@
+$(RATE_WORK)/%/v.h5: $(RATE_WORK)/%/u.h5
+	$(timed) $(G) vpdf -q $< -o $@
+$(RATE_WORK)/%/msd.h5: $(RATE_WORK)/%/v.h5
+	$(timed) $(G) msd-tensor -q --fit-strain $(call rate_fit,$(call rate_of,$@)) --blocks $(call rate_blocks,$(call rate_of,$@)) $< -o $@
+$(RATE_WORK)/%/kt.h5: $(RATE_WORK)/%/msd.h5
+	$(timed) $(G) ktcompare -q $< -o $@
+
+.PHONY: rates rate-runs rates-table
+rate-runs: $(foreach r,$(RATE_RUNS),$(r)/run.h5)
+rates: $(REGIME_DIR)/rates.tsv $(REGIME_DIR)/rates.png
+
+$(REGIME_DIR)/rates.tsv: $(foreach r,$(RATE_RUNS),$(r)/kt.h5) regime_table.py
+	mkdir -p $(REGIME_DIR)
+	$(PYTHON) regime_table.py $@ $(RATE_RUNS)
+# The table and figure of the runs finished so far (a row per finished run).
+rates-table:
+	mkdir -p $(REGIME_DIR)
+	$(PYTHON) regime_table.py $(REGIME_DIR)/rates.tsv $(RATE_RUNS)
+	$(PYTHON) plot_regime.py $(REGIME_DIR)/rates.tsv $(REGIME_DIR)/rates.png
+
+$(REGIME_DIR)/rates.png: $(REGIME_DIR)/rates.tsv plot_regime.py
+	$(PYTHON) plot_regime.py $< $@
