@@ -30,12 +30,13 @@ phi_of = $(patsubst phi%,%,$(notdir $(patsubst %/,%,$(dir $(patsubst %/,%,$(dir 
 rate_slow = $(shell awk 'BEGIN { print ($(1) < $(RATE_SLOW_BELOW)) ? 1 : 0 }')
 rate_every = $(shell awk 'BEGIN { printf "%d", $(RATE_DSTRAIN) / ($(1) * 0.02) + 0.5 }')
 rate_strains = $(if $(filter 1,$(call rate_slow,$(1))),--set run.prep_strain=$(RATE_SLOW_PREP) --set run.prod_strain=$(RATE_SLOW_STRAIN),--set run.prep_strain=$(RATE_PREP) --set run.prod_strain=$(RATE_STRAIN))
-# Time blocks for the errors: each holds the fit window (a block of strain >= 2).
-rate_blocks = $(if $(filter 1,$(call rate_slow,$(1))),1,$(shell echo $$(( $(RATE_STRAIN) / 2 ))))
+# Time blocks for the errors: each must hold the fit window (strain 10 / 4 = 2.5 > 2).
+RATE_BLOCKS ?= 4
+rate_blocks = $(if $(filter 1,$(call rate_slow,$(1))),2,$(RATE_BLOCKS))
 # A checkpoint every 5e6 steps: a few minutes of one core at L = 10 (1e-6: strain 0.1).
 RATE_CKPT ?= 5000000
-# The slow runs' window: their whole production is strain 2.
-RATE_SLOW_FIT ?= 0.5,1
+# The slow runs' window: 2 blocks of strain 1 each must hold it.
+RATE_SLOW_FIT ?= 0.5,0.9
 rate_fit = $(if $(filter 1,$(call rate_slow,$(1))),$(RATE_SLOW_FIT),$(RATE_FIT))
 
 RATE_RUNS := $(foreach p,$(RATE_PHIS),$(foreach r,$(RATES),$(RATE_WORK)/phi$(p)/rate$(r)))
@@ -54,8 +55,9 @@ $(RATE_WORK)/%/msd.h5: $(RATE_WORK)/%/v.h5
 $(RATE_WORK)/%/kt.h5: $(RATE_WORK)/%/msd.h5
 	$(timed) $(G) ktcompare -q $< -o $@
 
-.PHONY: rates rate-runs rates-table
+.PHONY: rates rate-runs rate-analyses rates-table
 rate-runs: $(foreach r,$(RATE_RUNS),$(r)/run.h5)
+rate-analyses: $(foreach r,$(RATE_RUNS),$(r)/kt.h5)
 rates: $(REGIME_DIR)/rates.tsv $(REGIME_DIR)/rates.png
 
 $(REGIME_DIR)/rates.tsv: $(foreach r,$(RATE_RUNS),$(r)/kt.h5) regime_table.py
@@ -69,3 +71,42 @@ rates-table:
 
 $(REGIME_DIR)/rates.png: $(REGIME_DIR)/rates.tsv plot_regime.py
 	$(PYTHON) plot_regime.py $< $@
+
+# The paper's second series (`make -C datasets pressure`): the pressure held at that of
+# phi = 0.55 at 1e-3 by a rate per phi (regime/pressure_rates.tsv, pressure_rates.py,
+# from the sweep's p(rate)); the paper's scenes at L = 20, e_n = 0.7, preparation PREP and
+# production STRAIN (paper.mk), a frame about every strain 0.01. A phi whose pressure
+# cannot fall to the target (a quasi-static floor in the sweep) is listed, not run.
+PRESSURE_WORK ?= $(OUT)/pressure
+PRESSURE_PHIS ?= 0.49 0.52 0.55 0.57 0.586
+PRESSURE_RATES_TSV := $(REGIME_DIR)/pressure_rates.tsv
+pressure_rate = $(shell awk -F'\t' '$$1 == "$(1)" { print $$2 }' $(PRESSURE_RATES_TSV) 2>/dev/null)
+PRESSURE_RUN_PHIS = $(shell awk -F'\t' 'NR > 2 && $$3 !~ /^unreachable/ { print $$1 }' $(PRESSURE_RATES_TSV) 2>/dev/null)
+PRESSURE_RUNS = $(foreach p,$(PRESSURE_RUN_PHIS),$(PRESSURE_WORK)/phi$(p))
+pressure_every = $(shell awk 'BEGIN { printf "%d", 0.01 / ($(1) * 0.02) + 0.5 }')
+
+# The campaign's table is read as committed (a prerequisite would rerun the campaign).
+$(PRESSURE_RATES_TSV): pressure_rates.py $(wildcard $(REGIME_DIR)/rates.tsv)
+	mkdir -p $(REGIME_DIR)
+	$(PYTHON) pressure_rates.py $(PAPER_DIR)/results.tsv $(if $(wildcard $(REGIME_DIR)/rates.tsv),$(REGIME_DIR)/rates.tsv,-) $@ $(PRESSURE_PHIS)
+
+$(PRESSURE_WORK)/phi%/run.h5: | $(G) $(PRESSURE_RATES_TSV)
+	$(call generate,scenes/phi$*_en0.7.toml,$@,--set run.shear_rate=$(call pressure_rate,$*) \
+	  --set run.snapshot_every=$(call pressure_every,$(call pressure_rate,$*)) --set run.prep_strain=$(PREP) \
+	  --set run.prod_strain=$(STRAIN),$(RATE_NICE))
+$(PRESSURE_WORK)/%/u.h5: $(PRESSURE_WORK)/%/run.h5
+	$(timed) $(G) unshear -q $< -o $@
+$(PRESSURE_WORK)/%/v.h5: $(PRESSURE_WORK)/%/u.h5
+	$(timed) $(G) vpdf -q $< -o $@
+$(PRESSURE_WORK)/%/msd.h5: $(PRESSURE_WORK)/%/v.h5
+	$(timed) $(G) msd-tensor -q --fit-strain $(FIT) --blocks $(BLOCKS) $< -o $@
+$(PRESSURE_WORK)/%/kt.h5: $(PRESSURE_WORK)/%/msd.h5
+	$(timed) $(G) ktcompare -q $< -o $@
+
+.PHONY: pressure pressure-runs
+pressure-runs: $(foreach r,$(PRESSURE_RUNS),$(r)/run.h5)
+pressure: $(REGIME_DIR)/pressure.tsv $(REGIME_DIR)/pressure.png
+$(REGIME_DIR)/pressure.tsv: $(foreach r,$(PRESSURE_RUNS),$(r)/kt.h5) regime_table.py
+	$(PYTHON) regime_table.py $@ $(PRESSURE_RUNS)
+$(REGIME_DIR)/pressure.png: $(REGIME_DIR)/pressure.tsv plot_pressure.py
+	$(PYTHON) plot_pressure.py $(PAPER_DIR)/results.tsv $< $@

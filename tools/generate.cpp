@@ -1,6 +1,7 @@
 // grantraj generate: runs a scene (TOML) with the reference DEM generator -> H5MD trajectory.
 #include <signal.h>
 
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -164,7 +165,37 @@ Examples:
           rep.wall_seconds, rep.stepping_seconds, rep.atom_steps_per_second,
           static_cast<long long>(rep.rebuilds), common_.output == "-" ? "stdout" : common_.output.c_str());
     }
+    report_regime(rep.regime);
   }
+
+  static std::string g3(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+  }
+  // The run's regime (docs/physics.md l), and a warning where the paper's scalings
+  // D ~ rate d^2, T ~ (rate d)^2 (collisional flow of hard grains) are not to be assumed.
+  void report_regime(const gen::RunReport::Regime& r) const {
+    if (!std::isfinite(r.inertial_number)) return;
+    if (!common_.quiet)
+      std::fprintf(stderr,
+                   "grantraj generate: regime, mean over frames: inertial number I %.3g, stiffness p d/kn %.3g, "
+                   "p/(rho d^2 rate^2) %.4g, overlap/d mean %.3g, largest %.3g\n",
+                   r.inertial_number, r.stiffness_number, r.scaled_pressure, r.mean_overlap, r.max_overlap);
+    if (r.inertial_number < kQuasiStatic)
+      warn("inertial number I = " + g3(r.inertial_number) + " < " + g3(kQuasiStatic) +
+           ": a quasi-static flow, whose stresses no longer scale as rate^2, so D/(rate d^2) and T/(rate d)^2 may "
+           "depend on the rate (docs/physics.md l)");
+    if (r.stiffness_number > kSoft)
+      warn("stiffness number p d/kn = " + g3(r.stiffness_number) + " > " + g3(kSoft) +
+           " (mean overlap " + g3(r.mean_overlap) +
+           " d): the contact stiffness, not only the collisions, sets the stresses; hard-grain results need a "
+           "stiffer contact or a slower rate (docs/physics.md l)");
+  }
+  // da Cruz et al. (2005): below I = 1e-3 the flow is quasi-static.
+  static constexpr double kQuasiStatic = 1e-3;
+  // Chialvo, Sun & Sundaresan (2012): the stresses depend on kn once p d/kn exceeds about 1e-3.
+  static constexpr double kSoft = 1e-3;
 
  private:
   SceneOptions scene_;

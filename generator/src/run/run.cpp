@@ -339,6 +339,9 @@ RunReport Run::report() const {
   rep.stopped_by_signal = stopped_by_;
   rep.part_path = part_;
   rep.checkpoint_path = ckpt_;
+  rep.regime = {obs_.over_frames("inertial_number"), obs_.over_frames("stiffness_number"),
+                obs_.over_frames("scaled_pressure"), obs_.over_frames("mean_overlap"),
+                obs_.over_frames("max_overlap", true)};
   return rep;
 }
 
