@@ -115,7 +115,7 @@ void print_observables(hid_t f) {
     const std::string g = res("spectrum");
     const auto k = h5::read_dataset<double>(f, g + "k"), e = h5::read_dataset<double>(f, g + "E_normalised");
     const auto tr = h5::read_dataset<double>(f, g + "trusted");
-    std::printf("energy spectrum E(k)/E(2 pi/L), k < %.3g [%s] trusted:", scalar(f, g + "k_trusted"),
+    std::printf("energy spectrum E(k)/E(2 pi/L), k <= %.3g [%s] trusted:", scalar(f, g + "k_trusted"),
                 unit_at(f, g + "k").c_str());
     for (size_t i = 0; i < k.size(); ++i)
       if (tr[i] != 0) std::printf("  %.3g: %.3g", k[i], e[i]);

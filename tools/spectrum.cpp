@@ -52,9 +52,11 @@ its E(2 pi/L) depends on which tilts were sampled; the mean's does not. The ener
 then no longer equals Parseval's.
 Units: k in 1/length (1/d), E in mass velocity^2 length (m (d/tau)^2 d), E_normalised
 = E / E(k = 2 pi/L) dimensionless.
-Trusted: only k < pi/d (d = mean diameter) describes the flow; beyond it the grains'
+Trusted: only k <= pi/d (d = mean diameter) describes the flow; beyond it the grains'
 discreteness dominates (the cut is stored as k_trusted and per shell as trusted). A
-cube of side L has about L/(2d) shells below the cut (3 for the shipped 7 d demo).
+shell counts when its centre n dk is at most pi/d to a relative 1e-9, so that at an
+even L/d the shell at pi/d counts whatever the last bits of d: a cube of side L has
+floor(L/(2d)) trusted shells (10 at L = 20 d, 4 for the shipped 8 d demo).
 Default grid: cells of about --cell = d/2 along each axis, N_i = round(L_i/(d/2));
 any N (not only powers of two). The grid must fit in memory (checked first).
 Errors: the frames (--frames, --every) are cut into --blocks contiguous blocks;

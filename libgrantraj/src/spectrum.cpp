@@ -533,6 +533,15 @@ void VelocityField::correlation_lines(const FieldOptions& opt, double dr, size_t
 
 // ---- frame averages ----
 
+size_t trusted_shells(double dk, double k_trusted) {
+  if (!(dk > 0)) throw std::invalid_argument("trusted_shells: the shell width must be positive");
+  if (std::isinf(k_trusted) && k_trusted > 0) return std::numeric_limits<size_t>::max();
+  // 1e-9: far above the round-off of pi/d and of 2 pi/L (1e-15), far below any
+  // physical change of d or L.
+  const double n = std::floor(k_trusted / dk * (1 + 1e-9));
+  return n > 0 ? static_cast<size_t>(n) : 0;
+}
+
 SpectrumEstimator::SpectrumEstimator(const SpectrumOptions& opt, size_t frames)
     : opt_(opt), frames_(frames), blocks_(std::max<size_t>(1, std::min(opt.blocks, frames))) {
   if (frames == 0) throw std::invalid_argument("SpectrumEstimator: no frames");
@@ -648,6 +657,7 @@ SpectrumResult SpectrumEstimator::result() const {
     ++bi;
   }
   std::vector<double> x(nb);
+  const size_t n_trusted = trusted_shells(dk_, opt_.k_trusted);
   for (size_t s = 0; s < K; ++s) {
     double n = 0, ks = 0, raw = 0, shot = 0;
     std::array<double, 3> comp{};
@@ -674,7 +684,7 @@ SpectrumResult SpectrumEstimator::result() const {
     }
     for (size_t b = 0; b < nb; ++b) x[b] = eb[b][s];
     r.E_error[s] = block_stats(x).second;
-    r.trusted[s] = r.k[s] < opt_.k_trusted ? 1 : 0;
+    r.trusted[s] = s < n_trusted ? 1 : 0;
     r.energy_spectrum += r.E[s] * dk_;
     r.energy_raw += r.E_raw[s] * dk_;
   }

@@ -133,8 +133,10 @@ close("empty_cell_fraction", ob["empty_cell_fraction"][()], empty / F, 1e-12)
 close("Parseval", ob["energy_raw"][()] + ob["energy_mean"][()], ob["energy_field"][()], 1e-10)
 close("E_normalised", ob["E_normalised"][()], ob["E"][()] / ob["E"][0], 1e-14)
 d = f["/particles/all/diameter"][()].mean()
-if not np.array_equal(ob["trusted"][()], (ob["k"][()] < np.pi / d).astype(int)) or abs(ob["k_trusted"][()] - np.pi / d) > 1e-14:
-    bad.append("trusted flags are not k < pi/d")
+# The rule of trusted_shells: shell centres n dk up to pi/d, to a relative 1e-9.
+n_trusted = int(np.floor(np.pi / d / ob["delta_k"][()] * (1 + 1e-9)))
+if not np.array_equal(ob["trusted"][()], (np.arange(1, K + 1) <= n_trusted).astype(int)) or abs(ob["k_trusted"][()] - np.pi / d) > 1e-14:
+    bad.append("trusted flags are not n dk <= pi/d (1 + 1e-9)")
 for name in ("k", "E", "E_error", "E_component", "E_normalised", "E_raw", "shot_noise", "k_trusted", "delta_k", "energy_field"):
     if "unit" not in ob[name].attrs:
         bad.append(f"{name} has no unit")

@@ -1,17 +1,20 @@
 // The gridded velocity field, its energy spectrum and its integral lengths against fields
 // whose answers are known: a single Fourier mode (orthogonal, tilted and flipped cells),
 // Gaussian random fields of prescribed spectrum, uncorrelated grains (the window and
-// shot-noise corrections), and an isotropic solenoidal field with R_L(r) = exp(-r/l).
+// shot-noise corrections), an isotropic solenoidal field with R_L(r) = exp(-r/l) (and
+// its two integral lengths, gridded and from pairs), and the trusted cut at pi/d.
 // Grains sit on the grid nodes where an exact answer is wanted (NGP is then exact).
 #include <fftw3.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
 
 #include "grantraj/error.hpp"
 #include "grantraj/integral_length.hpp"
+#include "grantraj/pair_correlation.hpp"
 #include "grantraj/spectrum.hpp"
 
 using namespace grantraj;
@@ -630,6 +633,164 @@ TEST(IntegralLength, ExponentialCorrelation) {
   EXPECT_NEAR(r.isotropic / ell, 1.0, 0.03 + 4 * r.isotropic_error / ell);
   std::printf("  isotropic %.4f +- %.4f (ensemble %.4f, l = %.1f)\n", r.isotropic, r.isotropic_error,
               want_iso, ell);
+}
+
+// ---- two integral lengths of one field ----
+
+// L_iso (the grid's (3 pi/4) int E/k / int E) and L_pairs (int_0^{r0} f, f(r) =
+// <dv_i . dv_j>/<|dv|^2> over pairs, pair_correlation.hpp) are two definitions, and they
+// differ on one and the same field. For ExponentialCorrelation's field (f_L = exp(-r/l)),
+// f = (f_L + 2 f_T)/3 = exp(-r/l)(1 - r/(3l)) crosses zero at 3l, so in the continuum
+// L_iso = l and L_pairs = l (2 + e^-3)/3: L_iso/L_pairs = 3/(2 + e^-3) = 1.464. Here the
+// grains sit on the nodes (NGP, nothing corrected), so the grid holds the grains' own
+// velocities and the grid has no effect; both estimators read one field. Each is checked
+// against its ensemble value for this discrete field (4 sigma), and that ensemble ratio
+// against the continuum: the grid keeps |k| < pi/h only (K = pi l/h = 9.4), but both
+// lengths are normalised by the same variance, so the energy the grid lacks cancels to
+// first order; what is left (bins, the bridge to the first neighbour at h, the 7 l box) is
+// held to 3 %. l = 3 h, a cube of 21 h = 7 l (odd sizes: the generator's rule), 8 frames.
+TEST(IntegralLength, GriddedAndPairLengthsOfOneField) {
+  constexpr size_t kN = 21, kFrames = 8;
+  const Grid g{kN, kN, kN};
+  const double len = 21.0, ell = 3.0, h = len / kN;
+  const Box b = make_box(len, len, len);
+  auto spec = [&](double k) { return std::pow(k * ell, 4) / std::pow(1 + k * ell * k * ell, 3); };
+  FieldGenerator gen(b, g, spec);
+  const auto x = lattice(b, g);
+  const std::vector<double> m(x.size() / 3, 1.0);
+  VelocityField f(g, Assignment::ngp, 1);
+  CorrelationOptions co;
+  co.field = raw_options();
+  co.blocks = kFrames;
+  CorrelationEstimator grid_est(co, kFrames);
+  PairCorrelationOptions po;
+  po.dr = h / 20;  // about one lattice shell per populated bin at r ~ 10 h
+  po.r_max = len / 2;
+  po.blocks = kFrames;
+  PairCorrelationEstimator pair_est(po, kFrames);
+  // The pairs of a random third of the grains (a ninth of the pairs, the same field):
+  // every offset keeps about the same share of pairs, so the ensemble below still holds.
+  std::mt19937_64 rng(7);
+  std::vector<size_t> pick(m.size());
+  for (size_t i = 0; i < pick.size(); ++i) pick[i] = i;
+  std::shuffle(pick.begin(), pick.end(), rng);
+  pick.resize(pick.size() / 3);
+  std::vector<double> xs(3 * pick.size()), dvs(3 * pick.size());
+  for (size_t t = 0; t < kFrames; ++t) {
+    const auto dv = gen.draw(rng);
+    f.compute(b, x.data(), dv.data(), m.data(), m.size());
+    grid_est.add(f);
+    for (size_t q = 0; q < pick.size(); ++q)
+      for (size_t a = 0; a < 3; ++a) {
+        xs[3 * q + a] = x[3 * pick[q] + a];
+        dvs[3 * q + a] = dv[3 * pick[q] + a];
+      }
+    pair_est.add(b, xs.data(), dvs.data(), pick.size());
+  }
+  const auto grid = grid_est.result();
+  const auto pairs = pair_est.result();
+
+  // The ensemble: per mode the trace of the spectral tensor, 2 Phi (solenoidal); the
+  // correlation at a lattice offset o is C(o) = sum_m 2 Phi(m) cos(2 pi m.o/N), and every
+  // grain sees every offset once (odd N: the signed offsets are the minimum images).
+  const double dk = 2 * kPi / len;
+  std::vector<double> trace(kN * kN * kN, 0.0), cosine(kN);
+  for (size_t i = 0; i < kN; ++i) cosine[i] = std::cos(2 * kPi * static_cast<double>(i) / kN);
+  double iso_num = 0, iso_den = 0;
+  for (size_t i = 0; i < kN * kN * kN; ++i) {
+    const Eigen::Vector3d k = dk * Eigen::Vector3d(static_cast<double>(signed_index(i / (kN * kN), kN)),
+                                                   static_cast<double>(signed_index(i / kN % kN, kN)),
+                                                   static_cast<double>(signed_index(i % kN, kN)));
+    const double kk = k.norm();
+    if (kk == 0) continue;
+    trace[i] = 2 * spec(kk) / (kk * kk);
+    iso_num += trace[i] / kk;
+    iso_den += trace[i];
+  }
+  const double want_iso = 0.75 * kPi * iso_num / iso_den;
+  std::vector<double> bin_sum(pairs.r.size(), 0.0), bin_n(pairs.r.size(), 0.0);
+  const int64_t half = kN / 2;
+  for (int64_t a = -half; a <= half; ++a)
+    for (int64_t bb = -half; bb <= half; ++bb)
+      for (int64_t c = -half; c <= half; ++c) {
+        const double r = h * std::sqrt(static_cast<double>(a * a + bb * bb + c * c));
+        if (r == 0 || r >= pairs.r_max) continue;
+        double cs = 0;
+        for (size_t i = 0; i < kN * kN * kN; ++i) {
+          if (trace[i] == 0) continue;
+          const int64_t phase = signed_index(i / (kN * kN), kN) * a + signed_index(i / kN % kN, kN) * bb +
+                                signed_index(i % kN, kN) * c;
+          cs += trace[i] * cosine[static_cast<size_t>(((phase % static_cast<int64_t>(kN)) + kN) % kN)];
+        }
+        const auto bin = static_cast<size_t>(r / po.dr);
+        bin_sum[bin] += cs / iso_den;
+        bin_n[bin] += 1;
+      }
+  std::vector<double> want_f(pairs.r.size(), std::nan(""));
+  for (size_t q = 0; q < want_f.size(); ++q)
+    if (bin_n[q] > 0) want_f[q] = bin_sum[q] / bin_n[q];
+  const double want_pairs = integral_from_contact(pairs.r, want_f);
+
+  EXPECT_LT(std::abs(grid.isotropic - want_iso), 4 * grid.isotropic_error)
+      << "L_iso " << grid.isotropic << " +- " << grid.isotropic_error << ", ensemble " << want_iso;
+  EXPECT_LT(std::abs(pairs.length - want_pairs), 4 * pairs.length_error)
+      << "L_pairs " << pairs.length << " +- " << pairs.length_error << ", ensemble " << want_pairs;
+  EXPECT_LT(grid.isotropic_error, 0.03 * want_iso) << "errors too large for the test to mean anything";
+  EXPECT_LT(pairs.length_error, 0.03 * want_pairs) << "errors too large for the test to mean anything";
+  const double continuum = 3 / (2 + std::exp(-3.0));
+  EXPECT_NEAR(want_iso / want_pairs / continuum, 1.0, 0.03);
+  std::printf("  L_pairs %.4f +- %.4f (ensemble %.4f), L_iso %.4f +- %.4f (ensemble %.4f), l = %.1f\n",
+              pairs.length, pairs.length_error, want_pairs, grid.isotropic, grid.isotropic_error, want_iso, ell);
+  std::printf("  in units of L_pairs: L_pairs = 1.00, L_iso = %.3f (ensemble %.3f, continuum %.3f)\n",
+              grid.isotropic / pairs.length, want_iso / want_pairs, continuum);
+}
+
+// ---- the trusted cut ----
+
+// At L = 20 d the shell n = 10 has its centre at 10 (2 pi/20) = pi, the very double
+// std::numbers::pi, and pi/d for mean diameters 1 - 1e-15, 1 and 1 + 1e-15 falls a few
+// ulp either side of it: the strict k < pi/d trusted that shell for the first only. The
+// rule (trusted_shells) counts it for all three, and never shell 11; likewise L = 8 d
+// (the demo's box) has 4 trusted shells and an odd L = 7 d has 3.
+TEST(Spectrum, TrustedCutDoesNotDependOnTheLastBitsOfTheDiameter) {
+  const double len = 20, dk = 2 * kPi / len;
+  ASSERT_EQ(10 * dk, kPi) << "the case this test is about: a shell centre at pi exactly";
+  const double diameters[3] = {1 - 1e-15, 1.0, 1 + 1e-15};
+  ASSERT_TRUE(10 * dk < kPi / diameters[0]) << "the strict rule would trust shell 10 here";
+  ASSERT_FALSE(10 * dk < kPi / diameters[2]) << "and not here";
+  const Box b = make_box(len, len, len);
+  const Grid g{16, 16, 16};  // |k| up to 8 sqrt(3) dk: 14 shells
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> uni(0, 1);
+  std::normal_distribution<double> normal;
+  constexpr size_t kGrains = 400;
+  std::vector<double> x(3 * kGrains), dv(3 * kGrains), m(kGrains, 1.0);
+  for (size_t i = 0; i < kGrains; ++i) {
+    const Eigen::Vector3d p = b.from_fractional(Eigen::Vector3d(uni(rng), uni(rng), uni(rng)));
+    for (int c = 0; c < 3; ++c) {
+      x[3 * i + c] = p[c];
+      dv[3 * i + c] = normal(rng);
+    }
+  }
+  VelocityField f(g, Assignment::cic, 1);
+  f.compute(b, x.data(), dv.data(), m.data(), kGrains);
+  for (double d : diameters) {
+    EXPECT_EQ(trusted_shells(dk, kPi / d), 10u) << "d = 1 + " << d - 1;
+    EXPECT_EQ(trusted_shells(2 * kPi / 8, kPi / d), 4u) << "d = 1 + " << d - 1;
+    EXPECT_EQ(trusted_shells(2 * kPi / 7, kPi / d), 3u) << "d = 1 + " << d - 1;
+    SpectrumOptions so;
+    so.k_trusted = kPi / d;
+    SpectrumEstimator est(so, 1);
+    est.add(f);
+    const auto r = est.result();
+    ASSERT_EQ(r.dk, dk);
+    ASSERT_GT(r.trusted.size(), 11u);
+    for (size_t s = 0; s < r.trusted.size(); ++s)
+      EXPECT_EQ(r.trusted[s], s < 10 ? 1 : 0) << "shell " << s + 1 << ", d = 1 + " << d - 1;
+  }
+  EXPECT_EQ(trusted_shells(dk, std::numeric_limits<double>::infinity()), std::numeric_limits<size_t>::max());
+  EXPECT_EQ(trusted_shells(dk, 0.5 * dk), 0u);
+  EXPECT_THROW(trusted_shells(0, 1), std::invalid_argument);
 }
 
 }  // namespace

@@ -28,7 +28,7 @@
 //                                              (= S_a) for uncorrelated grains
 //             = raw_a [- S_a C]                without deconvolution
 //   The aliases of the correlated part are not corrected: small well below the grid's
-//   Nyquist index, and the trusted k < pi/d is half of it with the default d/2 cells.
+//   Nyquist index, and the trusted k <= pi/d is half of it with the default d/2 cells.
 // Energy per grain of a mode: (1/2) mbar P(m), mbar = M / N_particles. Shells
 // n = floor(|k|/dk + 1/2 + 1e-9) (n >= 1 for m != 0, the k = 0 mean is left out; the
 // exact ties of sheared cells at rational strains go up):
@@ -161,8 +161,15 @@ struct SpectrumOptions {
   ShellNorm shells = ShellNorm::sum;
   double dk = 0;       //!< shell width (1/length); 0: 2 pi / max(Lx, Ly, Lz) of the first frame
   size_t blocks = 10;  //!< contiguous blocks of frames for the error bars
-  double k_trusted = std::numeric_limits<double>::infinity();  //!< trusted below (pi/d)
+  double k_trusted = std::numeric_limits<double>::infinity();  //!< trusted up to (pi/d): trusted_shells
 };
+
+//! The shells n = 1 .. trusted_shells(dk, k_trusted) are trusted: those whose centre
+//! n dk is at most k_trusted, to a relative 1e-9. At an even L/d the shell n = L/(2d)
+//! has its centre at pi/d exactly, and pi/d_mean differs from it only in the last bits
+//! of the mean diameter; the tolerance makes that shell count whatever those bits are.
+//! SIZE_MAX for an infinite k_trusted, 0 for k_trusted < dk; invalid_argument for dk <= 0.
+size_t trusted_shells(double dk, double k_trusted);
 
 struct SpectrumResult {
   double dk = 0, k_trusted = 0;
@@ -175,7 +182,7 @@ struct SpectrumResult {
   std::vector<double> E_normalised, E_normalised_error;  //!< [K] E / E(k = dk)
   std::vector<double> E_raw;                             //!< [K] without any correction (Parseval)
   std::vector<double> shot_noise;  //!< [K] the white level removed (or kept), same units as E
-  std::vector<int32_t> trusted;    //!< [K] 1 where k < k_trusted
+  std::vector<int32_t> trusted;    //!< [K] 1 for the shells n <= trusted_shells(dk, k_trusted)
   double energy_spectrum = 0;      //!< sum E dk
   double energy_raw = 0;           //!< sum E_raw dk
   double energy_field = 0;         //!< (1/2) mbar <|u|^2>_grid (mean over frames)
