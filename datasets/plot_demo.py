@@ -4,7 +4,7 @@ usage: /usr/bin/python3 datasets/plot_demo.py OUT.h5 FIGURE_DIR
 Writes msd.png (the MSD tensor's diagonal and |xz| against lag strain, the paper's
 Fig. 3 axes), vpdf.png (velocity-fluctuation PDFs on a log scale, Fig. 2a) and, when
 the document has a spectrum, spectrum.png (E(k)/E(2 pi/L), Fig. 5; open symbols are
-beyond the trusted k < pi/d).
+beyond the trusted k <= pi/d).
 """
 import sys
 
@@ -55,7 +55,7 @@ with h5py.File(doc, "r") as f:
         k, e, de = sp["k"][()], sp["E_normalised"][()], sp["E_normalised_error"][()]
         ok = sp["trusted"][()].astype(bool)
         fig, ax = plt.subplots(figsize=(5, 4))
-        ax.errorbar(k[ok], e[ok], de[ok], fmt="o-", ms=4, label="k < pi/d")
+        ax.errorbar(k[ok], e[ok], de[ok], fmt="o-", ms=4, label="k <= pi/d")
         ax.plot(k[~ok], e[~ok], "o", mfc="none", ms=4, color="C0", label="beyond pi/d")
         ax.axhline(0, color="k", lw=0.5)
         ax.set_xscale("log")

@@ -9,7 +9,7 @@ spectrum,length}.h5. Colours are e_n, symbols the tensor or velocity component.
   fig2  <Delta y^2> against strain at phi = 0.57, e_n = 0.7, with the fitted power laws
   fig3  D_xx, D_zz, D_yy, -D_xz over gdot d^2 against phi, inset the anisotropy
   fig4  the same over d sqrt(T), inset xi = D_yy/D_KT
-  fig5  E(k)/E(2 pi/L) at e_n = 0.7 for each phi over the trusted shells (k < pi/d),
+  fig5  E(k)/E(2 pi/L) at e_n = 0.7 for each phi over the trusted shells (k <= pi/d),
         inset the grid-free integral length (integral-length --pairs) against phi
 """
 import csv
@@ -146,7 +146,7 @@ def fig5():
         ax.errorbar(k[ok], e[ok], de[ok], fmt="o-", ms=3, lw=1, color=col, capsize=2, label=f"φ = {s.split('_')[0][3:]}")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xscale("log")
-    ax.set_xlabel(r"wavenumber $k$ [1/d]  ($2\pi/L \leq k < \pi/d$)")
+    ax.set_xlabel(r"wavenumber $k$ [1/d]  ($2\pi/L \leq k \leq \pi/d$)")
     ax.set_ylabel(r"$E(k)/E(2\pi/L)$")
     ax.set_title("$e_n$ = 0.7", loc="left")
     lo, hi = ax.get_ylim()

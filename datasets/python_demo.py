@@ -46,7 +46,7 @@ phi, e_n, d_scene = (doc.read("/parameters/scene/" + k) for k in ["phi", "restit
 kt = grantraj.KineticTheory(phi, e_n, d_scene).compute(msd.D, msd.D_error, vs.T, vs.T_error, traj.nominal_shear_rate)
 print(f"phi {phi:.4f}: g0 {kt.g0:.4g}, D_KT {kt.D_KT:.5g}, xi = D_yy/D_KT = {kt.xi:.4g} +- {kt.xi_error:.2g}")
 
-# The energy spectrum (grantraj spectrum: cells of d/2, trusted below pi/d).
+# The energy spectrum (grantraj spectrum: cells of d/2, trusted up to pi/d).
 d = traj.mean_diameter
 sp = grantraj.Spectrum(cell=0.5 * d, k_trusted=math.pi / d).compute(traj.edges, traj.origin,
                                                                      traj.read("position"), dv, traj.mass)

@@ -40,7 +40,7 @@ others transverse. And the isotropic estimate
 which is L_11 of isotropic solenoidal turbulence only; the flow here is anisotropic,
 so read it as indicative and the directional L_ia as the result.
 Which field (default: the field coarse-grained at the grain scale): cells of about
---cell = d (the mean diameter; a continuum field exists only above d, and k < pi/d is
+--cell = d (the mean diameter; a continuum field exists only above d, and k <= pi/d is
 what `spectrum` trusts), the kernel W as the coarse-graining function, the grains' own
 (self) term kept and nothing deconvolved, so R is the correlation of an actual smooth
 field and R(0) its variance. The coarse-graining sets a floor: uncorrelated grains give

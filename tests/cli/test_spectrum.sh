@@ -369,7 +369,7 @@ no_output "$T/o6.h5" "--pairs with --grid"
 import sys, h5py, numpy as np
 s, k2, l = (h5py.File(p, "r")["/observables"] for p in sys.argv[1:])
 sp, kp = s["spectrum"], k2["spectrum"]
-print("demo spectrum (k < pi/d trusted):")
+print("demo spectrum (k <= pi/d trusted):")
 for i, k in enumerate(sp["k"][()]):
     print(f"  k = {k:6.3f}{'*' if sp['trusted'][i] else ' '}  E/E1 = {sp['E_normalised'][i]:8.4f} +- {sp['E_normalised_error'][i]:.4f}"
           f"   with shot noise kept: {kp['E_normalised'][i]:8.4f}")
