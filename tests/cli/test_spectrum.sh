@@ -133,8 +133,10 @@ close("empty_cell_fraction", ob["empty_cell_fraction"][()], empty / F, 1e-12)
 close("Parseval", ob["energy_raw"][()] + ob["energy_mean"][()], ob["energy_field"][()], 1e-10)
 close("E_normalised", ob["E_normalised"][()], ob["E"][()] / ob["E"][0], 1e-14)
 d = f["/particles/all/diameter"][()].mean()
-if not np.array_equal(ob["trusted"][()], (ob["k"][()] < np.pi / d).astype(int)) or abs(ob["k_trusted"][()] - np.pi / d) > 1e-14:
-    bad.append("trusted flags are not k < pi/d")
+# The rule of trusted_shells: shell centres n dk up to pi/d, to a relative 1e-9.
+n_trusted = int(np.floor(np.pi / d / ob["delta_k"][()] * (1 + 1e-9)))
+if not np.array_equal(ob["trusted"][()], (np.arange(1, K + 1) <= n_trusted).astype(int)) or abs(ob["k_trusted"][()] - np.pi / d) > 1e-14:
+    bad.append("trusted flags are not n dk <= pi/d (1 + 1e-9)")
 for name in ("k", "E", "E_error", "E_component", "E_normalised", "E_raw", "shot_noise", "k_trusted", "delta_k", "energy_field"):
     if "unit" not in ob[name].attrs:
         bad.append(f"{name} has no unit")
@@ -367,7 +369,7 @@ no_output "$T/o6.h5" "--pairs with --grid"
 import sys, h5py, numpy as np
 s, k2, l = (h5py.File(p, "r")["/observables"] for p in sys.argv[1:])
 sp, kp = s["spectrum"], k2["spectrum"]
-print("demo spectrum (k < pi/d trusted):")
+print("demo spectrum (k <= pi/d trusted):")
 for i, k in enumerate(sp["k"][()]):
     print(f"  k = {k:6.3f}{'*' if sp['trusted'][i] else ' '}  E/E1 = {sp['E_normalised'][i]:8.4f} +- {sp['E_normalised_error'][i]:.4f}"
           f"   with shot noise kept: {kp['E_normalised'][i]:8.4f}")
