@@ -45,6 +45,12 @@ def scene_row(runs, scene):
         row["coordination"] = float(np.mean(f["observables/coordination/value"][()]))
         p = f["observables/pressure_virial/value"][()] + f["observables/pressure_kinetic/value"][()]
         row["pressure"] = float(np.mean(np.trace(p, axis1=-2, axis2=-1)) / 3)
+        # The regime (docs/physics.md l), frame means; absent from runs made before it was recorded.
+        for key, name in (("I", "inertial_number"), ("kappa", "stiffness_number"),
+                          ("p/rhod2g2", "scaled_pressure"), ("overlap_mean", "mean_overlap")):
+            path = f"observables/{name}/value"
+            row[key] = float(np.mean(f[path][()])) if path in f else math.nan
+        row["overlap_max"] = float(np.max(f["observables/max_overlap/value"][()]))
         D, De = dif["D"][()], dif["D_error"][()]
         Ds, Dse = kt["D_over_shear_scale"][()], kt["D_over_shear_scale_error"][()]
         Dt, Dte = kt["D_over_temperature_scale"][()], kt["D_over_temperature_scale_error"][()]

@@ -17,7 +17,7 @@ PANELS = [  # (column, label, log y)
     ("D_yy/gd2", r"$D_{yy}/\dot\gamma d^2$", False),
     ("T/(gd)2", r"$T/(\dot\gamma d)^2$", False),
     ("G2_y", r"excess kurtosis $G_2$ of $\delta v_y$", True),
-    ("p/(rho d2 g2)", r"$p/(\rho d^2 \dot\gamma^2)$", True),
+    ("p/rhod2g2", r"$p/(\rho d^2 \dot\gamma^2)$", True),
     ("coordination", r"coordination $Z$", False),
     ("I", r"inertial number $I$", True),
 ]

@@ -22,7 +22,7 @@ RATE_SLOW_BELOW ?= 5e-6
 RATE_SLOW_PREP ?= 1
 RATE_SLOW_STRAIN ?= 2
 RATE_FIT ?= 1,2
-RATE_NICE ?= nice -n 19
+RATE_NICE ?= nice -n 5
 REGIME_DIR := regime
 
 rate_of = $(patsubst rate%,%,$(notdir $(patsubst %/,%,$(dir $(1)))))
@@ -58,7 +58,7 @@ $(RATE_WORK)/%/kt.h5: $(RATE_WORK)/%/msd.h5
 .PHONY: rates rate-runs rate-analyses rates-table
 rate-runs: $(foreach r,$(RATE_RUNS),$(r)/run.h5)
 rate-analyses: $(foreach r,$(RATE_RUNS),$(r)/kt.h5)
-rates: $(REGIME_DIR)/rates.tsv $(REGIME_DIR)/rates.png
+rates: $(REGIME_DIR)/rates.tsv $(REGIME_DIR)/rates.png $(REGIME_DIR)/rates.md
 
 $(REGIME_DIR)/rates.tsv: $(foreach r,$(RATE_RUNS),$(r)/kt.h5) regime_table.py
 	mkdir -p $(REGIME_DIR)
@@ -68,9 +68,12 @@ rates-table:
 	mkdir -p $(REGIME_DIR)
 	$(PYTHON) regime_table.py $(REGIME_DIR)/rates.tsv $(RATE_RUNS)
 	$(PYTHON) plot_regime.py $(REGIME_DIR)/rates.tsv $(REGIME_DIR)/rates.png
+	$(PYTHON) regime_summary.py $(REGIME_DIR)/rates.tsv $(REGIME_DIR)/rates.md
 
 $(REGIME_DIR)/rates.png: $(REGIME_DIR)/rates.tsv plot_regime.py
 	$(PYTHON) plot_regime.py $< $@
+$(REGIME_DIR)/rates.md: $(REGIME_DIR)/rates.tsv regime_summary.py
+	$(PYTHON) regime_summary.py $< $@
 
 # The paper's second series (`make -C datasets pressure`): the pressure held at that of
 # phi = 0.55 at 1e-3 by a rate per phi (regime/pressure_rates.tsv, pressure_rates.py,

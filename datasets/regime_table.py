@@ -24,7 +24,7 @@ def regime_columns(f):
     """Frame means of the generator's regime series (docs/physics.md)."""
     row = {}
     for key, name in (("coordination", "coordination"), ("p", "pressure"), ("I", "inertial_number"),
-                      ("kappa", "stiffness_number"), ("p/(rho d2 g2)", "scaled_pressure"),
+                      ("kappa", "stiffness_number"), ("p/rhod2g2", "scaled_pressure"),
                       ("overlap_mean", "mean_overlap")):
         v = frame_series(f, name)
         row[key] = float(np.mean(v))
