@@ -24,6 +24,7 @@ add_library(grantraj
   src/io/posix.cpp
   src/io/temp_names.cpp
   src/shear_flow.cpp
+  src/mean_profile.cpp
   src/velocity_stats.cpp
   src/kinetic_theory.cpp
   src/unshear.cpp

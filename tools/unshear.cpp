@@ -3,6 +3,7 @@
 
 #include "grantraj/error.hpp"
 #include "grantraj/io/analysis_input.hpp"
+#include "grantraj/mean_profile.hpp"
 #include "grantraj/progress.hpp"
 #include "grantraj/shear_flow.hpp"
 #include "grantraj/unshear.hpp"
@@ -33,6 +34,19 @@ paper's "instantaneous mean field"): after the imposed profile, each of --slabs 
 slabs along z (default: about 2 mean diameters thick) has its own mean dv removed,
 component by component. Slabs of 2 d hold enough grains that their means do not eat
 the fluctuations (a slab of n grains removes about 1/n of the variance).
+--mean-flow profile: for a flow the box does not impose (walls moved, no tilt; or any
+box): the measured mean velocity profile U(z), averaged over the whole run in bins of
+--bin-width along z (default half the mean diameter), linearly interpolated, is removed
+from the displacements along each grain's path, u = x_u - x_u(0) - integral U(z(t')) dt'
+(trapezoid; in a tilted box plus each image's velocity), then the centre-of-mass drift,
+and from the velocities, dv = v - U(z). Time-averaged, not per frame: a frame's own
+slab means would remove that frame's collective fluctuations, which are part of the
+motion measured, and hold few grains. Adds profile_position, profile_velocity,
+profile_count and measured_shear_rate (the slope over --region LO,HI along z, default
+the filled bins more than 3 d from either end) to /analysis/unshear. On a sheared
+periodic box it agrees with the default (the imposed profile) within the profile's noise.
+--mean-flow measured removes the slab means from dv only: with no tilt, u keeps the
+mean flow (an advective D), and unshear warns.
 Quadrature: trapezoid (default; biases D_xx by rate^2 Delta^2 D_zz / 12 for a snapshot
 interval Delta) or hermite (adds Delta^2 (vz_a - vz_b)/12; exact for cubic z(t), helps
 only while Delta is shorter than the velocity decorrelation time).
@@ -46,11 +60,16 @@ Example:
         ->check(CLI::IsMember({"trapezoid", "hermite"}))
         ->capture_default_str();
     app.add_flag("!--keep-drift", remove_drift_, "do not remove the centre-of-mass drift");
-    app.add_option("--mean-flow", mean_flow_, "dv about the imposed profile or each frame's measured one")
-        ->check(CLI::IsMember({"imposed", "measured"}))
+    app.add_option("--mean-flow", mean_flow_, "imposed profile, each frame's measured slabs (dv only), or the run's measured profile (u and dv)")
+        ->check(CLI::IsMember({"imposed", "measured", "profile"}))
         ->capture_default_str();
     app.add_option("--slabs", slabs_, "with --mean-flow measured: slabs along z (default: about 2 d thick)")
         ->check(CLI::Range(1, 100000));
+    app.add_option("--bin-width", bin_width_, "with --mean-flow profile: bin width along z [length] (default d/2)")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--region", region_, "with --mean-flow profile: LO,HI along z for measured_shear_rate [length]")
+        ->delimiter(',')
+        ->expected(2);
   }
   void run() override {
     io::AnalysisInput in(input_);
@@ -58,14 +77,21 @@ Example:
     const Quadrature q = quadrature_ == "hermite" ? Quadrature::hermite : Quadrature::trapezoid;
     const bool have_v = tr.has("velocity");
     const bool measured = mean_flow_ == "measured";
-    if (measured && !have_v)
-      throw DataError("--mean-flow measured needs velocities, and the trajectory has none", in.name());
+    if (mean_flow_ != "imposed" && !have_v)
+      throw DataError("--mean-flow " + mean_flow_ + " needs velocities, and the trajectory has none", in.name());
+    if ((bin_width_ > 0 || !region_.empty()) && mean_flow_ != "profile")
+      throw UsageError("--bin-width and --region need --mean-flow profile");
+    if (!region_.empty() && !(region_[1] > region_[0])) throw UsageError("--region LO,HI needs HI > LO");
     if (slabs_ > 0 && !measured) throw UsageError("--slabs needs --mean-flow measured");
     if (q == Quadrature::hermite && !have_v)
       throw DataError("--quadrature hermite needs velocities, and the trajectory has none", in.name());
     const ShearHistory& sh = tr.shear();
     if (!in.has_strain_history())
       throw DataError("the trajectory has no shear history (/particles/all/lees_edwards)", in.name());
+    if (mean_flow_ == "profile") {
+      if (q == Quadrature::hermite) throw UsageError("--quadrature hermite needs the imposed profile");
+      return run_profile(in);
+    }
     auto out = derive_output(in.document());
     for (const char* old : {"/particles/all/nonaffine_displacement", "/particles/all/fluctuation_velocity",
                             "/analysis/unshear"})
@@ -85,7 +111,7 @@ Example:
       const double lz = tr.boxes()[0].edges(sh.gradient_axis, sh.gradient_axis);
       slabs = std::max<size_t>(1, static_cast<size_t>(std::lround(lz / (2 * io::mean_diameter(tr.properties().diameter)))));
     }
-    std::vector<double> u, z0s, slopes, rates;
+    std::vector<double> u, z0s, slopes, rates, flow_rms;
     Progress progress("unshear");
     for (size_t k = 0; k < t; ++k) {
       const Frame f = tr.frame(k);
@@ -98,6 +124,7 @@ Example:
         dv_out->append(fl.velocity.data());
         z0s.push_back(fl.z0);
         slopes.push_back(fl.profile_slope);
+        flow_rms.push_back(fl.flow_rms);
         rates.push_back(rate);
       }
       progress.update(static_cast<double>(k + 1) / static_cast<double>(t), "frame " + std::to_string(k + 1));
@@ -117,23 +144,81 @@ Example:
     if (have_v) {
       h5::write_dataset(g, "z0", z0s, {t}, len_unit);
       h5::write_dataset(g, "velocity_profile_slope", slopes, {t}, units.rate());
-      double mean_ratio = 0;
-      for (size_t k = 0; k < t; ++k) mean_ratio += slopes[k] / rates[k];
-      mean_ratio /= static_cast<double>(t);
+      const double mean_ratio =
+          check_profile_slope(slopes, rates, flow_rms, tr.boxes()[0].edges(sh.gradient_axis, sh.gradient_axis));
       h5::write_scalar<double>(g, "slope_over_shear_rate", mean_ratio, "1");
-      if (std::isfinite(mean_ratio) && std::abs(mean_ratio - 1) > 0.2)
-        warn("the measured velocity profile slope is " + std::to_string(mean_ratio) +
-             " x the imposed shear rate: the flow is not simple shear (banding?) or the rate is wrong");
+      bool tilted = false;
+      for (double r : rates) tilted = tilted || r != 0;
+      if (measured && !tilted)
+        warn("--mean-flow measured removes each frame's slab means from dv only, and the box has no tilt: "
+             "u keeps the mean flow (an advective D); use --mean-flow profile");
     }
     finish_output(out, in.document().identity());
   }
 
  private:
+  void run_profile(io::AnalysisInput& in) const;
+
   std::string input_ = "-";
   std::string quadrature_ = "trapezoid", mean_flow_ = "imposed";
   size_t slabs_ = 0;
+  double bin_width_ = 0;
+  std::vector<double> region_;
   bool remove_drift_ = true;
 };
+
+//! --mean-flow profile: one pass for the run's profile, a second for u and dv.
+void UnshearTool::run_profile(io::AnalysisInput& in) const {
+  const io::TrajectoryReader& tr = in.reader();
+  const ShearHistory& sh = tr.shear();
+  const size_t n = tr.particles(), t = tr.frames();
+  if (t == 0) throw DataError("the trajectory has no frames", in.name());
+  const int g = sh.gradient_axis;
+  const Box& b0 = tr.boxes()[0];
+  const double lo = b0.origin[g], len = b0.edges(g, g);
+  const double d = io::mean_diameter(tr.properties().diameter);
+  const double width = bin_width_ > 0 ? bin_width_ : d / 2;
+  MeanProfile profile(lo, lo + len, std::max<size_t>(1, static_cast<size_t>(std::lround(len / width))), g);
+  for (size_t k = 0; k < t; ++k) profile.add(tr.frame(k));
+  auto out = derive_output(in.document());
+  for (const char* old : {"/particles/all/nonaffine_displacement", "/particles/all/fluctuation_velocity",
+                          "/analysis/unshear"})
+    if (h5::exists(out.file(), old)) H5Ldelete(out.file(), old, H5P_DEFAULT);
+  const std::string len_unit = tr.unit("position"), vel_unit = tr.unit("velocity");
+  io::ElementWriter u_out(out.file(), "nonaffine_displacement", H5T_NATIVE_DOUBLE, n, len_unit, {});
+  io::ElementWriter dv_out(out.file(), "fluctuation_velocity", H5T_NATIVE_DOUBLE, n, vel_unit, io::Chunking{});
+  ProfileUnshear un(tr.properties(), profile, sh.flow_axis, remove_drift_);
+  std::vector<double> u, dv;
+  Progress progress("unshear");
+  for (size_t k = 0; k < t; ++k) {
+    un.add(tr.frame(k), sh.offset.size() == t ? sh.offset[k] : 0.0, u, &dv);
+    u_out.append(u.data());
+    dv_out.append(dv.data());
+    progress.update(static_cast<double>(k + 1) / static_cast<double>(t), "frame " + std::to_string(k + 1));
+  }
+  progress.finish();
+  u_out.link_time(out.file());
+  dv_out.link_time(out.file());
+  const std::array<double, 2> fit = region_.empty() ? profile.core(3 * d) : std::array{region_[0], region_[1]};
+  const double slope = profile.slope(sh.flow_axis, fit[0], fit[1]);
+  double rate = 0;
+  for (size_t k = 0; k < t; ++k) rate += in.shear_rate(k) / static_cast<double>(t);
+  check_profile_slope({slope}, {rate}, {}, len);
+
+  h5::Handle grp = h5::create_group(out.file(), "/analysis/unshear");
+  h5::write_attr(grp, "quadrature", quadrature_);
+  h5::write_attr(grp, "mean_flow", mean_flow_);
+  h5::write_dataset(grp, "drift", un.drift(), {t, 3}, len_unit);
+  h5::write_dataset(grp, "profile_position", profile.centres(), {profile.bins()}, len_unit);
+  h5::write_dataset(grp, "profile_velocity", profile.mean(), {profile.bins(), 3}, vel_unit);
+  h5::write_dataset(grp, "profile_count", profile.count(), {profile.bins()});
+  h5::write_scalar<double>(grp, "measured_shear_rate", slope, "1/" + in.time_unit());
+  h5::write_dataset(grp, "measured_shear_rate_region", std::vector<double>{fit[0], fit[1]}, {2}, len_unit);
+  finish_output(out, in.document().identity());
+  if (!quiet())
+    std::fprintf(stderr, "unshear: measured profile slope %.6g 1/%s over %c %.6g..%.6g %s\n", slope,
+                 in.time_unit().c_str(), "xyz"[g], fit[0], fit[1], len_unit.c_str());
+}
 
 }  // namespace
 

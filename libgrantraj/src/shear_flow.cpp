@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "grantraj/error.hpp"
+
 namespace grantraj {
 
 FluctuationFrame fluctuation_velocity(const Frame& f, double rate, int flow, int grad) {
@@ -37,9 +39,36 @@ FluctuationFrame fluctuation_velocity(const Frame& f, double rate, int flow, int
     }
   // Remove the residual mean (zero along the flow by construction when rate != 0).
   for (int d = 0; d < 3; ++d) mean[d] /= static_cast<double>(n);
-  for (size_t i = 0; i < n; ++i)
+  double ss = 0;
+  for (size_t i = 0; i < n; ++i) {
     for (int d = 0; d < 3; ++d) out.velocity[3 * i + d] -= mean[d];
+    ss += out.velocity[3 * i + flow] * out.velocity[3 * i + flow];
+  }
+  out.flow_rms = std::sqrt(ss / static_cast<double>(n));
   return out;
+}
+
+double check_profile_slope(const std::vector<double>& slopes, const std::vector<double>& rates,
+                           const std::vector<double>& flow_rms, double length) {
+  const size_t t = slopes.size();
+  if (rates.size() != t) throw std::invalid_argument("check_profile_slope: slopes and rates differ in length");
+  double mean_ratio = 0, slope = 0, rms = 0;
+  bool tilted = false;
+  for (size_t k = 0; k < t; ++k) {
+    mean_ratio += slopes[k] / rates[k];
+    slope += slopes[k] / static_cast<double>(t);
+    tilted = tilted || rates[k] != 0;
+  }
+  mean_ratio /= static_cast<double>(t);
+  for (double r : flow_rms) rms += r / static_cast<double>(flow_rms.size());
+  if (std::isfinite(mean_ratio) && std::abs(mean_ratio - 1) > 0.2)
+    warn("the measured velocity profile slope is " + std::to_string(mean_ratio) +
+         " x the imposed shear rate: the flow is not simple shear (banding?) or the rate is wrong");
+  else if (!tilted && !flow_rms.empty() && std::abs(slope) * length > rms)
+    warn("the measured velocity profile has slope " + std::to_string(slope) +
+         " (a mean flow across the gradient larger than the fluctuations) and the box imposes none "
+         "(no tilt, rate 0): a wall-driven flow? remove the measured profile (unshear --mean-flow profile)");
+  return mean_ratio;
 }
 
 void remove_slab_means(const Frame& f, size_t slabs, std::vector<double>& dv, int grad) {

@@ -11,7 +11,16 @@ struct FluctuationFrame {
   std::vector<double> velocity;  //!< delta v [N][3] (velocity unit)
   double z0 = 0;                 //!< gradient coordinate where the mean flow vanishes (length)
   double profile_slope = 0;      //!< least-squares d<v_flow>/d z_gradient of this frame (1/time)
+  double flow_rms = 0;           //!< rms of dv along the flow (velocity)
 };
+
+//! The guard on the measured profile (a warning through grantraj::warn): the frames' mean
+//! slope/rate off 1 by more than 20 %; or, where the rate is 0 in every frame (no tilt,
+//! a wall-driven flow), a mean flow across the gradient, |<slope>| L, larger than the
+//! frames' mean rms dv along the flow (`flow_rms`; the check is skipped when it is empty).
+//! Returns the mean of slope/rate over the frames (not finite at rate 0).
+double check_profile_slope(const std::vector<double>& slopes, const std::vector<double>& rates,
+                           const std::vector<double>& flow_rms, double gradient_length);
 
 //! delta v = v - rate (z - z0) e_flow, with z0 chosen so that the frame's mean delta v
 //! along the flow vanishes: z0 = <z> - <v_flow>/rate (z as recorded, which keeps delta v
