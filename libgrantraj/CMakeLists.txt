@@ -25,6 +25,7 @@ add_library(grantraj
   src/io/temp_names.cpp
   src/shear_flow.cpp
   src/mean_profile.cpp
+  src/region.cpp
   src/velocity_stats.cpp
   src/kinetic_theory.cpp
   src/unshear.cpp

@@ -69,6 +69,8 @@ grantraj_python_test(python_carry test_carry.py "python;carry")
 grantraj_python_test(python_h5md_readers test_h5md_readers.py "python;io")
 # msd-tensor --frames/--every against a direct numpy MSD of the same frames.
 grantraj_python_test(python_msd_selection test_msd_selection.py "python;analysis")
+# A LIGGGHTS 3.8 rough-wall Couette run (tests/liggghts/couette.in) against a numpy analysis; the wall guards.
+grantraj_python_test(python_wall_couette test_wall_couette.py "python;liggghts;diffusion")
 # GSD export (tools/export_gsd.py) read back with Debian's gsd module.
 grantraj_python_test(python_export_gsd test_export_gsd.py "python;io")
 # No function over 150 lines outside the list in ARCHITECTURE.md.

@@ -114,6 +114,7 @@ struct FieldRun {
         use(o.frames.select(in).index) {
     if (in.particles() == 0)
       throw DataError("the trajectory has no particles: there is no velocity field", in.name());
+    in.require_periodic("the field's Fourier modes and correlations need a periodic cell");
     in.open_fluctuation();
     mass = in.masses();
     d = in.mean_diameter();

@@ -114,7 +114,12 @@ Example:
     const bool read_ahead = common_.threads != 1;
     io::DumpReader reader(io::LineReader(io::open_byte_source(input_, read_ahead), input_ == "-" ? "stdin" : input_));
     const ImportReport rep = import_lammps(reader, out.file(), opt);
-    if (rep.disagreeing_rate)
+    if (rep.disagreeing_rate && *rep.disagreeing_rate == 0)
+      warn("--shear-rate " + std::to_string(*opt.shear_rate) +
+           " is given, but the box does not tilt (its tilt history gives a rate of 0): nothing imposes that "
+           "rate, so unshear removes no shear from this trajectory; for a wall-driven flow use "
+           "unshear --mean-flow profile");
+    else if (rep.disagreeing_rate)
       warn("the tilt history gives a shear rate of " + std::to_string(*rep.disagreeing_rate) + ", --shear-rate says " +
            std::to_string(*opt.shear_rate));
     progress.finish();

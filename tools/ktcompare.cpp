@@ -172,8 +172,12 @@ Example:
                               !h5::exists(in.file(), "/particles/all/diameter")
                           ? parameter(in, diameter_, "diameter", "--diameter D (1 in reduced units)", "d")
                           : mean_diameter(in);
+    // A flow the box does not impose: the bulk slope `unshear --mean-flow profile` measured.
+    const double measured = io::measured_shear_rate(in.file());
     const Sourced rate =
-        parameter(in, shear_rate_, "shear_rate", "--shear-rate RATE (the imposed rate)", "1/tau");
+        !shear_rate_ && !h5::exists(in.file(), std::string(kScene) + "/shear_rate") && std::isfinite(measured)
+            ? Sourced{measured, io::kMeasuredShearRate, "1/tau"}
+            : parameter(in, shear_rate_, "shear_rate", "--shear-rate RATE (the imposed rate)", "1/tau");
     // Where a value came from, for messages: the document's dataset, or the option.
     auto at = [&](const Sourced& v) { return v.source[0] == '/' ? where(in, v.source) : v.source; };
     if (!(phi.value > 0 && phi.value < phi_c_))
@@ -195,6 +199,7 @@ Example:
       throw DataError(ex.what(), in.name());
     }
 
+    kt::check_empirical_ratio(c.empirical.value);
     auto out = derive_output(in, {"analysis/kinetic_theory"});
     h5::Handle k = h5::create_group(out.file(), "/analysis/kinetic_theory");
     h5::write_scalar<double>(k, "g0", c.g0, "1");
@@ -264,9 +269,9 @@ Example:
                    const kt::TensorEstimate& dt, const kt::Comparison& c, const std::string& d_unit) const {
     FILE* o = stderr;
     std::fprintf(
-        o, "grantraj ktcompare: phi %.6g (%s), e_n %.6g, d %.6g, |shear rate| %.6g, g0 %s (phi_c %.6g)\n",
-        phi.value, phi.source.c_str(), e.value, d.value, std::abs(rate.value), kt::model_name(model_).c_str(),
-        phi_c_);
+        o, "grantraj ktcompare: phi %.6g (%s), e_n %.6g, d %.6g, |shear rate| %.6g%s, g0 %s (phi_c %.6g)\n",
+        phi.value, phi.source.c_str(), e.value, d.value, std::abs(rate.value),
+        rate.source == io::kMeasuredShearRate ? " (measured bulk slope)" : "", kt::model_name(model_).c_str(), phi_c_);
     std::fprintf(o, "  g0(phi)                        %.6g\n", c.g0);
     std::fprintf(o, "  D_KT                           %.6g +- %.2g [%s]\n", c.d_kt.value, c.d_kt.error,
                  d_unit.c_str());

@@ -12,10 +12,12 @@
 #include "grantraj/diffusion.hpp"
 #include "grantraj/error.hpp"
 #include "grantraj/io/document.hpp"
+#include "grantraj/io/analysis_input.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/msd.hpp"
 #include "grantraj/progress.hpp"
 #include "frame_options.hpp"
+#include "region_option.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -75,6 +77,7 @@ Example:
         ->check(CLI::Range(1, 100));
     frames_.add_frames(app);
     frames_.add_every(app, "use every K-th frame of those (a longer frame interval)");
+    region_.add(app, "at the first frame used (a bulk away from walls)");
     app.add_option("--memory", memory_, "memory for the particle blocks (two: one read while one is analysed), e.g. 512M, 2G")
         ->capture_default_str();
   }
@@ -110,7 +113,12 @@ Example:
     }
     const ShearHistory& sh = tr.shear();
     // Lag strain is |rate| lag time: a box sheared the other way (erate < 0) is as sheared.
-    const double rate = std::isfinite(sh.nominal_rate) ? std::abs(sh.nominal_rate) : 0.0;
+    double rate = std::isfinite(sh.nominal_rate) ? std::abs(sh.nominal_rate) : 0.0;
+    // A flow the box does not impose: the slope `unshear --mean-flow profile` measured.
+    if (!(rate > 0) && std::isfinite(io::measured_shear_rate(in.file()))) {
+      rate = io::measured_shear_rate(in.file());
+      if (!quiet()) std::fprintf(stderr, "msd-tensor: lag strain from the measured shear rate %.6g (%s)\n", rate, io::kMeasuredShearRate);
+    }
 
     msd::Options opt;
     opt.blocks = blocks_;
@@ -120,7 +128,14 @@ Example:
     opt.threads = common_.threads;
     Progress progress("msd-tensor");
     const auto read = [&](size_t p0, size_t p1, double* o) { tr.read_particles(field_, first, t, every, p0, p1, o); };
-    const msd::Result r = msd::compute(t, tr.particles(), read, opt, [&](double f) { progress.update(f, "particles"); });
+    const auto on_progress = [&](double f) { progress.update(f, "particles"); };
+    const std::optional<Region> region = region_.get();
+    if (region && diameter_bins_ > 0) throw UsageError("--diameter-bins and --region: give one of them");
+    std::vector<int> group;
+    if (region) group = region_groups(*region, tr.frame(first).position);
+    const msd::Result r = region ? msd::compute_groups(t, tr.particles(), read, opt, group, 1, on_progress)[0]
+                                 : msd::compute(t, tr.particles(), read, opt, on_progress);
+    if (region && r.particles == 0) throw DataError("no grain in --region at the first frame", in.name());
     progress.finish();
 
     // Diffusive window.
@@ -139,6 +154,7 @@ Example:
     }
     const size_t lo = fit_lags[0], hi = fit_lags[1];
     const diffusion::Fit fit = diffusion::fit(r, dt, lo, hi);
+    diffusion::check_window(diffusion::window_exponent(r.full, lo, hi), tr.periodic());
 
     auto out = derive_output(in, {"analysis/msd", "analysis/diffusion", "analysis/diffusion_by_diameter"});
     const std::string len = tr.unit(field_);
@@ -156,6 +172,10 @@ Example:
     h5::Handle g = h5::create_group(out.file(), "/analysis/msd");
     h5::write_attr(g, "method", std::string(direct_ ? "direct" : "fft"));
     h5::write_attr(g, "field", field_);
+    if (region) {
+      h5::write_dataset(g, "region_z", region_.bounds, {2}, tr.unit("position"));
+      h5::write_scalar<int64_t>(g, "region_particles", static_cast<int64_t>(r.particles));
+    }
     h5::write_dataset(g, "lag_step", lag_step, {nl});
     h5::write_dataset(g, "lag_time", axis.time, {nl}, tu);
     h5::write_dataset(g, "lag_strain", axis.strain, {nl}, "1");
@@ -235,6 +255,7 @@ Example:
   std::vector<double> fit_strain_, fit_time_;
   bool direct_ = false;
   FrameOptions frames_;
+  RegionOption region_;
 };
 
 }  // namespace

@@ -84,6 +84,7 @@ Example:
   }
   void run() override {
     io::AnalysisInput in(input_);
+    in.require_periodic("q6 takes neighbours as minimum images across every face");
     const io::SelectedFrames frames = frames_.select(in);
     const std::vector<size_t>& use = frames.index;
     const io::TrajectoryReader& tr = in.reader();

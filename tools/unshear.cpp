@@ -7,6 +7,7 @@
 #include "grantraj/progress.hpp"
 #include "grantraj/shear_flow.hpp"
 #include "grantraj/unshear.hpp"
+#include "region_option.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -67,9 +68,7 @@ Example:
         ->check(CLI::Range(1, 100000));
     app.add_option("--bin-width", bin_width_, "with --mean-flow profile: bin width along z [length] (default d/2)")
         ->check(CLI::PositiveNumber);
-    app.add_option("--region", region_, "with --mean-flow profile: LO,HI along z for measured_shear_rate [length]")
-        ->delimiter(',')
-        ->expected(2);
+    region_.add(app, "with --mean-flow profile: the bulk for measured_shear_rate");
   }
   void run() override {
     io::AnalysisInput in(input_);
@@ -79,9 +78,8 @@ Example:
     const bool measured = mean_flow_ == "measured";
     if (mean_flow_ != "imposed" && !have_v)
       throw DataError("--mean-flow " + mean_flow_ + " needs velocities, and the trajectory has none", in.name());
-    if ((bin_width_ > 0 || !region_.empty()) && mean_flow_ != "profile")
+    if ((bin_width_ > 0 || region_.get()) && mean_flow_ != "profile")
       throw UsageError("--bin-width and --region need --mean-flow profile");
-    if (!region_.empty() && !(region_[1] > region_[0])) throw UsageError("--region LO,HI needs HI > LO");
     if (slabs_ > 0 && !measured) throw UsageError("--slabs needs --mean-flow measured");
     if (q == Quadrature::hermite && !have_v)
       throw DataError("--quadrature hermite needs velocities, and the trajectory has none", in.name());
@@ -163,7 +161,7 @@ Example:
   std::string quadrature_ = "trapezoid", mean_flow_ = "imposed";
   size_t slabs_ = 0;
   double bin_width_ = 0;
-  std::vector<double> region_;
+  RegionOption region_;
   bool remove_drift_ = true;
 };
 
@@ -199,7 +197,8 @@ void UnshearTool::run_profile(io::AnalysisInput& in) const {
   progress.finish();
   u_out.link_time(out.file());
   dv_out.link_time(out.file());
-  const std::array<double, 2> fit = region_.empty() ? profile.core(3 * d) : std::array{region_[0], region_[1]};
+  const std::array<double, 2> fit =
+      region_.bounds.empty() ? profile.core(3 * d) : std::array{region_.bounds[0], region_.bounds[1]};
   const double slope = profile.slope(sh.flow_axis, fit[0], fit[1]);
   double rate = 0;
   for (size_t k = 0; k < t; ++k) rate += in.shear_rate(k) / static_cast<double>(t);

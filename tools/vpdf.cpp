@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "frame_options.hpp"
+#include "region_option.hpp"
 #include "grantraj/io/analysis_input.hpp"
 #include "grantraj/progress.hpp"
 #include "grantraj/velocity_stats.hpp"
@@ -76,6 +77,7 @@ Example:
         ->capture_default_str();
     frames_.add_skip_strain(app);
     frames_.add_frames(app);
+    region_.add(app, "in each frame (a bulk away from walls)");
   }
   void run() override {
     io::AnalysisInput in(input_);
@@ -85,17 +87,29 @@ Example:
     const size_t n = in.particles();
     Progress progress("vpdf");
     const double total = 2.0 * static_cast<double>(use.size());
+    const std::optional<Region> region = region_.get();
+    std::vector<double> inside;
+    // Frame k's dv, or its rows inside the region.
+    const auto load = [&](size_t k) -> std::pair<const double*, size_t> {
+      if (!region) {
+        in.load_fluctuation(k);
+        return {in.fluctuation(), n};
+      }
+      in.load_grains(k);
+      const size_t m = rows_inside(*region, in.position(), in.fluctuation(), n, inside);
+      return {inside.data(), m};
+    };
     VelocityMoments moments(blocks_);
     for (size_t i = 0; i < use.size(); ++i) {
-      in.load_fluctuation(use[i]);
-      moments.add(in.fluctuation(), n);
+      const auto [dv, m] = load(use[i]);
+      moments.add(dv, m);
       progress.update(static_cast<double>(i + 1) / total, "moments, frame " + std::to_string(use[i]));
     }
     const VelocityMomentsResult mr = moments.result();
     VelocityDistribution dist(mr, opt_);
     for (size_t i = 0; i < use.size(); ++i) {
-      in.load_fluctuation(use[i]);
-      dist.add(in.fluctuation(), n);
+      const auto [dv, m] = load(use[i]);
+      dist.add(dv, m);
       progress.update((static_cast<double>(use.size() + i) + 1) / total, "PDFs, frame " + std::to_string(use[i]));
     }
     progress.finish();
@@ -112,6 +126,8 @@ Example:
       rate = 0;
       for (size_t k : use) rate += in.shear_rate(k) / static_cast<double>(use.size());
     }
+    if (rate == 0 && std::isfinite(io::measured_shear_rate(in.document().file())))
+      rate = io::measured_shear_rate(in.document().file());  // a wall-driven flow: the bulk's slope
     const double d = io::mean_diameter_termwise(in.reader().properties().diameter);
     const auto scaled = variance_over_shear_scale(mr.variance, rate, d);
     const std::string& vel_unit = in.velocity_unit();
@@ -126,6 +142,7 @@ Example:
     h5::write_attr(g, "blocks", static_cast<int64_t>(blocks_));
     h5::write_attr(g, "range_sigma", opt_.range);
     h5::write_attr(g, "tail_threshold_sigma", opt_.tail_threshold);
+    if (!region_.bounds.empty()) h5::write_dataset(g, "region_z", region_.bounds, {2}, len_unit);
     h5::write_dataset(g, "mean", vec(mr.mean), {3}, vel_unit);
     h5::write_dataset(g, "variance", vec(mr.variance), {3}, v2);
     h5::write_dataset(g, "variance_error", vec(mr.variance_error), {3}, v2);
@@ -159,6 +176,7 @@ Example:
   DistributionOptions opt_;
   size_t blocks_ = 10;
   FrameOptions frames_;
+  RegionOption region_;
 };
 
 }  // namespace

@@ -59,6 +59,35 @@ std::vector<double> alpha(const std::vector<double>& msd6, size_t frames, const 
   return out;
 }
 
+std::array<double, 3> window_exponent(const std::vector<double>& msd6, size_t lo, size_t hi) {
+  std::array<double, 3> e{std::nan(""), std::nan(""), std::nan("")};
+  if (lo < 1 || hi <= lo || (hi + 1) * 6 > msd6.size()) return e;
+  for (size_t d = 0; d < 3; ++d) {
+    const double a = msd6[lo * 6 + d], b = msd6[hi * 6 + d];
+    if (a > 0 && b > 0) e[d] = std::log(b / a) / std::log(static_cast<double>(hi) / static_cast<double>(lo));
+  }
+  return e;
+}
+
+int check_window(const std::array<double, 3>& exponent, const std::array<bool, 3>& periodic) {
+  int raised = 0;
+  char buf[64];
+  for (size_t d = 0; d < 3; ++d) {
+    const std::string c(2, "xyz"[d]);
+    std::snprintf(buf, sizeof buf, "%.3g", exponent[d]);
+    if (exponent[d] > 1.6) {
+      warn("advective, not diffusive: is the mean flow removed? M_" + c + " grows as lag^" + buf +
+           " across the fit window (diffusion: 1); for a flow the box does not impose, unshear --mean-flow profile");
+      ++raised;
+    } else if (!periodic[d] && exponent[d] < 0.85) {
+      warn("the MSD along " + c.substr(0, 1) + ", a bounded direction (walls), saturates: M_" + c + " grows as lag^" +
+           buf + " across the fit window, so D_" + c + " is too low; fit an earlier window (--fit-time)");
+      ++raised;
+    }
+  }
+  return raised;
+}
+
 double frame_interval(const std::vector<double>& time) {
   const size_t t = time.size();
   if (t < 2) throw DataError("need at least 2 frames for a frame interval, found " + std::to_string(t));

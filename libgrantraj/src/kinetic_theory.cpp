@@ -140,4 +140,11 @@ double solid_fraction(const std::vector<double>& diameters, double volume) {
   return std::numbers::pi / 6 * sum / volume;
 }
 
+bool check_empirical_ratio(double ratio) {
+  if (!std::isfinite(ratio) || (ratio >= 0.1 && ratio <= 10)) return false;
+  warn("(tr D/3)/(0.05 gdot d^2) = " + std::to_string(ratio) +
+       " is outside 0.1..10: a mean flow left in D (is it removed?), a wrong shear rate or diameter, or units mixed");
+  return true;
+}
+
 }  // namespace grantraj::kt

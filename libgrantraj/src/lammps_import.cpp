@@ -13,6 +13,27 @@ namespace grantraj {
 
 namespace {
 
+//! The dump's BOX BOUNDS flags ("pp pp ff"): a direction is periodic when both its
+//! flags are p (LAMMPS gives p to both or to neither); no flags: all periodic.
+std::array<bool, 3> periodic_of(const std::string& boundary) {
+  std::array<bool, 3> p{true, true, true};
+  size_t a = 0, i = 0;
+  while (a < 3 && i < boundary.size()) {
+    const size_t j = std::min(boundary.find(' ', i), boundary.size());
+    p[a++] = boundary.substr(i, j - i) == "pp";
+    i = j + 1;
+  }
+  return p;
+}
+
+std::string non_periodic_names(const std::string& boundary) {
+  const std::array<bool, 3> p = periodic_of(boundary);
+  std::string out;
+  for (size_t a = 0; a < 3; ++a)
+    if (!p[a]) out += (out.empty() ? "" : ", ") + std::string(1, "xyz"[a]);
+  return out;
+}
+
 enum class PositionForm { wrapped, scaled, unwrapped, scaled_unwrapped };
 
 struct ColumnMap {
@@ -293,6 +314,7 @@ Importer::Importer(io::DumpReader& reader, hid_t file, const ImportOptions& opt)
     units = {u + "-length", u + "-time", u + "-mass"};
   }
   writer_.emplace(file, props_, fields_, units, opt.chunking);
+  writer_->set_boundary(periodic_of(first_.boundary));
   start_report();
 }
 
@@ -321,7 +343,9 @@ void Importer::map_columns_of_first() {
     warn("the dump has wrapped positions but no ix iy iz: image flags set to 0, so unwrapped "
          "trajectories are wrong for atoms that crossed the box (dump ix iy iz or xu yu zu)");
   if (first_.boundary.find_first_not_of("p ") != std::string::npos)
-    warn("boundary '" + first_.boundary + "' is not fully periodic: treated as periodic");
+    warn("boundary '" + first_.boundary + "' is not fully periodic: " + non_periodic_names(first_.boundary) +
+         " recorded as boundary \"none\" (walls): nothing is unwrapped or taken as a minimum image across it; "
+         "q6, spectrum and integral-length refuse it");
 }
 
 // Phase 2: frame 0's atoms (of the selected types) give the sort order and properties.

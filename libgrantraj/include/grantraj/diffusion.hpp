@@ -29,6 +29,16 @@ std::vector<size_t> lags(size_t frames, size_t count);
 //! m/1.2 and 1.2 m (central difference in log space); NaN where undefined.
 std::vector<double> alpha(const std::vector<double>& msd6, size_t frames, const std::vector<size_t>& at);
 
+//! The exponent of each diagonal M_ii across the fit window, ln(M(hi)/M(lo)) / ln(hi/lo)
+//! (lags in frames); NaN where undefined.
+std::array<double, 3> window_exponent(const std::vector<double>& msd6, size_t lo, size_t hi);
+
+//! The fit window's guard rails, warnings through grantraj::warn: an exponent above 1.6
+//! along any axis (advective, not diffusive: a mean flow left in the displacements); below
+//! 0.85 along an axis that is not periodic (the MSD saturating between walls: D too low).
+//! Returns how many it raised.
+int check_window(const std::array<double, 3>& exponent, const std::array<bool, 3>& periodic);
+
 struct Fit {
   Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d D_error = Eigen::Matrix3d::Constant(std::nan(""));

@@ -88,6 +88,10 @@ TensorEstimate over_temperature_scale(const TensorEstimate& d, Estimate temperat
 //! are over_shear_scale / 0.05. Error: sqrt(sum sigma_ii^2) / 3 / (0.05 |gdot| d^2),
 //! diagonal errors taken as independent.
 Estimate empirical_ratio(const TensorEstimate& d, double shear_rate, double diameter);
+//! The guard on it (a warning through grantraj::warn; returns whether it warned): outside
+//! 0.1..10 the D, the rate or the diameter is not what the scaling compares (a mean flow
+//! left in D, a wrong rate, units mixed).
+bool check_empirical_ratio(double ratio);
 
 //! Everything ktcompare reports for one state point (the functions above, together).
 struct Comparison {

@@ -318,6 +318,30 @@ std::string read_attr_string(hid_t loc, const std::string& name) {
   return out;
 }
 
+std::vector<std::string> read_attr_strings(hid_t loc, const std::string& name) {
+  if (!has_attr(loc, name)) throw DataError("missing attribute " + name, path_of(loc));
+  Handle a(H5Aopen(loc, name.c_str(), H5P_DEFAULT));
+  Handle t(H5Aget_type(a));
+  if (H5Tget_class(t) != H5T_STRING) throw DataError("attribute " + name + " is not a string", path_of(loc));
+  Handle space(H5Aget_space(a));
+  const size_t n = static_cast<size_t>(H5Sget_simple_extent_npoints(space));
+  std::vector<std::string> out;
+  if (H5Tis_variable_str(t) > 0) {
+    std::vector<char*> p(n, nullptr);
+    check(H5Aread(a, t, p.data()), "cannot read attribute " + name, loc);
+    for (char* s : p) {
+      out.emplace_back(s ? s : "");
+      H5free_memory(s);
+    }
+    return out;
+  }
+  const size_t w = H5Tget_size(t);
+  std::string buf(n * w, '\0');
+  check(H5Aread(a, t, buf.data()), "cannot read attribute " + name, loc);
+  for (size_t i = 0; i < n; ++i) out.emplace_back(std::string(buf.data() + i * w, w).c_str());
+  return out;
+}
+
 int64_t read_attr_int64(hid_t loc, const std::string& name) {
   if (!has_attr(loc, name)) throw DataError("missing attribute " + name, path_of(loc));
   Handle a(H5Aopen(loc, name.c_str(), H5P_DEFAULT));

@@ -44,6 +44,20 @@ double mean_diameter_termwise(const std::vector<double>& d) {
   return s;
 }
 
+double measured_shear_rate(hid_t file) {
+  if (!h5::exists(file, kMeasuredShearRate)) return std::nan("");
+  const std::vector<double> v = h5::read_dataset<double>(file, kMeasuredShearRate);
+  return v.size() == 1 ? std::abs(v[0]) : std::nan("");
+}
+
+void AnalysisInput::require_periodic(const std::string& why) const {
+  for (size_t a = 0; a < 3; ++a)
+    if (!tr_.periodic()[a])
+      throw DataError(std::string(1, "xyz"[a]) + " is not periodic (walls: /particles/all/box@boundary \"none\"), and " +
+                          why,
+                      name());
+}
+
 AnalysisInput::AnalysisInput(const std::string& path)
     : doc_(InputDocument::open(path)), tr_(doc_.file(), doc_.name()) {}
 

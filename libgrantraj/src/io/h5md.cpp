@@ -185,7 +185,9 @@ void TrajectoryWriter::write_time_elements(const ShearHistory& shear, WriteValue
   for (size_t i = 1; i < elements_.size(); ++i) elements_[i].link_time(file_);
   h5::Handle box = h5::create_group(file_, element_path("box"));
   h5::write_attr(box, "dimension", int64_t{3});
-  h5::write_attr(box, "boundary", std::vector<std::string>{"periodic", "periodic", "periodic"});
+  std::vector<std::string> boundary;
+  for (bool p : periodic_) boundary.emplace_back(p ? "periodic" : "none");
+  h5::write_attr(box, "boundary", boundary);
   const auto& elements = time_elements();
   for (size_t k = 0; k < elements.size(); ++k) {
     if (k == 2) {
@@ -352,6 +354,14 @@ TrajectoryReader::TrajectoryReader(hid_t file, std::string where) : file_(file),
     origins = h5::read_dataset<double>(file_, element_path("box/origin/value"), &od);
     if (od.size() != 2 || od[1] != 3 || !rows_match(od[0]))
       throw DataError("box/origin length differs from the number of frames", where_);
+  }
+  if (h5::exists(file_, element_path("box"))) {
+    h5::Handle box(H5Gopen2(file_, element_path("box").c_str(), H5P_DEFAULT));
+    if (h5::has_attr(box, "boundary")) {
+      const auto b = h5::read_attr_strings(box, "boundary");
+      if (b.size() != 3) throw DataError("box@boundary has " + std::to_string(b.size()) + " entries, not 3", where_);
+      for (size_t a = 0; a < 3; ++a) periodic_[a] = b[a] != "none";
+    }
   }
   boxes_.resize(frames_);
   for (size_t k = 0; k < frames_; ++k) {

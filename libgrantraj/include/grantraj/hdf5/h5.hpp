@@ -95,6 +95,8 @@ void write_attr(hid_t loc, const std::string& name, int64_t value);
 void write_attr(hid_t loc, const std::string& name, const std::vector<int32_t>& values);
 bool has_attr(hid_t loc, const std::string& name);
 std::string read_attr_string(hid_t loc, const std::string& name);
+//! A 1-D string array attribute (variable or fixed length).
+std::vector<std::string> read_attr_strings(hid_t loc, const std::string& name);
 int64_t read_attr_int64(hid_t loc, const std::string& name);
 //! Rewrites an existing scalar integer attribute in place (no delete and re-create: a
 //! crash-safe file's commit count must never be missing on disk).

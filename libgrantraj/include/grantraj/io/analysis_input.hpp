@@ -40,6 +40,11 @@ double mean_diameter(const std::vector<double>& diameter);
 //! differ from mean_diameter's, kept so that vpdf's numbers stay the same.
 double mean_diameter_termwise(const std::vector<double>& diameter);
 
+//! Where `unshear --mean-flow profile` stores the measured bulk slope of U(z).
+inline constexpr const char* kMeasuredShearRate = "/analysis/unshear/measured_shear_rate";
+//! |measured_shear_rate| of the document, NaN if it has none.
+double measured_shear_rate(hid_t file);
+
 class AnalysisInput {
  public:
   //! Opens `path` ("-" = stdin) and its trajectory (DataError if it has none).
@@ -52,6 +57,9 @@ class AnalysisInput {
   const std::string& name() const { return doc_.name(); }
   size_t particles() const { return tr_.particles(); }
   bool has_strain_history() const { return tr_.shear().strain.size() == tr_.frames(); }
+  //! DataError naming the file when a direction is not periodic (walls: box@boundary
+  //! "none"); `why` says what needs the periodic cell.
+  void require_periodic(const std::string& why) const;
 
   //! The frames of `sel`: UsageError for a malformed range, DataError naming the file
   //! when none is left or a strain threshold meets a trajectory without strains.

@@ -74,6 +74,8 @@ class TrajectoryWriter {
   void set_times(std::vector<double> times);
   //! Writes step, time, box and the shear history (one entry per appended frame).
   void finish(const ShearHistory& shear);
+  //! Which directions are periodic (box@boundary "periodic" or "none"); default all.
+  void set_boundary(const std::array<bool, 3>& periodic) { periodic_ = periodic; }
   size_t frames() const { return incremental_ ? frames_ : steps_.size(); }
 
   //! Crash-safe mode (the generator's in-progress file): creates step, time, box and the
@@ -105,6 +107,7 @@ class TrajectoryWriter {
   std::vector<double> times_;
   std::vector<double> edges_;
   std::vector<double> origins_;
+  std::array<bool, 3> periodic_{true, true, true};
   bool incremental_ = false;
   size_t frames_ = 0;                 // incremental mode
   std::vector<SeriesWriter> series_;  // step, time, edges, origin, offset, strain, rate, flips
@@ -124,6 +127,8 @@ class TrajectoryReader {
   const std::vector<Box>& boxes() const { return boxes_; }
   const ParticleProperties& properties() const { return props_; }
   const ShearHistory& shear() const { return shear_; }
+  //! box@boundary: which directions are periodic ("none": walls); all when absent.
+  const std::array<bool, 3>& periodic() const { return periodic_; }
   std::string unit(const std::string& field) const;
   //! Frame k of a [T][N][3] field into out[N*3].
   void read_frame(const std::string& field, size_t k, double* out) const;
@@ -154,6 +159,7 @@ class TrajectoryReader {
   std::vector<Box> boxes_;
   ParticleProperties props_;
   ShearHistory shear_;
+  std::array<bool, 3> periodic_{true, true, true};
 };
 
 //! Writes the /h5md header group (version 1.1, author, creator).

@@ -1,0 +1,24 @@
+// A bulk selection for the statistics: the grains whose coordinate along one axis (the
+// gradient: z) lies in [lo, hi], in length units, so that walls, the grains glued in
+// them and their slip layers stay out of D, the velocity moments and phi.
+#pragma once
+#include <cstddef>
+#include <vector>
+
+namespace grantraj {
+
+struct Region {
+  int axis = 2;
+  double lo = 0, hi = 0;
+  bool contains(double x) const { return x >= lo && x <= hi; }
+};
+
+//! The rows of `values` ([n][3]) whose `position` ([n][3], as recorded) lies inside,
+//! compacted into `out`; returns how many.
+size_t rows_inside(const Region& region, const double* position, const double* values, size_t n,
+                   std::vector<double>& out);
+
+//! One msd group per particle: 0 inside (position [n][3]), -1 (left out) outside.
+std::vector<int> region_groups(const Region& region, const std::vector<double>& position);
+
+}  // namespace grantraj
