@@ -52,12 +52,13 @@ std::array<double, 3> MeanProfile::at(double z) const {
   // The first filled bin whose centre is at or above z.
   const auto hi = std::lower_bound(filled_.begin(), filled_.end(), s,
                                    [](size_t b, double x) { return static_cast<double>(b) < x; });
-  if (hi == filled_.begin() || hi == filled_.end()) {
-    const size_t b = hi == filled_.end() ? filled_.back() : filled_.front();
-    for (size_t d = 0; d < 3; ++d) u[d] = value(b, d);
+  if (filled_.size() == 1) {
+    for (size_t d = 0; d < 3; ++d) u[d] = value(filled_[0], d);
     return u;
   }
-  const size_t b1 = *hi, b0 = *(hi - 1);
+  // Beyond the outer centres (half a bin at a face): the line through the two outer bins.
+  const auto upper = hi == filled_.begin() ? hi + 1 : hi == filled_.end() ? hi - 1 : hi;
+  const size_t b1 = *upper, b0 = *(upper - 1);
   const double w = (s - static_cast<double>(b0)) / static_cast<double>(b1 - b0);
   for (size_t d = 0; d < 3; ++d) u[d] = (1 - w) * value(b0, d) + w * value(b1, d);
   return u;

@@ -6,7 +6,7 @@
 # None is a sheared box, and in each the atom count changes. import-lammps must refuse
 # each with a message naming the selections that import it; the longest run of frames
 # with a constant count then imports (with --type for one type), and the chain
-# unshear | vpdf | msd-tensor --fit-time | q6 runs on it.
+# unshear | vpdf | msd-tensor --fit-time runs on it, and q6 refuses its walls.
 # usage: test_example_decks.sh GRANTRAJ SOURCE_DIR
 set -u
 source "$(dirname "$0")/../cli/harness.sh"
@@ -38,7 +38,7 @@ check() {
   IFS=: read -r a b count <<<"$(longest "$name")"
   "$G" import-lammps "$name/dump.txt" --frames "$a:$b" "$@" -o "$name/run.h5" 2>"$name/import.err" ||
     { cat "$name/import.err"; bad "$name: import of frames $a:$b"; return; }
-  grep -q "not fully periodic: treated as periodic" "$name/import.err" && ok || bad "$name: no warning about the walls"
+  grep -q 'not fully periodic: .* recorded as boundary "none"' "$name/import.err" && ok || bad "$name: no warning about the walls"
   /usr/bin/python3 - "$name/run.h5" "$((b - a))" "$count" "$@" <<'PYEOF' && ok || bad "$name: imported shape"
 import sys, h5py, numpy as np
 f = h5py.File(sys.argv[1], "r")
@@ -53,8 +53,11 @@ else:
 assert x.shape[0] == frames, (x.shape, frames)
 assert np.isfinite(x[()]).all()
 PYEOF
-  "$G" unshear -q "$name/run.h5" | "$G" vpdf -q | "$G" msd-tensor -q --blocks 2 --fit-time "$fit" |
-    "$G" q6 -q -o "$name/chain.h5" || { bad "$name: the chain"; return; }
+  "$G" unshear -q "$name/run.h5" | "$G" vpdf -q | "$G" msd-tensor -q --blocks 2 --fit-time "$fit" \
+    -o "$name/chain.h5" || { bad "$name: the chain"; return; }
+  # Walls: q6 takes minimum images across every face, so it refuses a non-periodic box.
+  expect 1 "is not periodic .walls: /particles/all/box@boundary" "$name: q6 on a walled box" -- "$G" q6 -q "$name/chain.h5" -o "$name/q6.h5"
+  no_output "$name/q6.h5" "$name: refused q6"
   "$G" show --brief "$name/chain.h5" | grep -q "fitted over lag time .* \[tau\]" && ok ||
     bad "$name: show does not give the window in lag time: $("$G" show --brief "$name/chain.h5" | grep fitted)"
   /usr/bin/python3 - "$name/chain.h5" <<'PYEOF' && ok || bad "$name: results"

@@ -203,3 +203,11 @@ TEST(Scaling, SolidFraction) {
   EXPECT_LT(rel(solid_fraction(std::vector<double>(8, 1.0), 64.0), std::numbers::pi / 48), 4 * kEps);
   EXPECT_THROW(solid_fraction({1.0}, 0.0), grantraj::DataError);
 }
+
+// (tr D/3)/(0.05 gdot d^2) outside 0.1..10 warns (the 161: advection left in D).
+TEST(KineticTheory, EmpiricalRatioGuard) {
+  EXPECT_FALSE(check_empirical_ratio(0.92));
+  EXPECT_FALSE(check_empirical_ratio(0.1));
+  EXPECT_TRUE(check_empirical_ratio(161));
+  EXPECT_TRUE(check_empirical_ratio(0.05));
+}

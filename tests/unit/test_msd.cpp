@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "grantraj/diffusion.hpp"
+#include "grantraj/mean_profile.hpp"
 #include "grantraj/msd.hpp"
+#include "grantraj/shear_flow.hpp"
 #include "grantraj/unshear.hpp"
 
 using namespace grantraj;
@@ -78,6 +81,7 @@ SyntheticRun brownian_run(size_t n, size_t t, const Eigen::Matrix3d& D, double r
       for (int d = 0; d < 3; ++d) {
         f.position.push_back(x[d]);
         f.image.push_back(im[d]);
+        f.velocity.push_back(d == 0 ? rate * (x.z() - zlo) : 0.0);  // the stream, as remap v records it
       }
     }
     r.frames.push_back(std::move(f));
@@ -338,4 +342,81 @@ TEST(MsdFFT, ManyParticlesEqualTheDirectSum) {
   const msd::Result a = msd::compute(t, n, read, fft_opt), b = msd::compute(t, n, read, direct_opt);
   EXPECT_LT(max_rel_diff(a.full, b.full), 1e-10);
   for (size_t k = 0; k < a.blocks.size(); ++k) EXPECT_LT(max_rel_diff(a.blocks[k], b.blocks[k]), 1e-10);
+}
+
+// The measured-profile path (mean_profile.hpp) on a sheared periodic box whose mean flow
+// is exactly the imposed one: the same displacements as the imposed path, up to the
+// profile's binning error, and the same D.
+TEST(Diffusion, MeasuredProfileAgreesWithTheImposedOneInAFlippingBox) {
+  const Eigen::Matrix3d D = known_D();
+  const SyntheticRun r = brownian_run(200, 1600, D, 0.02, 1.0, 11);
+  MeanProfile profile(-5, 5, 20, 2);
+  for (const Frame& f : r.frames) profile.add(f);
+  EXPECT_NEAR(profile.slope(0, -5, 5), 0.02, 2e-4);
+  ProfileUnshear pu(r.props, profile, 0, false);
+  Unshear un(r.props, 0, 2, -5.0, Quadrature::trapezoid, false);
+  std::vector<double> a, b, dv;
+  Unsheared both[2];
+  double worst = 0;
+  for (size_t k = 0; k < r.frames.size(); ++k) {
+    un.add(r.frames[k], r.strain[k], a);
+    pu.add(r.frames[k], 0.02 * 10 * r.frames[k].time, b, &dv);
+    both[0].u.insert(both[0].u.end(), a.begin(), a.end());
+    both[1].u.insert(both[1].u.end(), b.begin(), b.end());
+    for (size_t i = 0; i < 3 * 200; ++i) worst = std::max(worst, std::abs(a[i] - b[i]));
+  }
+  // Bin means sit at bin centres: U errs by ~rate w / sqrt(12 per-bin samples), a few 1e-5,
+  // over 1600 time units: a few 0.01 (measured 0.054).
+  std::printf("profile vs imposed: largest u difference %.3g\n", worst);
+  EXPECT_LT(worst, 0.2);
+  msd::Options opt;
+  opt.blocks = 8;
+  std::array<diffusion::Fit, 2> fit;
+  for (int p = 0; p < 2; ++p) {
+    both[p].n = 200;
+    both[p].t = r.frames.size();
+    const msd::Result res = msd::compute(both[p].t, both[p].n, both[p].reader(), opt);
+    fit[p] = diffusion::fit(res, 1.0, 1, res.block_frames / 2);
+  }
+  for (int d = 0; d < 3; ++d) {
+    std::printf("D_%d%d profile / imposed %.6f\n", d, d, fit[1].D(d, d) / fit[0].D(d, d));
+    EXPECT_NEAR(fit[1].D(d, d) / fit[0].D(d, d), 1.0, 1e-3) << d;  // measured 2.5e-5 on D_xx
+  }
+}
+
+// The fit window's guards: advective (an exponent near 2) anywhere, saturating only where
+// the direction is bounded.
+TEST(Diffusion, WindowGuards) {
+  std::vector<double> m(6 * 101, 0.0);
+  for (size_t k = 0; k <= 100; ++k) {
+    const double t = static_cast<double>(k);
+    m[6 * k + 0] = t * t;                          // advective
+    m[6 * k + 1] = t;                              // diffusive
+    m[6 * k + 2] = 50 * (1 - std::exp(-t / 20));  // saturating
+  }
+  const auto e = diffusion::window_exponent(m, 10, 80);
+  EXPECT_NEAR(e[0], 2.0, 1e-12);
+  EXPECT_NEAR(e[1], 1.0, 1e-12);
+  EXPECT_LT(e[2], 0.6);
+  EXPECT_EQ(diffusion::check_window(e, {true, true, false}), 2);
+  EXPECT_EQ(diffusion::check_window(e, {true, true, true}), 1);
+  EXPECT_EQ(diffusion::check_window({1.05, 0.98, 0.9}, {true, true, false}), 0);
+}
+
+// The measured-slope guard: off the imposed rate; or a mean flow where the box imposes none.
+TEST(ShearFlow, ProfileSlopeGuard) {
+  testing::internal::CaptureStderr();
+  EXPECT_NEAR(check_profile_slope({0.01, 0.01}, {0.01, 0.01}, {1e-3, 1e-3}, 10), 1.0, 1e-15);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  testing::internal::CaptureStderr();
+  check_profile_slope({0.015, 0.015}, {0.01, 0.01}, {}, 10);
+  EXPECT_NE(testing::internal::GetCapturedStderr().find("not simple shear"), std::string::npos);
+  // Rate 0 (no tilt): a slope of 64.5 across 12 mm against fluctuations of 0.05 m/s warns;
+  // a slope within the noise does not.
+  testing::internal::CaptureStderr();
+  check_profile_slope({64.5, 64.5}, {0, 0}, {0.05, 0.05}, 0.012);
+  EXPECT_NE(testing::internal::GetCapturedStderr().find("imposes none"), std::string::npos);
+  testing::internal::CaptureStderr();
+  check_profile_slope({1.0, -1.5}, {0, 0}, {0.05, 0.05}, 0.012);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
 }

@@ -25,7 +25,8 @@ class MeanProfile {
   MeanProfile(double lo, double hi, size_t bins, int gradient_axis = 2);
   void add(const Frame& frame);  //!< accumulates the frame's velocities (needs velocities)
   //! U at gradient coordinate z: linear between the centres of bins that hold grains,
-  //! constant beyond the outermost ones; zero when no bin does.
+  //! continued linearly beyond the outermost two (the half bin at a face of a sheared
+  //! periodic cell, where U jumps by the shear across the cell); zero when no bin holds any.
   std::array<double, 3> at(double z) const;
   //! Count-weighted least-squares slope d U_flow / dz over the filled bins whose centres
   //! lie in [lo, hi] (1/time); NaN with fewer than two.
