@@ -66,6 +66,15 @@ def main():
         var = f["analysis/velocity/variance"][()]
         slope = f["analysis/unshear/measured_shear_rate"][()]
 
+    # export DOC msd: the lag columns first, as the README says.
+    table = subprocess.run([G, "export", "m.h5", "msd"], capture_output=True, text=True, check=True).stdout.split("\n")
+    header = table[1].split("\t")
+    rows = np.loadtxt(table[2:], ndmin=2)
+    check(header[:4] == ["lag_step", "lag_time[1/tau]".replace("1/", ""), "lag_strain[1]", "msd_xx[d^2]"],
+          f"export msd columns {header[:4]}")
+    check(rows.shape[0] == 161 and np.allclose(rows[:, 1], rows[:, 0] * DT) and rows[20, 0] == 2000,
+          "export msd: lag_time = lag_step dt over 161 lags")
+
     ref = WallFlow("dump.couette", DT, [1])
     width = ref.diameter.mean() / 2
     lags = (int(round(FIT_TIME[0] / 5e-4)), int(round(FIT_TIME[1] / 5e-4)))

@@ -4,7 +4,7 @@ walls along z). It shares no code with grantraj: it parses the text itself.
 
   U(z)  the time-averaged measured velocity profile: the mean v of all selected grains
         in bins of width `bin_width` along z over the whole run, linearly interpolated
-        between bin centres (np.interp; constant beyond the outer centres);
+        between bin centres (np.interp), continued linearly beyond the outer two;
   u     x_u(t) - x_u(0) - sum over frame intervals of (U(z_a) + U(z_b))/2 dt (the mean
         flow integrated along each grain's path, trapezoid), then the mass-weighted
         centre-of-mass drift of all selected grains removed;
@@ -66,7 +66,11 @@ class WallFlow:
 
     def mean_flow_at(self, centres, mean, z):
         ok = np.isfinite(mean[:, 0])
-        return np.stack([np.interp(z, centres[ok], mean[ok, c]) for c in range(3)], axis=-1)
+        c, m = centres[ok], mean[ok]
+        out = np.stack([np.interp(z, c, m[:, k]) for k in range(3)], axis=-1)
+        for end, (a, b) in ((z < c[0], (0, 1)), (z > c[-1], (-2, -1))):  # the line through the outer two
+            out[end] = m[a] + (z[end][:, None] - c[a]) * (m[b] - m[a]) / (c[b] - c[a])
+        return out
 
     def displacement(self, bin_width):
         centres, mean = self.profile(bin_width)

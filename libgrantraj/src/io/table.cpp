@@ -66,6 +66,21 @@ std::string resolve(hid_t file, const std::string& p) {
                   h5::path_of(file));
 }
 
+//! The datasets directly in group `path`, in name order.
+std::vector<std::string> dataset_names(hid_t file, const std::string& path) {
+  h5::Handle g = h5::open_group(file, path);
+  H5G_info_t info;
+  H5Gget_info(g, &info);
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    char buf[512];
+    if (H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, buf, sizeof buf, H5P_DEFAULT) < 0) continue;
+    const std::string child = path + "/" + buf;
+    if (!is_group(file, child)) names.push_back(buf);
+  }
+  return names;
+}
+
 std::string leaf(const std::string& p) { return p.substr(p.find_last_of('/') + 1); }
 
 }  // namespace
@@ -123,7 +138,24 @@ Table make_table(hid_t file, const std::string& file_name, const TableRequest& r
     }
     if (h5::exists(file, path + "/step")) add_columns(file, path + "/step", "step", t, rows);
     if (h5::exists(file, path + "/time")) add_columns(file, path + "/time", "time", t, rows);
+    if (h5::exists(file, path + "/step")) {
+      add_columns(file, path + "/value", leaf(path), t, rows);
+      return t;
+    }
+    // A result indexed by something other than time (msd by lag): its lag_* axes first,
+    // then value, then the other datasets of as many rows (alpha, n_origins).
+    std::vector<std::string> names = dataset_names(file, path);
+    std::vector<std::string> lags;
+    for (const char* nm : {"lag_step", "lag_time", "lag_strain"})
+      if (std::find(names.begin(), names.end(), nm) != names.end()) lags.emplace_back(nm);
+    for (const auto& nm : names)
+      if (nm.rfind("lag_", 0) == 0 && std::find(lags.begin(), lags.end(), nm) == lags.end()) lags.push_back(nm);
+    for (const auto& nm : lags) add_columns(file, path + "/" + nm, nm, t, rows);
     add_columns(file, path + "/value", leaf(path), t, rows);
+    for (const auto& nm : names)
+      if (nm.rfind("lag_", 0) != 0 && nm != "value" && h5::shape(h5::open_dataset(file, path + "/" + nm)).size() >= 1 &&
+          h5::shape(h5::open_dataset(file, path + "/" + nm))[0] == rows)
+        add_columns(file, path + "/" + nm, nm, t, rows);
     return t;
   }
   if (!is_group(file, path)) {
@@ -131,16 +163,7 @@ Table make_table(hid_t file, const std::string& file_name, const TableRequest& r
     return t;
   }
   // A group: its datasets side by side (those with the most common row count).
-  h5::Handle g = h5::open_group(file, path);
-  H5G_info_t info;
-  H5Gget_info(g, &info);
-  std::vector<std::string> names;
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    char buf[512];
-    if (H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, buf, sizeof buf, H5P_DEFAULT) < 0) continue;
-    const std::string child = path + "/" + buf;
-    if (!is_group(file, child)) names.push_back(buf);
-  }
+  const std::vector<std::string> names = dataset_names(file, path);
   if (names.empty()) throw DataError("group holds no datasets to export", t.source);
   for (const auto& nm : names) {
     Table one;
