@@ -29,6 +29,7 @@ grantraj_unit_test(test_velocity_stats)
 grantraj_unit_test(test_spectrum LABELS structure)
 grantraj_unit_test(test_q6 LABELS structure)
 grantraj_unit_test(test_pair_correlation LABELS analysis)
+grantraj_unit_test(test_equilibration LABELS analysis)
 grantraj_unit_test(test_scene LABELS generator)
 target_link_libraries(test_scene PRIVATE grantraj::generator)
 
