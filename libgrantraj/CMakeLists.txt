@@ -31,7 +31,7 @@ add_library(grantraj
   src/diffusion.cpp
   src/spectrum.cpp src/integral_length.cpp src/pair_correlation.cpp
   src/cell_list.cpp src/steinhardt.cpp
-  src/equilibration.cpp
+  src/equilibration.cpp src/io/steady_state.cpp
 )
 add_library(grantraj::grantraj ALIAS grantraj)
 target_include_directories(grantraj PUBLIC

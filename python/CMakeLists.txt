@@ -10,7 +10,8 @@ pybind11_add_module(grantraj_python MODULE
   src/bind_velocity.cpp
   src/bind_kinetic_theory.cpp
   src/bind_field.cpp
-  src/bind_steinhardt.cpp)
+  src/bind_steinhardt.cpp
+  src/bind_equilibration.cpp)
 target_link_libraries(grantraj_python PRIVATE grantraj::grantraj grantraj_warnings)
 set_target_properties(grantraj_python PROPERTIES OUTPUT_NAME grantraj
   LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/python")

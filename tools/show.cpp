@@ -7,6 +7,7 @@
 #include "grantraj/io/layout.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/io/links.hpp"
+#include "grantraj/io/steady_state.hpp"
 #include "grantraj/io/table.hpp"
 #include "tool.hpp"
 
@@ -34,6 +35,32 @@ std::string unit_at(hid_t f, const std::string& p) {
   if (!h5::exists(f, p)) return "";
   h5::Handle d = h5::open_dataset(f, p);
   return h5::read_unit(d);
+}
+
+std::string format_g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+// Where each of the generator's series becomes steady (docs/physics.md l); a series that
+// cannot be analysed (too short, not finite) says why and the others still print.
+void print_steady_state(hid_t f) {
+  const auto series = io::generator_series(f);
+  if (series.empty()) return;
+  const auto strain = io::generator_strain(f);
+  std::printf("steady from frame t0, maximising N_eff = (T - t0)/g (docs/physics.md l), T = %zu frames:\n",
+              series.front().values.size());
+  for (const auto& s : series) {
+    try {
+      const io::SteadyState st = io::steady_state(s, strain);
+      const std::string at = std::isnan(st.strain) ? "-" : format_g(st.strain);
+      std::printf("  %-18s t0 %5zu  strain %-8s g %-8.4g N_eff %.4g\n", s.name.c_str(), st.eq.t0, at.c_str(), st.eq.g,
+                  st.eq.n_eff);
+    } catch (const DataError& e) {
+      std::printf("  %-18s not analysed: %s: %s\n", s.name.c_str(), e.what(), e.where().c_str());
+    }
+  }
 }
 
 // The results of the analysis tools, as a table a person reads.
@@ -111,6 +138,7 @@ void print_observables(hid_t f) {
                 mean("pressure_virial", 9, 8), mean("pressure_virial", 9, 2),
                 unit_at(f, io::generator_observable(f, "pressure_virial")).c_str());
   }
+  print_steady_state(f);
   if (h5::exists(f, res("spectrum") + "E_normalised")) {
     const std::string g = res("spectrum");
     const auto k = h5::read_dataset<double>(f, g + "k"), e = h5::read_dataset<double>(f, g + "E_normalised");

@@ -11,5 +11,6 @@ void bind_velocity(pybind11::module_& m);
 void bind_kinetic_theory(pybind11::module_& m);
 void bind_field(pybind11::module_& m);
 void bind_steinhardt(pybind11::module_& m);
+void bind_equilibration(pybind11::module_& m);
 
 }  // namespace grantraj::python

@@ -32,7 +32,8 @@ PYBIND11_MODULE(grantraj, m) {
 The analyses of the `grantraj` command-line tools on numpy arrays, computed by the same
 library code (so the numbers are the CLI's): documents (Document, Trajectory), Unshear,
 MSD, VelocityStats, kinetic theory (g0, kt_diffusivity, KineticTheory), Spectrum,
-IntegralLength and Steinhardt. Arrays in are numpy arrays of float64 (image flags
+IntegralLength, Steinhardt and equilibration detection
+(detect_equilibration, statistical_inefficiency). Arrays in are numpy arrays of float64 (image flags
 int32), C-contiguous, never copied or converted; arrays out are read-only views.
 Units are those of the inputs: reduced units d (length), tau (time), m (mass) for
 grantraj's generator. Errors in the data raise grantraj.DataError (a ValueError) with
@@ -64,4 +65,5 @@ See docs/python.md.)";
   grantraj::python::bind_kinetic_theory(m);
   grantraj::python::bind_field(m);
   grantraj::python::bind_steinhardt(m);
+  grantraj::python::bind_equilibration(m);
 }
