@@ -8,6 +8,7 @@
 #include "grantraj/error.hpp"
 #include "grantraj/generator/run.hpp"
 #include "grantraj/generator/scene.hpp"
+#include "grantraj/io/steady_state.hpp"
 #include "scene_options.hpp"
 #include "tool.hpp"
 
@@ -64,6 +65,34 @@ std::string without_resume(std::string cmd) {
   return cmd;
 }
 
+// The check at the end (docs/physics.md l): the production is not steady when one of
+// pressure, kinetic energy and coordination becomes steady only after this fraction of
+// its frames.
+constexpr double kSteadyFraction = 0.1;
+
+//! The warning for a production that is not steady, or "".
+std::string steadiness_warning(hid_t file, double prep_strain) {
+  if (io::generator_strain(file).size() < 2) return {};
+  std::vector<io::SteadyState> states;
+  try {
+    states = io::deciding_steady_states(file);
+  } catch (const DataError& e) {
+    return std::string("steadiness not checked: ") + e.what() + ": " + e.where();
+  }
+  const auto last = io::latest(states);
+  if (!last || static_cast<double>(last->eq.t0) <= kSteadyFraction * static_cast<double>(last->frames)) return {};
+  std::string others;
+  for (const auto& st : states) others += ", " + st.name + " " + std::to_string(st.eq.t0);
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "the production is not steady: %s becomes steady only at frame %zu of %zu (strain %.3g, g %.3g, "
+                "N_eff %.3g; t0 of %s), past the first %.0f%% of the frames (docs/physics.md l); lengthen the "
+                "preparation (--set run.prep_strain=%.3g) or analyse with --skip-strain auto",
+                last->name.c_str(), last->eq.t0, last->frames, last->strain, last->eq.g, last->eq.n_eff,
+                others.substr(2).c_str(), 100 * kSteadyFraction, prep_strain + last->strain);
+  return buf;
+}
+
 class Generate final : public Tool {
  public:
   std::string name() const override { return "generate"; }
@@ -97,6 +126,10 @@ uninterrupted run. A run that blows up (NaN, an overlap above half a diameter, a
 grain faster than 1000 shear_rate L relative to the flow) stops with exit 1 and
 keeps its good frames in FILE.part.
 
+At the end a warning says when the production is not steady: when pressure, kinetic
+energy or coordination becomes steady (its t0 by Chodera's rule, docs/physics.md l)
+only after the first 10% of the frames; `grantraj show` lists every series' t0.
+
 Examples:
   grantraj generate datasets/scenes/demo.toml -o demo.h5
   grantraj generate datasets/scenes/demo.toml -o demo.h5 --resume   # after Ctrl-C
@@ -116,12 +149,14 @@ Examples:
     opt.resume = resume_;
     opt.source = source;
     opt.stop = &g_stop;
+    std::string steadiness;  // decided on the finished document, said after the summary
     opt.commit = [&](io::OutputDocument& out) {
       if (common_.provenance) {
         ProvenanceRecord rec = provenance(source + " (scene hash " + gen::scene_hash(scene) + ")");
         rec.command_line = without_resume(rec.command_line);
         append_provenance(out.file(), rec);
       }
+      steadiness = steadiness_warning(out.file(), scene.prep_strain);
       out.commit();
     };
     g_stop = 0;
@@ -164,6 +199,7 @@ Examples:
           rep.wall_seconds, rep.stepping_seconds, rep.atom_steps_per_second,
           static_cast<long long>(rep.rebuilds), common_.output == "-" ? "stdout" : common_.output.c_str());
     }
+    if (!steadiness.empty()) warn(steadiness);
   }
 
  private:
