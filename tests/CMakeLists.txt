@@ -82,6 +82,11 @@ if(TARGET grantraj_python)
     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
   set_tests_properties(python_module PROPERTIES LABELS "python;analysis" ENVIRONMENT
     "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>;GRANTRAJ=$<TARGET_FILE:grantraj_cli>;GRANTRAJ_SOURCE=${PROJECT_SOURCE_DIR}")
+  # Equilibration detection against pymbar 3.1 (python3-pymbar; skipped without it), and show,
+  # --skip-strain auto and generate's warning on a generated run.
+  grantraj_python_test(python_equilibration test_equilibration.py "python;analysis")
+  set_tests_properties(python_equilibration PROPERTIES SKIP_RETURN_CODE 77
+    ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>")
 endif()
 # Piped documents through a spool: each stage's memory stays far below the document's size.
 add_test(NAME cli_pipe_memory COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_pipe_memory.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
