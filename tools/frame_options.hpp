@@ -33,7 +33,8 @@ struct FrameOptions {
             [](std::string& v) {
               return v == "auto" || CLI::NonNegativeNumber(v).empty() ? std::string() : "not a strain >= 0 or auto: " + v;
             },
-            "STRAIN|auto"));
+            ""))
+        ->type_name("STRAIN|auto");
     skip_strain_ = true;
     tool_ = app.get_name();
   }
