@@ -1,6 +1,6 @@
 // --frames, --every and --skip-strain (header only): the command-line side of
 // io::FrameSelection; the library's messages get the names of the options given.
-// --skip-strain auto takes the strain where the run becomes steady (docs/physics.md l).
+// --skip-strain auto takes the strain where the run becomes steady (docs/physics.md m).
 #pragma once
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -28,7 +28,7 @@ struct FrameOptions {
   void add_skip_strain(CLI::App& app) {
     app.add_option("--skip-strain", skip_text_,
                    "ignore frames whose |strain| since the first frame is below this (transients); auto: "
-                   "where the last of pressure, kinetic energy and coordination becomes steady (docs/physics.md l)")
+                   "where the last of pressure, kinetic energy and coordination becomes steady (docs/physics.md m)")
         ->check(CLI::Validator(
             [](std::string& v) {
               return v == "auto" || CLI::NonNegativeNumber(v).empty() ? std::string() : "not a strain >= 0 or auto: " + v;

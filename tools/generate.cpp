@@ -1,6 +1,7 @@
 // grantraj generate: runs a scene (TOML) with the reference DEM generator -> H5MD trajectory.
 #include <signal.h>
 
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -65,7 +66,7 @@ std::string without_resume(std::string cmd) {
   return cmd;
 }
 
-// The check at the end (docs/physics.md l): the production is not steady when one of
+// The check at the end (docs/physics.md m): the production is not steady when one of
 // pressure, kinetic energy and coordination becomes steady only after this fraction of
 // its frames.
 constexpr double kSteadyFraction = 0.1;
@@ -86,7 +87,7 @@ std::string steadiness_warning(hid_t file, double prep_strain) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "the production is not steady: %s becomes steady only at frame %zu of %zu (strain %.3g, g %.3g, "
-                "N_eff %.3g; t0 of %s), past the first %.0f%% of the frames (docs/physics.md l); lengthen the "
+                "N_eff %.3g; t0 of %s), past the first %.0f%% of the frames (docs/physics.md m); lengthen the "
                 "preparation (--set run.prep_strain=%.3g) or analyse with --skip-strain auto",
                 last->name.c_str(), last->eq.t0, last->frames, last->strain, last->eq.g, last->eq.n_eff,
                 others.substr(2).c_str(), 100 * kSteadyFraction, prep_strain + last->strain);
@@ -127,7 +128,7 @@ grain faster than 1000 shear_rate L relative to the flow) stops with exit 1 and
 keeps its good frames in FILE.part.
 
 At the end a warning says when the production is not steady: when pressure, kinetic
-energy or coordination becomes steady (its t0 by Chodera's rule, docs/physics.md l)
+energy or coordination becomes steady (its t0 by Chodera's rule, docs/physics.md m)
 only after the first 10% of the frames; `grantraj show` lists every series' t0.
 
 Examples:
@@ -199,8 +200,38 @@ Examples:
           rep.wall_seconds, rep.stepping_seconds, rep.atom_steps_per_second,
           static_cast<long long>(rep.rebuilds), common_.output == "-" ? "stdout" : common_.output.c_str());
     }
+    report_regime(rep.regime);
     if (!steadiness.empty()) warn(steadiness);
   }
+
+  static std::string g3(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+  }
+  // The run's regime (docs/physics.md l), and a warning where the paper's scalings
+  // D ~ rate d^2, T ~ (rate d)^2 (collisional flow of hard grains) are not to be assumed.
+  void report_regime(const gen::RunReport::Regime& r) const {
+    if (!std::isfinite(r.inertial_number)) return;
+    if (!common_.quiet)
+      std::fprintf(stderr,
+                   "grantraj generate: regime, mean over frames: inertial number I %.3g, stiffness p d/kn %.3g, "
+                   "p/(rho d^2 rate^2) %.4g, overlap/d mean %.3g, largest %.3g\n",
+                   r.inertial_number, r.stiffness_number, r.scaled_pressure, r.mean_overlap, r.max_overlap);
+    if (r.inertial_number < kQuasiStatic)
+      warn("inertial number I = " + g3(r.inertial_number) + " < " + g3(kQuasiStatic) +
+           ": a quasi-static flow, whose stresses no longer scale as rate^2, so D/(rate d^2) and T/(rate d)^2 may "
+           "depend on the rate (docs/physics.md l)");
+    if (r.stiffness_number > kSoft)
+      warn("stiffness number p d/kn = " + g3(r.stiffness_number) + " > " + g3(kSoft) +
+           " (mean overlap " + g3(r.mean_overlap) +
+           " d): the contact stiffness, not only the collisions, sets the stresses; hard-grain results need a "
+           "stiffer contact or a slower rate (docs/physics.md l)");
+  }
+  // da Cruz et al. (2005): below I = 1e-3 the flow is quasi-static.
+  static constexpr double kQuasiStatic = 1e-3;
+  // Chialvo, Sun & Sundaresan (2012): the stresses depend on kn once p d/kn exceeds about 1e-3.
+  static constexpr double kSoft = 1e-3;
 
  private:
   SceneOptions scene_;

@@ -1,5 +1,5 @@
 // Equilibration detection on one per-frame series, as `grantraj show` reports it
-// (docs/physics.md l): pymbar 3.1's statisticalInefficiency and detectEquilibration.
+// (docs/physics.md m): pymbar 3.1's statisticalInefficiency and detectEquilibration.
 #include <pybind11/stl.h>
 
 #include <tuple>
@@ -41,7 +41,7 @@ by their steps). series: float64 [T], T >= 2. A constant series gives 1.)");
       R"((t0, g, n_eff): the first steady frame t0, chosen as pymbar 3.1's detectEquilibration
 chooses it (the origin maximising (T - t0 + 1)/g(t0), g(t0) the statistical inefficiency
 of series[t0:], origins 0, nskip, 2 nskip, ...), g = g(t0) in double precision and
-n_eff = (T - t0)/g. A constant series gives (0, 1.0, 1.0). docs/physics.md l.)");
+n_eff = (T - t0)/g. A constant series gives (0, 1.0, 1.0). docs/physics.md m.)");
 }
 
 }  // namespace grantraj::python

@@ -114,7 +114,9 @@ def generated(tmp):
         strain = o["strain/value"][:]
         tr = np.trace(o["pressure_virial/value"][:], axis1=1, axis2=2) + np.trace(o["pressure_kinetic/value"][:],
                                                                                    axis1=1, axis2=2)
-        series = {"pressure": tr / 3}
+        series = {"pressure": o["pressure/value"][:] if "pressure" in o else tr / 3}
+        check("pressure" not in o or np.allclose(series["pressure"], tr / 3, rtol=1e-12, atol=0),
+              "the recorded pressure is tr(P_virial + P_kinetic)/3")
         for name in ("kinetic_energy", "coordination", "elastic_energy"):
             series[name] = o[name + "/value"][:]
     t0 = {name: against_pymbar(x, f"generated {name}") for name, x in series.items()}

@@ -1,4 +1,4 @@
-// Where a per-frame series becomes steady, decided by the data (docs/physics.md l):
+// Where a per-frame series becomes steady, decided by the data (docs/physics.md m):
 // Chodera's rule (J. Chem. Theory Comput. 12, 1799 (2016)) with the conventions of
 // pymbar 3.1's timeseries.statisticalInefficiency and detectEquilibration, which the
 // tests use as the oracle (tests/python/test_equilibration.py).

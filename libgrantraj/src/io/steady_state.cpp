@@ -9,11 +9,17 @@
 namespace grantraj::io {
 namespace {
 
-constexpr const char* kScalarSeries[] = {"kinetic_energy", "kinetic_energy_lab", "rotational_energy", "elastic_energy",
-                                         "coordination",   "sliding_fraction",   "max_overlap"};
+// The regime numbers (inertial_number, stiffness_number, scaled_pressure) are left out:
+// each is a function of the pressure, so its t0 is the pressure's.
+constexpr const char* kScalarSeries[] = {"kinetic_energy", "kinetic_energy_lab", "rotational_energy",
+                                         "elastic_energy", "coordination",       "sliding_fraction",
+                                         "mean_overlap",   "max_overlap"};
 
-// tr(P_virial + P_kinetic)/3 of each frame ([T][3][3] each, row-major).
+// The recorded pressure, else tr(P_virial + P_kinetic)/3 of each frame ([T][3][3] each,
+// row-major; documents written before the pressure was recorded).
 std::optional<FrameSeries> pressure(hid_t file) {
+  if (const std::string p = generator_observable(file, "pressure"); !p.empty())
+    return FrameSeries{"pressure", p, h5::read_dataset<double>(file, p)};
   const std::string pv = generator_observable(file, "pressure_virial"), pk = generator_observable(file, "pressure_kinetic");
   if (pv.empty() || pk.empty()) return std::nullopt;
   const auto v = h5::read_dataset<double>(file, pv), k = h5::read_dataset<double>(file, pk);

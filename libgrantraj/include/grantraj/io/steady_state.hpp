@@ -1,4 +1,4 @@
-// Where a document's per-frame series become steady (docs/physics.md l): the generator's
+// Where a document's per-frame series become steady (docs/physics.md m): the generator's
 // scalar series in /observables, each through detect_equilibration, for `show`,
 // `--skip-strain auto` and the check at the end of `generate`.
 #pragma once
@@ -20,9 +20,9 @@ struct FrameSeries {
 };
 
 //! The generator's per-frame scalar series present in `file` (either layout), in this
-//! order: pressure = tr(pressure_virial + pressure_kinetic)/3 (both recorded), then
-//! kinetic_energy, kinetic_energy_lab, rotational_energy, elastic_energy, coordination,
-//! sliding_fraction, max_overlap.
+//! order: pressure (recorded, else tr(pressure_virial + pressure_kinetic)/3 where both
+//! are), then kinetic_energy, kinetic_energy_lab, rotational_energy, elastic_energy,
+//! coordination, sliding_fraction, mean_overlap, max_overlap.
 std::vector<FrameSeries> generator_series(hid_t file);
 
 struct SteadyState {
