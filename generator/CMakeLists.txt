@@ -11,6 +11,7 @@ add_library(grantraj_generator STATIC
   src/plan.cpp
   src/lammps_deck.cpp
   src/engine_state.cpp
+  src/energy_balance.cpp
   src/run/observables.cpp
   src/run/parameters.cpp
   src/run/part_file.cpp

@@ -37,8 +37,16 @@ void Engine::begin_segment(int64_t nsteps) {
   if (method_ == ShearMethod::lees_edwards) s_.cell.tilt_rate = rate_ * s_.cell.L[2];
   wrap_all(false);
   rebuild();
-  compute_forces(model_, s_, pairs_, scratch_, false, nullptr);
+  ContactTally t;
+  compute_forces(model_, s_, pairs_, scratch_, false, scratch_.energy ? &t : nullptr);
+  if (scratch_.energy) add_energy(t, true);
   if (nonaffine_ && u_.empty()) track_nonaffine(true);
+}
+
+void Engine::add_energy(ContactTally& t, bool setup) {
+  scratch_.setup = setup;
+  energy_out_halves(model_, s_, scratch_, &t);
+  energy_.add(s_, model_, t, setup);
 }
 
 void Engine::wrap_all(bool at_flip) {
@@ -246,6 +254,11 @@ void Engine::close_step(bool settle) {
 }
 
 void Engine::step(ContactTally* tally, bool settle) {
+  ContactTally own;
+  if (scratch_.energy) {  // every step tallied and settled
+    if (!tally) tally = &own;
+    settle = true;
+  }
   const int nt = thread_count(s_.n);
   if (nt > 1 && !flip_pending_) {
     run_steps(1, nt, tally, settle);
@@ -253,6 +266,7 @@ void Engine::step(ContactTally* tally, bool settle) {
     open_step();
     step_body(tally, settle);
   }
+  if (scratch_.energy) add_energy(*tally, false);
 }
 
 void Engine::step_body(ContactTally* tally, bool settle) {
@@ -283,7 +297,7 @@ bool Engine::stale(double u2, double xz_hold) const {
 void Engine::advance(int64_t k) {
   const int nt = thread_count(s_.n);
   while (k > 0) {
-    if (nt == 1 || flip_pending_) {
+    if (nt == 1 || flip_pending_ || scratch_.energy) {
       step(nullptr, false);
       --k;
     } else {

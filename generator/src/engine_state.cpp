@@ -121,6 +121,7 @@ std::vector<char> Engine::save_state() const {
   Writer w(b);
   w.pod<uint64_t>(s_.n);
   fields(*this, w);
+  if (scratch_.energy) w.pod(energy_);  // only then: the image of other runs is unchanged
   return b;
 }
 
@@ -133,6 +134,7 @@ void Engine::load_state(const std::vector<char>& b, const std::string& where) {
   r.pod(n);
   if (n != s_.n) throw DataError("the checkpoint holds " + std::to_string(n) + " grains, the scene " + std::to_string(s_.n), where);
   fields(*this, r);
+  if (scratch_.energy) r.pod(energy_);
   if (!r.done()) r.fail();
   for (const auto* v : {&s_.x, &s_.v, &s_.omega, &s_.f, &s_.torque})
     if (v->size() != 3 * n) r.fail();

@@ -256,6 +256,92 @@ void contact_law_on(Isa isa, const ContactModel& m, const PairList& pl, double* 
   contact_law_baseline<Friction, Damping, Uniform, Update>(m, pl, a, k1);
 }
 
+// The in-half energy terms of one touching pair k of a tallied evaluation (docs/physics.md,
+// the energy balance), recomputed in scalar from the law's columns (-ffp-contract=off: the
+// same operations round as the contact law's), and its record for the out-halves.
+// s_old is the history before this evaluation; update is LAMMPS's shearupdate.
+void tally_energy(const ContactModel& m, const PairList& pl, const double* a, size_t k, bool uniform,
+                  const double* s_old, bool update, uint32_t i, uint32_t j, EnergyTerms& e,
+                  std::vector<ContactScratch::EnergyRecord>& out) {
+  constexpr size_t cap = kStride;
+  const double dt = m.dt;
+  ContactScratch::EnergyRecord r;
+  r.i = i;
+  r.j = j;
+  for (int c = 0; c < 3; ++c) {
+    r.del[c] = a[(DX + c) * cap + k];
+    r.vr[c] = a[(VR1 + c) * cap + k];
+    r.w[c] = m.friction() ? a[(WS1 + c) * cap + k] : 0.0;
+  }
+  const double rsq = a[RSQ * cap + k], dist = std::sqrt(rsq), rinv = 1.0 / dist, rsqinv = 1.0 / rsq;
+  r.rs = uniform ? pl.radsum0 : a[RS * cap + k];
+  const double meff = uniform ? pl.meff0 : a[MEFF * cap + k];
+  const double vnnr = r.vr[0] * r.del[0] + r.vr[1] * r.del[1] + r.vr[2] * r.del[2];
+  const double vn = vnnr * rinv, delta = r.rs - dist;
+  r.fel = m.kn * delta;
+  r.fd = -(meff * m.gamma_n * vn);
+  r.s2 = 0;
+  for (int c = 0; c < 3; ++c) r.fs[c] = 0;
+  const double fx = a[FX * cap + k];
+  r.fx = fx;
+  if (update) {  // at a setup the in-halves stay those of the step before
+    e.virial_in += fx * (r.del[2] - 0.5 * dt * r.vr[2]);
+    e.damping_in -= 0.5 * dt * r.fd * vn;
+    // Opened during this step: the trapezoid charges k_n delta over the whole move.
+    double prev2 = 0, along = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double p = r.del[c] - dt * r.vr[c];
+      prev2 += p * p;
+      along += p * r.del[c] * rinv;
+    }
+    if (prev2 >= r.rs * r.rs) e.onset += 0.5 * r.fel * (along - r.rs);
+  }
+  if (m.friction()) {
+    const double sn[3] = {a[S1 * cap + k], a[S2 * cap + k], a[S3 * cap + k]};
+    for (int c = 0; c < 3; ++c) {
+      r.fs[c] = -(m.kt * sn[c]);
+      r.s2 += sn[c] * sn[c];
+    }
+    // s_pre = s_old + vtr dt, its part along del removed (a), then the cap's ratio c.
+    const double vt[3] = {r.vr[0] - r.del[0] * vnnr * rsqinv, r.vr[1] - r.del[1] * vnnr * rsqinv,
+                          r.vr[2] - r.del[2] * vnnr * rsqinv};
+    const double wr[3] = {r.w[0] * rinv, r.w[1] * rinv, r.w[2] * rinv};
+    const double vtr[3] = {vt[0] - (r.del[2] * wr[1] - r.del[1] * wr[2]), vt[1] - (r.del[0] * wr[2] - r.del[2] * wr[0]),
+                           vt[2] - (r.del[1] * wr[0] - r.del[0] * wr[1])};
+    double pre[3], rsht = 0;
+    for (int c = 0; c < 3; ++c) {
+      pre[c] = update ? s_old[c] + vtr[c] * dt : s_old[c];
+      rsht += pre[c] * r.del[c];
+    }
+    rsht = update ? rsht * rsqinv : 0.0;
+    double proj[3], a2 = 0, sa = 0;
+    for (int c = 0; c < 3; ++c) {
+      proj[c] = pre[c] - rsht * r.del[c];
+      a2 += proj[c] * proj[c];
+      sa += s_old[c] * proj[c];
+    }
+    e.projection += 0.5 * m.kt * rsht * rsht * rsq;
+    if (a[SL * cap + k] != 0.0 && a2 > 0) {
+      const double ratio = std::sqrt(r.s2 / a2);
+      e.sliding += 0.5 * m.kt * (1 - ratio) * (sa + ratio * a2);
+    }
+  }
+  out.push_back(r);
+}
+
+// The energy terms of a block's touching pairs, before pass 3 stores their new history.
+template <bool Friction, bool Uniform>
+void tally_block_energy(const ContactModel& m, const PairList& pl, const ContactScratch::Thread& w, size_t count,
+                        bool update, ContactTally& tally, std::vector<ContactScratch::EnergyRecord>& out) {
+  const double* hist = pl.history.data();
+  for (size_t k = 0; k < count; ++k) {
+    const uint32_t p = w.pair[k];
+    const double s_old[3] = {Friction ? hist[3 * p] : 0.0, Friction ? hist[3 * p + 1] : 0.0,
+                             Friction ? hist[3 * p + 2] : 0.0};
+    tally_energy(m, pl, w.a.data(), k, Uniform, s_old, update, pl.i[p], pl.j[p], tally.energy, out);
+  }
+}
+
 // Pass 3, for the grains of one block: force and torque from their own pairs (as i) in
 // pair order; each contact's share for its partner j listed for the thread that owns j;
 // the history back to the pairs; the block's sums when asked for.
@@ -372,6 +458,7 @@ void evaluate_blocks(const ContactModel& m, System& s, PairList& pl, ContactScra
       contact_law_on<Friction, Damping, Uniform, true>(w.isa, m, pl, th.a.data(), count);
     else
       contact_law_on<Friction, Damping, Uniform, false>(w.isa, m, pl, th.a.data(), count);
+    if (tally && w.energy) tally_block_energy<Friction, Uniform>(m, pl, th, count, update, w.tallies[b], w.records[b]);
     if (tally)
       finish_block<Friction, Uniform, true>(m, s, pl, th, w.owner.data(), static_cast<unsigned>(t), g0, g1, count,
                                            &w.tallies[b]);
@@ -514,6 +601,10 @@ void forces_begin(System& s, PairList& pl, ContactScratch& w, ContactTally* tall
     for (ContactScratch::Partners& list : th.to) list.used = 0;
   }
   w.tallies.assign(tally ? pl.block.size() - 1 : 0, ContactTally{});
+  if (tally && w.energy) {
+    w.records.resize(pl.block.size() - 1);
+    for (auto& r : w.records) r.clear();
+  }
   w.partition(nt, pl);
 }
 
@@ -558,7 +649,53 @@ void forces_end(const ContactScratch& w, ContactTally* tally) {
     tally->sliding += t.sliding;
     tally->max_overlap = std::max(tally->max_overlap, t.max_overlap);
     tally->overlap_sum += t.overlap_sum;
+    EnergyTerms& e = tally->energy;
+    e.virial_in += t.energy.virial_in;
+    e.damping_in += t.energy.damping_in;
+    e.sliding += t.energy.sliding;
+    e.projection += t.energy.projection;
+    e.onset += t.energy.onset;
   }
+}
+
+void energy_out_halves(const ContactModel& m, const System& s, const ContactScratch& w, ContactTally* tally) {
+  EnergyTerms& e = tally->energy;
+  const double dt = m.dt, h = w.setup ? 0.5 * dt : dt;  // the law's velocities to v_{k+1/2}
+  const double* f = s.f.data();
+  const double* tq = s.torque.data();
+  const auto accel = [&](uint32_t g, int c) { return f[3 * g + c] / s.mass[g]; };
+  const auto spin = [&](uint32_t g, int c) {  // r alpha = r T / (0.4 m r^2)
+    return tq[3 * g + c] / (0.4 * s.mass[g] * s.radius[g]);
+  };
+  for (const auto& block : w.records)
+    for (const ContactScratch::EnergyRecord& r : block) {
+      double vr[3], next[3], d2 = 0, vn = 0, dist2 = 0;
+      for (int c = 0; c < 3; ++c) {
+        vr[c] = r.vr[c] + h * (accel(r.i, c) - accel(r.j, c));
+        next[c] = r.del[c] + dt * vr[c];
+        d2 += next[c] * next[c];
+        dist2 += r.del[c] * r.del[c];
+      }
+      const double dist = std::sqrt(dist2);
+      for (int c = 0; c < 3; ++c) vn += vr[c] * r.del[c] / dist;
+      e.virial_out += r.fx * (r.del[2] + 0.5 * dt * vr[2]);
+      e.damping_out -= 0.5 * dt * r.fd * vn;
+      if (d2 < r.rs * r.rs) continue;
+      // Separating over the next step: the elastic force's out-half work against the
+      // energy it held, and the tangential force's against the spring energy discarded.
+      const double delta = r.rs - dist;
+      double work = 0.5 * dt * r.fel * vn;
+      if (m.friction()) {
+        double wn[3];
+        for (int c = 0; c < 3; ++c) wn[c] = r.w[c] + h * (spin(r.i, c) + spin(r.j, c));
+        const double n[3] = {r.del[0] / dist, r.del[1] / dist, r.del[2] / dist};
+        const double vc[3] = {vr[0] + n[1] * wn[2] - n[2] * wn[1], vr[1] + n[2] * wn[0] - n[0] * wn[2],
+                              vr[2] + n[0] * wn[1] - n[1] * wn[0]};
+        work += 0.5 * dt * (r.fs[0] * vc[0] + r.fs[1] * vc[1] + r.fs[2] * vc[2]);
+        e.separation += 0.5 * m.kt * r.s2;
+      }
+      e.separation += 0.5 * r.fel * delta - work;
+    }
 }
 
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, ContactScratch& w, bool update_history,

@@ -184,7 +184,8 @@ class Parser {
                         {"force", bool_into(s.record_force)},
                         {"contacts", bool_into(s.record_contacts)},
                         {"stress", bool_into(s.record_stress)},
-                        {"nonaffine", bool_into(s.record_nonaffine)}});
+                        {"nonaffine", bool_into(s.record_nonaffine)},
+                        {"energy_balance", bool_into(s.record_energy_balance)}});
           }}});
     if (en_given && gamma_given)
       fail("contact.en and contact.gamma_n are both given: give one (gamma_n is derived from en otherwise)",
@@ -512,6 +513,7 @@ std::string to_toml(const Scene& s) {
   line("contacts", flag(s.record_contacts));
   line("stress", flag(s.record_stress));
   line("nonaffine", flag(s.record_nonaffine));
+  if (s.record_energy_balance) line("energy_balance", flag(true));  // written only when on: the hash of other scenes is unchanged
   return o;
 }
 

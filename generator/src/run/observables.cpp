@@ -13,6 +13,7 @@ namespace {
 bool always(const Scene&) { return true; }
 bool stress(const Scene& sc) { return sc.record_stress; }
 bool contacts(const Scene& sc) { return sc.record_contacts; }
+bool energy(const Scene& sc) { return sc.record_energy_balance; }
 
 // The regime of dense granular rheology (docs/physics.md): p = tr(P_virial + P_kinetic)/3.
 double pressure(const FrameSums& f) {
@@ -69,6 +70,28 @@ constexpr ObservableColumn kColumns[] = {
      stress, [](const FrameSums& f, double* o) {
        *o = f.rate != 0 ? pressure(f) / (f.density * f.d * f.d * f.rate * f.rate) : std::nan("");
      }},
+    // The energy balance (docs/physics.md), each since step 0.
+    {"energy", "m*d^2/tau^2", 1, "E = KE of the fluctuations + rotational + elastic energy (settled velocities)",
+     energy, [](const FrameSums& f, double* o) { *o = f.energy->energy; }},
+    {"shear_work", "m*d^2/tau^2", 1,
+     "W: work of the shear since step 0, -shear_rate V sum dt (P_virial,zx + P_kinetic,xz) by Verlet's trapezoid",
+     energy, [](const FrameSums& f, double* o) { *o = f.energy->work; }},
+    {"dissipation_damping", "m*d^2/tau^2", 1, "energy lost to the normal damping since step 0", energy,
+     [](const FrameSums& f, double* o) { *o = f.energy->damping; }},
+    {"dissipation_sliding", "m*d^2/tau^2", 1, "spring energy removed by the Coulomb cap since step 0", energy,
+     [](const FrameSums& f, double* o) { *o = f.energy->sliding; }},
+    {"dissipation_projection", "m*d^2/tau^2", 1,
+     "spring energy removed by projecting the history onto the tangent plane since step 0", energy,
+     [](const FrameSums& f, double* o) { *o = f.energy->projection; }},
+    {"dissipation_contact_ends", "m*d^2/tau^2", 1,
+     "energy lost in the steps in which contacts open and separate (the spring energy discarded with a history "
+     "included) since step 0",
+     energy, [](const FrameSums& f, double* o) { *o = f.energy->contact_ends; }},
+    {"verlet_energy", "m*d^2/tau^2", 1,
+     "dt^2/8 sum (|F|^2/m + |T|^2/I): E - this is what velocity Verlet balances exactly", energy,
+     [](const FrameSums& f, double* o) { *o = f.energy->verlet; }},
+    {"energy_residual", "1", 1, "(E - E(step 0) - (W - D)) / W, D the four dissipations", energy,
+     [](const FrameSums& f, double* o) { *o = f.energy->residual(); }},
 };
 // The H5MD elements share the time column's values.
 static_assert(std::string_view(kColumns[0].name) == "time");
@@ -92,8 +115,9 @@ std::vector<hsize_t> dims_of(const ObservableColumn& c, hsize_t rows) {
 
 }  // namespace
 
-FrameSums::FrameSums(const System& sys, const ContactTally& tally, double shear_rate, const Scene& sc)
-    : s(sys), t(tally), rate(shear_rate), kn(sc.kn), density(sc.density) {
+FrameSums::FrameSums(const System& sys, const ContactTally& tally, double shear_rate, const Scene& sc,
+                     const EnergyBalance* balance)
+    : s(sys), t(tally), energy(balance), rate(shear_rate), kn(sc.kn), density(sc.density) {
   const double V = s.cell.volume();
   const double zlo = s.cell.lo[2];
   for (size_t i = 0; i < s.n; ++i) {
@@ -125,8 +149,9 @@ Observables::Observables(const Scene& sc) : sc_(sc) {
   values_.resize(cols_.size());
 }
 
-Row Observables::measure(const System& s, const ContactTally& t, double shear_rate) const {
-  const FrameSums sums(s, t, shear_rate, sc_);
+Row Observables::measure(const System& s, const ContactTally& t, double shear_rate,
+                         const EnergyBalance* energy) const {
+  const FrameSums sums(s, t, shear_rate, sc_, energy);
   Row r;
   r.step = s.step;
   for (const ObservableColumn* c : cols_) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "grantraj/generator/energy_balance.hpp"
 #include "grantraj/generator/forces.hpp"
 #include "grantraj/generator/scene.hpp"
 #include "grantraj/generator/system.hpp"
@@ -19,9 +20,11 @@ namespace grantraj::gen::run {
 //! What a frame's columns are measured from: the state, the contact sums of the step's
 //! force evaluation, and the sums over grains (taken once per frame).
 struct FrameSums {
-  FrameSums(const System& s, const ContactTally& t, double shear_rate, const Scene& sc);
+  FrameSums(const System& s, const ContactTally& t, double shear_rate, const Scene& sc,
+            const EnergyBalance* energy = nullptr);
   const System& s;
   const ContactTally& t;
+  const EnergyBalance* energy;          //!< the engine's balance (record.energy_balance)
   double rate, kn, density;             //!< the imposed shear rate, k_n and the grains' density
   double d = 0;                         //!< mean diameter
   std::array<double, 9> pk{};           //!< sum m dv (x) dv / V, dv = v - shear_rate (z - zlo) x
@@ -52,7 +55,7 @@ class Observables {
   const std::vector<const ObservableColumn*>& columns() const { return cols_; }
   size_t rows() const { return step_.size(); }
   const std::vector<int64_t>& steps() const { return step_; }
-  Row measure(const System& s, const ContactTally& t, double shear_rate) const;
+  Row measure(const System& s, const ContactTally& t, double shear_rate, const EnergyBalance* energy = nullptr) const;
   Row row(size_t k) const;
   void add(const Row& r);
   //! As fixed datasets in `loc` (checkpoints), and read back expecting `rows` rows.

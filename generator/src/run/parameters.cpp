@@ -56,6 +56,7 @@ void write_scene_fields(hid_t g, const Scene& sc) {
   flag(r, "contacts", sc.record_contacts);
   flag(r, "stress", sc.record_stress);
   flag(r, "nonaffine", sc.record_nonaffine);
+  if (sc.record_energy_balance) flag(r, "energy_balance", true);  // absent when off: other files unchanged
 }
 
 void write_packing(hid_t g, const PackingReport& packing) {

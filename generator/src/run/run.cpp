@@ -168,6 +168,7 @@ void Run::start() {
   }
   // Resumed: the grains, and all the engine derives from them, come from the state image.
   e_.emplace(contact_model(sc_), sc_.shear_rate, sc_.skin, s_, RebuildRule::sheared, sc_.method);
+  if (sc_.record_energy_balance) e_->track_energy(true);
   if (resume_) e_->load_state(loaded.engine, ckpt_);
   facts_.grains = s_.n;
   facts_.mean_diameter = mean_diameter(s_);
@@ -257,7 +258,7 @@ void Run::write_frame(const ContactTally& t) {
   if (sc_.record_force) f.force = s_.f;
   if (sc_.record_angular_velocity) f.angular_velocity = s_.omega;
   const io::ShearSample sh{s_.offset, s_.offset / c.L[2], sc_.shear_rate, s_.flips};
-  const Row row = obs_.measure(s_, t, sc_.shear_rate);
+  const Row row = obs_.measure(s_, t, sc_.shear_rate, &e_->energy_balance());
   pf_->append(f, sh, sc_.record_nonaffine ? &e_->nonaffine() : nullptr, row);
   obs_.add(row);
   ++frames_;

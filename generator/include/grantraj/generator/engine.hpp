@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "grantraj/generator/contacts.hpp"
+#include "grantraj/generator/energy_balance.hpp"
 #include "grantraj/generator/forces.hpp"
 #include "grantraj/generator/scene.hpp"
 #include "grantraj/generator/system.hpp"
@@ -78,6 +79,11 @@ class Engine {
   //! Exact non-affine displacement, integrated every step (empty until enabled).
   void track_nonaffine(bool on);
   const std::vector<double>& nonaffine() const { return u_; }
+  //! The energy balance, accumulated every step from the next evaluation on (a segment's
+  //! setup, for step 0): every step then carries a tally and settles its last half kick
+  //! (the same bits). Set it before load_state, which then restores the balance too.
+  void track_energy(bool on) { scratch_.energy = on; }
+  const EnergyBalance& energy_balance() const { return energy_; }
 
   //! Everything needed to continue bit for bit (System, pair list with history, the
   //! box schedule, pending flip, rebuild reference, non-affine integral) as bytes.
@@ -142,6 +148,8 @@ class Engine {
   //! Thread t's grains (of nt): those it takes in the force evaluation.
   std::pair<size_t, size_t> grains_of(int t, int nt) const;
   void integrate_nonaffine_end();
+  //! The evaluation just made into the energy balance (its tally; a setup's or a step's).
+  void add_energy(ContactTally& t, bool setup);
   void unwrapped(size_t i, double* xu) const;
 
   ContactModel model_;
@@ -171,6 +179,7 @@ class Engine {
   bool nonaffine_ = false;
   std::vector<double> u_, xu_prev_;
   double strain_prev_ = 0;
+  EnergyBalance energy_;
 };
 
 }  // namespace grantraj::gen

@@ -29,6 +29,22 @@ inline ContactModel contact_model(const Scene& sc) {
   return {sc.kn, sc.kn * sc.kt_over_kn, sc.damping(), sc.mu, sc.dt};
 }
 
+//! The energy bookkeeping of one force evaluation F_k (docs/physics.md, the energy
+//! balance), filled when ContactScratch::energy is set. A force's work is split by the
+//! trapezoid rule of velocity Verlet into an in-half (over the step that ends at this
+//! evaluation, with the half-step velocities v_{k-1/2} the law used) and an out-half
+//! (over the next step, with v_{k+1/2} = v_{k-1/2} + dt F_k / m, or, at a segment's setup,
+//! v_k + dt/2 F_k / m). Every term is a sum over the touching pairs; dissipations >= 0.
+struct EnergyTerms {
+  double virial_in = 0, virial_out = 0;    //!< sum F_x (del_z -/+ dt/2 vr_z) at the half steps
+  double damping_in = 0, damping_out = 0;  //!< dt/2 sum m_eff gamma_n v_n(k-1/2) v_n(half step)
+  double sliding = 0;     //!< spring energy the Coulomb cap removes, trapezoid-consistent
+  double projection = 0;  //!< spring energy the projection onto the tangent plane removes
+  double onset = 0;       //!< the trapezoid's loss over the step in which a contact opens
+  double separation = 0;  //!< the same over the next step, for a contact that will separate,
+                          //!< with the spring energy discarded with its history
+};
+
 //! Sums over contacts at one force evaluation (filled only when asked for).
 struct ContactTally {
   std::array<double, 6> virial{};  //!< sum of del (x) F over pairs: xx yy zz xy xz yz (LAMMPS order)
@@ -37,6 +53,7 @@ struct ContactTally {
   size_t sliding = 0;              //!< pairs at the Coulomb limit
   double max_overlap = 0;          //!< largest (r_i + r_j - r) / (r_i + r_j)
   double overlap_sum = 0;          //!< sum of (r_i + r_j - r) / (r_i + r_j) over touching pairs
+  EnergyTerms energy;              //!< with ContactScratch::energy only
 };
 
 //! The instruction sets the force loop has a path for: baseline x86-64 (SSE2: the scalar
@@ -91,6 +108,16 @@ struct ContactScratch {
   };
   std::vector<Thread> threads;
   std::vector<ContactTally> tallies;  // one per block, summed in block order
+  //! A touching pair's state at a tallied evaluation, kept for the out-halves of the
+  //! energy terms (energy_out_halves), which need every grain's force first.
+  struct EnergyRecord {
+    uint32_t i, j;
+    double del[3], vr[3], w[3], fs[3];  // separation, the law's velocities, tangential force
+    double rs, fel, fd, s2, fx;         // r_i + r_j, k_n delta, damping force (along del/r), |s|^2, F_x
+  };
+  bool energy = false;                         // fill ContactTally::energy (and records)
+  bool setup = false;                          // the evaluation is a segment's setup (no history update)
+  std::vector<std::vector<EnergyRecord>> records;  // per block, in pair order
   // Two splits, each balanced on its own work: the blocks (passes 1-3) and the grains
   // (the partners' shares, and the engine's kick). They need not match: a barrier
   // separates the two kinds of work, and the sums' order is the pairs' either way.
@@ -124,6 +151,9 @@ void forces_partners(const ContactModel& m, System& s, ContactScratch& scratch, 
 void forces_thread(const ContactModel& m, System& s, PairList& pairs, ContactScratch& scratch, bool update_history,
                    ContactTally* tally, int t);
 void forces_end(const ContactScratch& scratch, ContactTally* tally);
+//! The out-half energy terms of the evaluation just made with scratch.energy set (its
+//! records and the grains' forces and torques), into tally->energy; serial, block order.
+void energy_out_halves(const ContactModel& m, const System& s, const ContactScratch& scratch, ContactTally* tally);
 //! The same with a scratch of its own (tests).
 void compute_forces(const ContactModel& m, System& s, PairList& pairs, bool update_history, ContactTally* tally);
 

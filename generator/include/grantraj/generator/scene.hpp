@@ -42,6 +42,7 @@ struct Scene {
   bool record_contacts = true;    //!< per-frame coordination number
   bool record_stress = true;      //!< per-frame stress tensor and energies
   bool record_nonaffine = false;  //!< exact non-affine displacement, integrated every step
+  bool record_energy_balance = false;  //!< shear work, dissipations and residual, accumulated every step
 
   bool monodisperse() const { return d_min == d_max; }
   bool frictional() const { return mu > 0; }
