@@ -46,6 +46,7 @@ void EnergyBalance::add(const System& s, const ContactModel& m, const ContactTal
     work += work_out - 0.5 * dt * gdot * (e.virial_in + g.k_in);
     damping += damping_out + e.damping_in;
     contact_ends += ends_out + e.onset;
+    projection += turn_out + e.turn_in;
   }
   if (started) {  // (E(0) is taken after step 0's setup)
     sliding += e.sliding;
@@ -53,6 +54,7 @@ void EnergyBalance::add(const System& s, const ContactModel& m, const ContactTal
   }
   work_out = -0.5 * dt * gdot * (e.virial_out + g.k_out);
   damping_out = e.damping_out;
+  turn_out = e.turn_out;
   ends_out = e.separation;
   energy = g.kinetic + t.elastic_energy;
   verlet = g.verlet;

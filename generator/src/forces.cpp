@@ -321,6 +321,8 @@ void tally_energy(const ContactModel& m, const PairList& pl, const double* a, si
       sa += s_old[c] * proj[c];
     }
     e.projection += 0.5 * m.kt * rsht * rsht * rsq;
+    if (update)  // F_t(k-1) = -kt s_old over this step's v_tr dt/2
+      e.turn_in -= 0.5 * dt * m.kt * (s_old[0] * vtr[0] + s_old[1] * vtr[1] + s_old[2] * vtr[2]);
     if (a[SL * cap + k] != 0.0 && a2 > 0) {
       const double ratio = std::sqrt(r.s2 / a2);
       e.sliding += 0.5 * m.kt * (1 - ratio) * (sa + ratio * a2);
@@ -654,6 +656,7 @@ void forces_end(const ContactScratch& w, ContactTally* tally) {
     e.damping_in += t.energy.damping_in;
     e.sliding += t.energy.sliding;
     e.projection += t.energy.projection;
+    e.turn_in += t.energy.turn_in;
     e.onset += t.energy.onset;
   }
 }
@@ -680,21 +683,22 @@ void energy_out_halves(const ContactModel& m, const System& s, const ContactScra
       for (int c = 0; c < 3; ++c) vn += vr[c] * r.del[c] / dist;
       e.virial_out += r.fx * (r.del[2] + 0.5 * dt * vr[2]);
       e.damping_out -= 0.5 * dt * r.fd * vn;
-      if (d2 < r.rs * r.rs) continue;
-      // Separating over the next step: the elastic force's out-half work against the
-      // energy it held, and the tangential force's against the spring energy discarded.
-      const double delta = r.rs - dist;
-      double work = 0.5 * dt * r.fel * vn;
-      if (m.friction()) {
+      const bool separates = d2 >= r.rs * r.rs;
+      if (m.friction()) {  // the tangential force's work over the next step, at this normal
         double wn[3];
         for (int c = 0; c < 3; ++c) wn[c] = r.w[c] + h * (spin(r.i, c) + spin(r.j, c));
         const double n[3] = {r.del[0] / dist, r.del[1] / dist, r.del[2] / dist};
         const double vc[3] = {vr[0] + n[1] * wn[2] - n[2] * wn[1], vr[1] + n[2] * wn[0] - n[0] * wn[2],
                               vr[2] + n[0] * wn[1] - n[1] * wn[0]};
-        work += 0.5 * dt * (r.fs[0] * vc[0] + r.fs[1] * vc[1] + r.fs[2] * vc[2]);
-        e.separation += 0.5 * m.kt * r.s2;
+        const double work = 0.5 * dt * (r.fs[0] * vc[0] + r.fs[1] * vc[1] + r.fs[2] * vc[2]);
+        // Separating: no spring term charges it; the spring energy goes with the history.
+        if (separates)
+          e.separation += 0.5 * m.kt * r.s2 - work;
+        else
+          e.turn_out -= work;
       }
-      e.separation += 0.5 * r.fel * delta - work;
+      // Separating: the elastic force's out-half work against the energy it held.
+      if (separates) e.separation += 0.5 * r.fel * (r.rs - dist) - 0.5 * dt * r.fel * vn;
     }
 }
 

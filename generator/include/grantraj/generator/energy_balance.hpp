@@ -15,10 +15,10 @@ struct EnergyBalance {
   double work = 0;          //!< W = -gdot V sum dt (P_virial,zx + P_kinetic,xz), trapezoid
   double damping = 0;       //!< normal damping, m_eff gamma_n v_n^2
   double sliding = 0;       //!< Coulomb cap
-  double projection = 0;    //!< history projection onto the tangent plane
+  double projection = 0;    //!< the contact normal's turn: the history's projection and F_t's work across it
   double contact_ends = 0;  //!< the steps in which contacts open and separate
   // The last evaluation's out-halves, added when the next step closes (a setup replaces them).
-  double work_out = 0, damping_out = 0, ends_out = 0;
+  double work_out = 0, damping_out = 0, turn_out = 0, ends_out = 0;
   double energy = 0;        //!< E at the last evaluation (settled velocities)
   double energy0 = 0;       //!< E at step 0
   double verlet = 0;        //!< dt^2/8 sum (|F|^2/m + |T|^2/I): E - verlet is what Verlet balances

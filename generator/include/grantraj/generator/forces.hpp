@@ -40,9 +40,13 @@ struct EnergyTerms {
   double damping_in = 0, damping_out = 0;  //!< dt/2 sum m_eff gamma_n v_n(k-1/2) v_n(half step)
   double sliding = 0;     //!< spring energy the Coulomb cap removes, trapezoid-consistent
   double projection = 0;  //!< spring energy the projection onto the tangent plane removes
+  //! The contact normal's turn within a step: the spring terms charge the last tangential
+  //! force F_t(k-1) over v_tr with the normal of k (turn_in, at k); what it did over the
+  //! step is with the normal of k-1 (turn_out, -its work, from the evaluation k-1).
+  double turn_in = 0, turn_out = 0;
   double onset = 0;       //!< the trapezoid's loss over the step in which a contact opens
   double separation = 0;  //!< the same over the next step, for a contact that will separate,
-                          //!< with the spring energy discarded with its history
+                          //!< with the tangential spring energy discarded with its history
 };
 
 //! Sums over contacts at one force evaluation (filled only when asked for).
