@@ -1,4 +1,4 @@
-// The energy balance (record.energy_balance, docs/physics.md j.9) against known answers:
+// The energy balance (record.energy_balance, docs/physics.md j.8) against known answers:
 // a damped head-on collision loses exactly what the damping dissipates, with the
 // restitution of the linear spring-dashpot; an oblique frictional one balances with its
 // sliding and spring terms; a sheared box balances W - D against the change of E to well
