@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "grantraj/generator/energy_balance.hpp"
 #include "grantraj/generator/forces.hpp"
 #include "grantraj/generator/scene.hpp"
 #include "grantraj/generator/system.hpp"
@@ -20,9 +21,11 @@ namespace grantraj::gen::run {
 //! What a frame's columns are measured from: the state, the contact sums of the step's
 //! force evaluation, and the sums over grains (taken once per frame).
 struct FrameSums {
-  FrameSums(const System& s, const ContactTally& t, double shear_rate, const Scene& sc);
+  FrameSums(const System& s, const ContactTally& t, double shear_rate, const Scene& sc,
+            const EnergyBalance* energy = nullptr);
   const System& s;
   const ContactTally& t;
+  const EnergyBalance* energy;          //!< the engine's balance (record.energy_balance)
   double rate, kn, density;             //!< the imposed shear rate, k_n and the grains' density
   double d = 0;                         //!< mean diameter
   std::array<double, 9> pk{};           //!< sum m dv (x) dv / V, dv = v - shear_rate (z - zlo) x
@@ -53,7 +56,7 @@ class Observables {
   const std::vector<const ObservableColumn*>& columns() const { return cols_; }
   size_t rows() const { return step_.size(); }
   const std::vector<int64_t>& steps() const { return step_; }
-  Row measure(const System& s, const ContactTally& t, double shear_rate) const;
+  Row measure(const System& s, const ContactTally& t, double shear_rate, const EnergyBalance* energy = nullptr) const;
   Row row(size_t k) const;
   //! The mean over frames (the largest when `largest`) of a one-value column; NaN when
   //! it is not recorded or there are no frames.
