@@ -120,3 +120,6 @@ grantraj_unit_test(test_generator_run LABELS generator)
 target_link_libraries(test_generator_run PRIVATE grantraj::generator OpenMP::OpenMP_CXX)
 add_test(NAME cli_disk_full COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_disk_full.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_disk_full PROPERTIES LABELS "cli;io")
+# `grantraj plot` and `grantraj report` on small chains; the page in headless Chromium.
+add_test(NAME cli_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_report.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_report PROPERTIES LABELS "cli;browser" SKIP_RETURN_CODE 77)

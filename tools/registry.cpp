@@ -17,6 +17,8 @@ std::vector<std::unique_ptr<Tool>> all_tools() {
   tools.push_back(make_spectrum());
   tools.push_back(make_integral_length());
   tools.push_back(make_q6());
+  tools.push_back(make_plot());
+  tools.push_back(make_report());
   tools.push_back(make_lammps_deck());
   return tools;
 }

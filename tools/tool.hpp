@@ -33,8 +33,9 @@ class Tool {
   virtual void configure(CLI::App& app) = 0;
   virtual void run() = 0;
 
-  //! Parses argv (argv[0] = the tool name), runs, returns the exit code.
-  int main(int argc, const char* const* argv);
+  //! Parses argv (argv[0] = the tool name), runs, returns the exit code. A tool written
+  //! in Python (script_tool.cpp) replaces it with an exec of its script.
+  virtual int main(int argc, const char* const* argv);
 
  protected:
   //! The record this run appends to its output.
@@ -68,5 +69,7 @@ std::unique_ptr<Tool> make_integral_length();
 std::unique_ptr<Tool> make_q6();
 std::unique_ptr<Tool> make_generate();
 std::unique_ptr<Tool> make_lammps_deck();
+std::unique_ptr<Tool> make_plot();    //!< tools/plot/plot.py, run by Debian's python3
+std::unique_ptr<Tool> make_report();  //!< tools/plot/report.py
 
 }  // namespace grantraj::cli
