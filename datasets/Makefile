@@ -21,11 +21,11 @@ demo: $(OUT)/msd.png
 $(G):
 	bash ../cmake/build.sh $(abspath $(dir $(G))/..)
 
-$(OUT)/msd.png $(OUT)/vpdf.png $(OUT)/spectrum.png $(OUT)/demo.h5 &: demo.sh plot_demo.py scenes/demo.toml
+$(OUT)/msd.png $(OUT)/vpdf.png $(OUT)/spectrum.png $(OUT)/report.html $(OUT)/demo.h5 &: demo.sh scenes/demo.toml
 	bash demo.sh $(OUT)
 
 dump:
 	$(MAKE) -C lammps/sheared_box
 
 clean:
-	rm -f $(OUT)/msd.png $(OUT)/vpdf.png $(OUT)/demo.h5 $(OUT)/msd.tsv $(OUT)/vpdf.tsv $(OUT)/dump.demo.txt $(OUT)/log.lammps
+	rm -f $(OUT)/*.png $(OUT)/*.svg $(OUT)/report.html $(OUT)/demo.h5 $(OUT)/msd.tsv $(OUT)/vpdf.tsv $(OUT)/dump.demo.txt $(OUT)/log.lammps

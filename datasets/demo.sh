@@ -6,7 +6,8 @@
 # mu 0.5, k_t/k_n 2/7, dt 0.02, shear rate 0.005, strain 2 of preparation then 20
 # recorded), run by the bundled generator, then
 #   unshear | vpdf | msd-tensor | ktcompare | spectrum | integral-length | q6
-# through pipes, `show` for the table, and datasets/plot_demo.py for the figures.
+# through pipes, `show` for the table, `grantraj plot` for the figures (out/msd.png,
+# vpdf.png, spectrum.png, ... and their SVGs) and `grantraj report` for out/report.html.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$root/out}
@@ -24,6 +25,8 @@ rm -f "$out/run.h5.part" "$out/run.h5.ckpt"
 "$G" export "$out/demo.h5" msd -o "$out/msd.tsv" 2>/dev/null
 "$G" export "$out/demo.h5" velocity/pdf -o "$out/vpdf.tsv"
 "$G" export "$out/demo.h5" spectrum/E -o "$out/spectrum.tsv" 2>/dev/null || true
-/usr/bin/python3 "$root/datasets/plot_demo.py" "$out/demo.h5" "$out"
+"$G" plot "$out/demo.h5" -o "$out"
+"$G" report "$out/demo.h5" -o "$out/report.html" --title "grantraj demo"
+echo "report: $out/report.html"
 echo
 "$G" show --brief "$out/demo.h5"

@@ -82,7 +82,7 @@ FIGURES := $(foreach n,1 2 3 4 5,$(PAPER_DIR)/fig$(n).png $(PAPER_DIR)/fig$(n).p
 
 .SECONDARY:
 .PHONY: paper
-paper: $(PAPER_DIR)/results.tsv $(FIGURES)
+paper: $(PAPER_DIR)/results.tsv $(FIGURES) $(PAPER_DIR)/report.html
 
 # One row per state point: every measured quantity with its error (paper_table.py).
 $(PAPER_DIR)/results.tsv $(PAPER_DIR)/results.md $(PAPER_DIR)/checks.md &: $(SCENE_RESULTS) paper_table.py
@@ -91,3 +91,10 @@ $(PAPER_DIR)/results.tsv $(PAPER_DIR)/results.md $(PAPER_DIR)/checks.md &: $(SCE
 
 $(FIGURES) &: $(PAPER_DIR)/results.tsv plot_paper.py
 	$(PYTHON) plot_paper.py $(RUNS) $(PAPER_DIR)
+
+# One page of the campaign (grantraj report): a scene's chain and its branches are one
+# run (they share run.h5); the comparison table and each quantity against phi first.
+REPORT_DOCS := $(foreach s,$(SCENES),$(foreach a,kt spectrum length length_pairs q6,$(RUNS)/$(s)/$(a).h5))
+$(PAPER_DIR)/report.html: $(REPORT_DOCS) | $(G)
+	mkdir -p $(PAPER_DIR)
+	$(G) report --title "the paper's campaign, $(SETTING)" $(REPORT_DOCS) -o $@

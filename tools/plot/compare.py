@@ -43,29 +43,29 @@ def _parameter(doc, group, name, *scene):
     return got
 
 
-# (key, label, reader): a reader returns (value, error or None, unit) or None.
+# (key, figure label, table label, reader): a reader returns (value, error or None, unit) or None.
 QUANTITIES = [
-    ("phi", "$\\phi$", lambda d: _parameter(d, "kinetic_theory", "phi", "phi", "particles/phi")),
-    ("e_n", "$e_n$", lambda d: _parameter(d, "kinetic_theory", "restitution", "restitution", "contact/en")),
-    ("D_xx", "$D_{xx}$", lambda d: _tensor(d, "diffusion", "D", 0, 0)),
-    ("D_yy", "$D_{yy}$", lambda d: _tensor(d, "diffusion", "D", 1, 1)),
-    ("D_zz", "$D_{zz}$", lambda d: _tensor(d, "diffusion", "D", 2, 2)),
-    ("D_xz", "$D_{xz}$", lambda d: _tensor(d, "diffusion", "D", 0, 2)),
-    ("xi", "$\\xi = D_{yy}/D_{KT}$", lambda d: _scalar(d, "kinetic_theory", "xi")),
-    ("T", "T", lambda d: _scalar(d, "velocity", "T")),
-    ("kurtosis_y", "excess kurtosis $\\delta v_y$", lambda d: _scalar(d, "velocity", "excess_kurtosis", 1)),
-    ("L_iso", "integral length (isotropic)", lambda d: _scalar(d, "integral_length", "isotropic")),
-    ("Q6", "mean $Q_6$", _q6_mean),
-    ("Z", "mean coordination", lambda d: _frame_mean(d, "coordination")),
-    ("p", "mean pressure", lambda d: _frame_mean(d, "pressure")),
-    ("I", "mean inertial number", lambda d: _frame_mean(d, "inertial_number")),
+    ("phi", "$\\phi$", "phi", lambda d: _parameter(d, "kinetic_theory", "phi", "phi", "particles/phi")),
+    ("e_n", "$e_n$", "e_n", lambda d: _parameter(d, "kinetic_theory", "restitution", "restitution", "contact/en")),
+    ("D_xx", "$D_{xx}$", "D_xx", lambda d: _tensor(d, "diffusion", "D", 0, 0)),
+    ("D_yy", "$D_{yy}$", "D_yy", lambda d: _tensor(d, "diffusion", "D", 1, 1)),
+    ("D_zz", "$D_{zz}$", "D_zz", lambda d: _tensor(d, "diffusion", "D", 2, 2)),
+    ("D_xz", "$D_{xz}$", "D_xz", lambda d: _tensor(d, "diffusion", "D", 0, 2)),
+    ("xi", "$\\xi = D_{yy}/D_{KT}$", "xi = D_yy/D_KT", lambda d: _scalar(d, "kinetic_theory", "xi")),
+    ("T", "T", "T", lambda d: _scalar(d, "velocity", "T")),
+    ("kurtosis_y", "excess kurtosis $\\delta v_y$", "excess kurtosis dv_y", lambda d: _scalar(d, "velocity", "excess_kurtosis", 1)),
+    ("L_iso", "integral length (isotropic)", "integral length (isotropic)", lambda d: _scalar(d, "integral_length", "isotropic")),
+    ("Q6", "mean $Q_6$", "mean Q6", _q6_mean),
+    ("Z", "mean coordination", "mean Z", lambda d: _frame_mean(d, "coordination")),
+    ("p", "mean pressure", "mean p", lambda d: _frame_mean(d, "pressure")),
+    ("I", "mean inertial number", "mean I", lambda d: _frame_mean(d, "inertial_number")),
 ]
 
 
 def main_results(doc):
     """{key: (value, error, unit)} of the quantities the document has."""
     out = {}
-    for key, _lab, read in QUANTITIES:
+    for key, _lab, _plain, read in QUANTITIES:
         got = read(doc)
         if got is not None and np.isfinite(got[0]):
             out[key] = got
@@ -76,7 +76,7 @@ def against_phi(results):
     """[(key, figure)]: each quantity that two or more runs have, against phi."""
     figs = []
     runs = [r for r in results if "phi" in r]
-    for key, lab, _read in QUANTITIES[2:]:
+    for key, lab, _plain, _read in QUANTITIES[2:]:
         have = [r for r in runs if key in r]
         if len(have) < 2:
             continue

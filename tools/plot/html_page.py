@@ -10,6 +10,7 @@ pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; font-size: 0.8em; }
 table { border-collapse: collapse; font-size: 0.85em; margin: 0.5em 0; }
 td, th { border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: left; vertical-align: top; }
 td.num { text-align: right; font-family: monospace; white-space: nowrap; }
+.wide { overflow-x: auto; }
 .figures { display: flex; flex-wrap: wrap; gap: 0.5em; }
 figure.plot { margin: 0; border: 1px solid #ddd; width: 520px; }
 figure.plot svg { width: 100%; height: auto; display: block; }

@@ -111,7 +111,7 @@ def run_section(n, trajectory, paths, single):
     title = f"Run {n + 1}: {display_name(trajectory)}"
     if single:
         return [f"<h2>{H.esc(title)}</h2>"] + body, results
-    return [f"<details><summary>{H.esc(title)}</summary>"] + body + ["</details>"], results
+    return [f"<details open><summary>{H.esc(title)}</summary>"] + body + ["</details>"], results
 
 
 def fmt(v):
@@ -123,11 +123,11 @@ def comparison(names, results):
     from compare import QUANTITIES, against_phi
     from style import svg_text
 
-    keys = [(k, lab) for k, lab, _ in QUANTITIES if any(k in r for r in results)]
-    header = ["run"] + [lab.replace("$", "").replace("\\", "") + (
-        f" [{next(r[k][2] for r in results if k in r)}]") for k, lab in keys]
+    keys = [(k, plain) for k, _lab, plain, _ in QUANTITIES if any(k in r for r in results)]
+    header = ["run"] + [f"{plain} [{next(r[k][2] for r in results if k in r)}]" for k, plain in keys]
     rows = [[name] + [fmt(r[k]) if k in r else "" for k, _ in keys] for name, r in zip(names, results)]
-    body = ["<h2>Comparison</h2>", H.table(header, rows, numeric=tuple(range(1, len(header))))]
+    body = ["<h2>Comparison</h2>", '<div class="wide">' + H.table(header, rows, numeric=tuple(range(1, len(header))))
+            + "</div>"]
     figs = against_phi(results)
     if figs:
         body.append('<div class="figures">' + "".join(
