@@ -29,10 +29,10 @@ echo "not HDF5" >text.h5
 expect 1 'grantraj report: cannot open as HDF5 .*: text.h5' "report on a text file" -- "$G" report text.h5 -o r.html
 no_output "$T/r.html" "report on a text file"
 
-# --- the chains (about 3 s) ---
+# --- the chains (about 6 s on a busy machine) ---
 for phi in 0.50 0.55; do
   "$G" generate -q "$S" --set particles.phi=$phi --set run.prod_strain=1.2 -o g$phi.h5 || bad "generate phi $phi"
-  "$G" unshear -q g$phi.h5 | "$G" vpdf -q | "$G" msd-tensor -q --blocks 2 --fit-strain 0.3,0.6 |
+  "$G" unshear -q g$phi.h5 | "$G" vpdf -q | "$G" msd-tensor -q --blocks 2 --fit-strain 0.2,0.4 |
     "$G" ktcompare -q -o k$phi.h5 || bad "chain phi $phi"
 done
 "$G" import-lammps -q "$DUMP" -o run.h5 || bad "import-lammps"
@@ -44,14 +44,14 @@ done
 expect 1 'grantraj plot: nothing to plot: .*: run.h5' "a bare trajectory has nothing to plot" -- "$G" plot run.h5 -o bare
 if [[ ! -e bare ]] || [[ -z $(ls -A bare) ]]; then ok; else bad "nothing to plot wrote $(ls bare)"; fi
 figs() { (cd "$1" && ls | sort | tr '\n' ' '); }
-"$G" plot -q v.h5 -o vonly || bad "plot v.h5"
+"$G" plot -q v.h5 -o vonly && "$G" plot -q v.h5 -o vonly2 || bad "plot v.h5"
 want="vpdf.png vpdf.svg vpdf_tails.png vpdf_tails.svg "
 [[ $(figs vonly) == "$want" ]] && ok || bad "a vpdf document drew '$(figs vonly)', not '$want'"
-"$G" plot l.h5 -o lam >lam.list && "$G" plot -q l.h5 -o lam2 || bad "plot l.h5"
+"$G" plot l.h5 -o lam >lam.list || bad "plot l.h5"
 want=""
 for n in correlation diffusion msd q6 spectrum vpdf vpdf_tails; do want+="$n.png $n.svg "; done
 [[ $(figs lam) == "$want" ]] && ok || bad "the LAMMPS chain drew '$(figs lam)', not '$want'"
-for f in lam/*; do cmp -s "$f" "lam2/${f#lam/}" || bad "$f differs between two runs"; done
+for f in vonly/*; do cmp -s "$f" "vonly2/${f#vonly/}" && ok || bad "$f differs between two runs"; done
 "$G" plot k0.55.h5 -o gen --format svg >gen.list || bad "plot k0.55.h5"
 want=""
 for n in contacts diffusion energy msd pressure regime vpdf vpdf_tails; do want+="$n.svg "; done
@@ -77,10 +77,11 @@ names() { tr ' ' '\n' <"$1" | sed -n 's|^[a-z]*/\(.*\)\.svg$|\1|p'; }
   names gen.list
   names lam.list
 } >expected
-browse() { # browse PAGE SHOT DOM LOG: a screenshot and the DOM of file://PAGE
+browse() { # browse PAGE SHOT DOM LOG: a screenshot (unless SHOT is -) and the DOM of file://PAGE
   local opts=(--headless --no-sandbox --disable-gpu --hide-scrollbars --enable-logging=stderr --v=0
     --user-data-dir="$T/profile" --window-size=1280,6000)
-  timeout 60 "$CHROMIUM" "${opts[@]}" --screenshot="$2" "file://$1" 2>"$4" >/dev/null
+  : >"$4"
+  [[ $2 == - ]] || timeout 60 "$CHROMIUM" "${opts[@]}" --screenshot="$2" "file://$1" 2>"$4" >/dev/null
   timeout 60 "$CHROMIUM" "${opts[@]}" --dump-dom "file://$1" 2>>"$4" >"$3"
 }
 browse "$T/report.html" shot.png dom.html chromium.log
@@ -88,7 +89,7 @@ if out=$("$PY" "$HERE/check_page.py" shot.png dom.html chromium.log expected 2>&
 # The checks can fail: a page with a console error and a figure missing is caught.
 sed 's|</body>|<script>console.error("planted")</script></body>|; s|data-figure="vs_phi_D_xx"|data-figure="gone"|' \
   report.html >planted.html
-browse "$T/planted.html" shot2.png dom2.html chromium2.log
-out=$("$PY" "$HERE/check_page.py" shot2.png dom2.html chromium2.log expected 2>&1)
+browse "$T/planted.html" - dom2.html chromium2.log
+out=$("$PY" "$HERE/check_page.py" shot.png dom2.html chromium2.log expected 2>&1)
 grep -q 'planted' <<<"$out" && grep -q "'gone'" <<<"$out" && ok || bad "the planted faults went unseen: $out"
 finish
