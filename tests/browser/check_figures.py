@@ -3,6 +3,7 @@ figures built by tools/plot (PYTHONPATH = the build's plot-tools) and read back 
 line against h5py. Prints one line per failure.
 
 usage: PYTHONPATH=BUILD/tools/plot-tools /usr/bin/python3 check_figures.py LAMMPS_CHAIN.h5 GENERATED_CHAIN.h5"""
+import shutil
 import sys
 
 import h5py
@@ -79,6 +80,19 @@ with h5py.File(gen, "r") as f:
           f"3p - virial diagonal vs kinetic trace: largest difference {np.abs(rest - kin).max():.3g}")
     ax = figs["regime"].axes[0]
     check(same(ax.lines[0].get_ydata(), f["observables/inertial_number/value"][()]), "inertial number line")
+
+# A recorded steady-state start (tools/plot/document.py's STEADY_STATE) is marked on the
+# series figures; a copy beside the original keeps its links.
+steady = gen.replace(".h5", "_steady.h5")
+shutil.copyfile(gen, steady)
+with h5py.File(steady, "r+") as f:
+    f.create_dataset("analysis/steady_state/start_strain", data=0.375)
+figs = figures(steady)
+for name in ("pressure", "energy"):
+    marks = [l.get_xdata()[0] for l in figs[name].axes[0].lines if l.get_label().startswith("steady from")]
+    check(marks == [0.375], f"{name}: steady-state marks {marks}, not [0.375]")
+check(not any(l.get_label().startswith("steady") for l in figures(gen)["pressure"].axes[0].lines),
+      "a steady-state mark without a record")
 for b in bad:
     print(b)
 sys.exit(1 if bad else 0)

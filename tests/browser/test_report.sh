@@ -43,6 +43,9 @@ done
 # --- grantraj plot ---
 expect 1 'grantraj plot: nothing to plot: .*: run.h5' "a bare trajectory has nothing to plot" -- "$G" plot run.h5 -o bare
 if [[ ! -e bare ]] || [[ -z $(ls -A bare) ]]; then ok; else bad "nothing to plot wrote $(ls bare)"; fi
+mkdir -p moved && cp v.h5 moved/
+expect 1 'grantraj plot: the document refers to run.h5 for /[a-z0-9/]+, and that file is missing .*: moved/v.h5' \
+  "a document whose source is gone" -- "$G" plot moved/v.h5 -o moved
 figs() { (cd "$1" && ls | sort | tr '\n' ' '); }
 "$G" plot -q v.h5 -o vonly && "$G" plot -q v.h5 -o vonly2 || bad "plot v.h5"
 want="vpdf.png vpdf.svg vpdf_tails.png vpdf_tails.svg "

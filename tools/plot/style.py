@@ -15,6 +15,7 @@ RC = {
     "grid.alpha": 0.3,
     "legend.fontsize": 8,
     "figure.dpi": 100,
+    "figure.max_open_warning": 0,  # plot draws every figure before writing any
 }
 SIZE = (5.0, 3.6)  # inches, one panel
 SIZE2 = (5.0, 5.2)  # two stacked panels
