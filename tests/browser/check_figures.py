@@ -11,6 +11,7 @@ import numpy as np
 
 from document import Doc
 from plot import draw_all
+from series import series
 
 bad = []
 
@@ -66,7 +67,7 @@ with h5py.File(lam, "r") as f:
     check(np.allclose(r0, 1, rtol=0, atol=1e-12), f"R_ii(0)/R_ii(0) plotted as {r0}")
     check(same(figs["q6"].axes[0].lines[0].get_ydata(), f["analysis/q6/Q6"][()]), "Q6 line")
 
-figs = figures(gen)
+figs = gen_figs = figures(gen)
 with h5py.File(gen, "r") as f:
     ax = figs["pressure"].axes[0]
     lines = {l.get_label(): l.get_ydata() for l in ax.lines}
@@ -87,11 +88,13 @@ steady = gen.replace(".h5", "_steady.h5")
 shutil.copyfile(gen, steady)
 with h5py.File(steady, "r+") as f:
     f.create_dataset("analysis/steady_state/start_strain", data=0.375)
-figs = figures(steady)
+doc = Doc([steady])
+figs = dict(series(doc))
+doc.close()
 for name in ("pressure", "energy"):
     marks = [l.get_xdata()[0] for l in figs[name].axes[0].lines if l.get_label().startswith("steady from")]
     check(marks == [0.375], f"{name}: steady-state marks {marks}, not [0.375]")
-check(not any(l.get_label().startswith("steady") for l in figures(gen)["pressure"].axes[0].lines),
+check(not any(l.get_label().startswith("steady") for l in gen_figs["pressure"].axes[0].lines),
       "a steady-state mark without a record")
 for b in bad:
     print(b)
