@@ -130,3 +130,6 @@ add_test(NAME cli_disk_full COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_di
 set_tests_properties(cli_disk_full PROPERTIES LABELS "cli;io")
 grantraj_unit_test(test_energy_balance LABELS generator)
 target_link_libraries(test_energy_balance PRIVATE grantraj::generator)
+# `grantraj plot` and `grantraj report` on small chains; the page in headless Chromium.
+add_test(NAME cli_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_report.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_report PROPERTIES LABELS "cli;browser" SKIP_RETURN_CODE 77)
