@@ -70,6 +70,7 @@ std::string without_resume(std::string cmd) {
 // pressure, kinetic energy and coordination becomes steady only after this fraction of
 // its frames.
 constexpr double kSteadyFraction = 0.1;
+constexpr double kUndecidedFraction = 0.75;
 
 //! The warning for a production that is not steady, or "".
 std::string steadiness_warning(hid_t file, double prep_strain) {
@@ -85,6 +86,16 @@ std::string steadiness_warning(hid_t file, double prep_strain) {
   std::string others;
   for (const auto& st : states) others += ", " + st.name + " " + std::to_string(st.eq.t0);
   char buf[512];
+  // A t0 in the last quarter is what the rule gives a series too short for its own
+  // correlation time (the tail's g falls to 1): that says "too short", not "a transient".
+  if (static_cast<double>(last->eq.t0) > kUndecidedFraction * static_cast<double>(last->frames)) {
+    std::snprintf(buf, sizeof buf,
+                  "steadiness undecided: %s's t0 falls at frame %zu of %zu (N_eff %.3g; t0 of %s), where the "
+                  "rest is too short to measure its correlation (docs/physics.md m): the production is too short "
+                  "to tell; lengthen it (--set run.prod_strain=...)",
+                  last->name.c_str(), last->eq.t0, last->frames, last->eq.n_eff, others.substr(2).c_str());
+    return buf;
+  }
   std::snprintf(buf, sizeof buf,
                 "the production is not steady: %s becomes steady only at frame %zu of %zu (strain %.3g, g %.3g, "
                 "N_eff %.3g; t0 of %s), past the first %.0f%% of the frames (docs/physics.md m); lengthen the "
@@ -129,7 +140,10 @@ keeps its good frames in FILE.part.
 
 At the end a warning says when the production is not steady: when pressure, kinetic
 energy or coordination becomes steady (its t0 by Chodera's rule, docs/physics.md m)
-only after the first 10% of the frames; `grantraj show` lists every series' t0.
+only after the first 10% of the frames ("undecided" past 75%: the production is then too
+short to tell); `grantraj show` lists every series' t0. It also states the run's regime
+(inertial number I, stiffness number p d/kn, overlaps; docs/physics.md l) and warns
+when I < 1e-3 (quasi-static) or p d/kn > 1e-3 (soft grains).
 
 Examples:
   grantraj generate datasets/scenes/demo.toml -o demo.h5

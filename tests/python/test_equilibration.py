@@ -141,9 +141,12 @@ def generated(tmp):
     with h5py.File(os.path.join(tmp, "v.h5"), "r") as f:
         used = f["analysis/velocity"].attrs["skip_strain"]
         check(used == want, f"vpdf's skip_strain attribute {used}, strain(t0) {want}")
-    # generate's rule: a warning when the latest t0 is past 10% of the frames.
+    # generate's rule: "not steady" when the latest t0 is past 10% of the frames, and
+    # "undecided" when it falls in the last quarter (the series too short to tell).
     warned = "the production is not steady: " + decider in gen.stderr
-    check(warned == (latest > 0.1 * T), f"generate warns {warned} with t0 {latest} of {T}: {gen.stderr.strip()}")
+    undecided = "steadiness undecided: " + decider in gen.stderr
+    check(warned == (0.1 * T < latest <= 0.75 * T) and undecided == (latest > 0.75 * T),
+          f"generate warns {warned}/{undecided} with t0 {latest} of {T}: {gen.stderr.strip()}")
     check(latest > 0.1 * T, f"a run without preparation is not steady at once: t0 {latest} of {T}")
 
 
