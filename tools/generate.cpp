@@ -1,7 +1,9 @@
 // grantraj generate: runs a scene (TOML) with the reference DEM generator -> H5MD trajectory.
 #include <signal.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +11,8 @@
 #include "grantraj/error.hpp"
 #include "grantraj/generator/run.hpp"
 #include "grantraj/generator/scene.hpp"
+#include "grantraj/hdf5/h5.hpp"
+#include "grantraj/io/layout.hpp"
 #include "grantraj/io/steady_state.hpp"
 #include "scene_options.hpp"
 #include "tool.hpp"
@@ -105,6 +109,47 @@ std::string steadiness_warning(hid_t file, double prep_strain) {
   return buf;
 }
 
+// The regime (docs/physics.md l): frame means from the document's observables.
+double frame_mean(hid_t file, const char* name, bool largest = false) {
+  const std::string path = io::generator_observable(file, name);
+  if (path.empty()) return std::nan("");
+  const auto v = h5::read_dataset<double>(file, path);
+  if (v.empty()) return std::nan("");
+  if (largest) return *std::max_element(v.begin(), v.end());
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+std::string g3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+
+// da Cruz et al. (2005): below I = 1e-3 the flow is quasi-static. Chialvo, Sun &
+// Sundaresan (2012): the stresses depend on kn once p d/kn exceeds about 1e-3.
+constexpr double kQuasiStatic = 1e-3;
+constexpr double kSoft = 1e-3;
+
+//! The run's regime as one line, "" without the series; warns where the paper's
+//! scalings D ~ rate d^2, T ~ (rate d)^2 (collisional flow of hard grains) are not to be
+//! assumed.
+std::string regime_line(hid_t file) {
+  const double I = frame_mean(file, "inertial_number"), kappa = frame_mean(file, "stiffness_number");
+  if (!std::isfinite(I)) return {};
+  const double mean_overlap = frame_mean(file, "mean_overlap");
+  if (I < kQuasiStatic)
+    warn("inertial number I = " + g3(I) + " < " + g3(kQuasiStatic) +
+         ": a quasi-static flow, whose stresses no longer scale as rate^2, so D/(rate d^2) and T/(rate d)^2 may "
+         "depend on the rate (docs/physics.md l)");
+  if (kappa > kSoft)
+    warn("stiffness number p d/kn = " + g3(kappa) + " > " + g3(kSoft) + " (mean overlap " + g3(mean_overlap) +
+         " d): the contact stiffness, not only the collisions, sets the stresses; hard-grain results need a "
+         "stiffer contact or a slower rate (docs/physics.md l)");
+  return "regime, mean over frames: inertial number I " + g3(I) + ", stiffness p d/kn " + g3(kappa) +
+         ", p/(rho d^2 rate^2) " + g3(frame_mean(file, "scaled_pressure")) + ", overlap/d mean " + g3(mean_overlap) +
+         ", largest " + g3(frame_mean(file, "max_overlap", true));
+}
+
 class Generate final : public Tool {
  public:
   std::string name() const override { return "generate"; }
@@ -164,14 +209,19 @@ Examples:
     opt.resume = resume_;
     opt.source = source;
     opt.stop = &g_stop;
-    std::string steadiness;  // decided on the finished document, said after the summary
+    // The regime and the steady state are read from the finished document, and warned
+    // of before its provenance record is written, so that the record keeps them.
+    std::string regime;
     opt.commit = [&](io::OutputDocument& out) {
+      regime = regime_line(out.file());
+      const std::string steadiness = steadiness_warning(out.file(), scene.prep_strain);
+      if (!steadiness.empty()) warn(steadiness);
       if (common_.provenance) {
         ProvenanceRecord rec = provenance(source + " (scene hash " + gen::scene_hash(scene) + ")");
         rec.command_line = without_resume(rec.command_line);
+        rec.warnings = issued_warnings();
         append_provenance(out.file(), rec);
       }
-      steadiness = steadiness_warning(out.file(), scene.prep_strain);
       out.commit();
     };
     g_stop = 0;
@@ -214,38 +264,9 @@ Examples:
           rep.wall_seconds, rep.stepping_seconds, rep.atom_steps_per_second,
           static_cast<long long>(rep.rebuilds), common_.output == "-" ? "stdout" : common_.output.c_str());
     }
-    report_regime(rep.regime);
-    if (!steadiness.empty()) warn(steadiness);
+    if (!common_.quiet && !regime.empty()) std::fprintf(stderr, "grantraj generate: %s\n", regime.c_str());
   }
 
-  static std::string g3(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3g", v);
-    return b;
-  }
-  // The run's regime (docs/physics.md l), and a warning where the paper's scalings
-  // D ~ rate d^2, T ~ (rate d)^2 (collisional flow of hard grains) are not to be assumed.
-  void report_regime(const gen::RunReport::Regime& r) const {
-    if (!std::isfinite(r.inertial_number)) return;
-    if (!common_.quiet)
-      std::fprintf(stderr,
-                   "grantraj generate: regime, mean over frames: inertial number I %.3g, stiffness p d/kn %.3g, "
-                   "p/(rho d^2 rate^2) %.4g, overlap/d mean %.3g, largest %.3g\n",
-                   r.inertial_number, r.stiffness_number, r.scaled_pressure, r.mean_overlap, r.max_overlap);
-    if (r.inertial_number < kQuasiStatic)
-      warn("inertial number I = " + g3(r.inertial_number) + " < " + g3(kQuasiStatic) +
-           ": a quasi-static flow, whose stresses no longer scale as rate^2, so D/(rate d^2) and T/(rate d)^2 may "
-           "depend on the rate (docs/physics.md l)");
-    if (r.stiffness_number > kSoft)
-      warn("stiffness number p d/kn = " + g3(r.stiffness_number) + " > " + g3(kSoft) +
-           " (mean overlap " + g3(r.mean_overlap) +
-           " d): the contact stiffness, not only the collisions, sets the stresses; hard-grain results need a "
-           "stiffer contact or a slower rate (docs/physics.md l)");
-  }
-  // da Cruz et al. (2005): below I = 1e-3 the flow is quasi-static.
-  static constexpr double kQuasiStatic = 1e-3;
-  // Chialvo, Sun & Sundaresan (2012): the stresses depend on kn once p d/kn exceeds about 1e-3.
-  static constexpr double kSoft = 1e-3;
 
  private:
   SceneOptions scene_;

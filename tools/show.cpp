@@ -256,8 +256,11 @@ Example:
     std::printf("provenance:\n");
     if (prov.empty()) std::printf("  (none)\n");
     for (size_t i = 0; i < prov.size(); ++i)
+    {
       std::printf("  %zu: grantraj %s (%s): %s\n", i, prov[i].version.c_str(), prov[i].git_revision.c_str(),
                   prov[i].command_line.c_str());
+      for (const std::string& w : prov[i].warnings) std::printf("     warned: %s\n", w.c_str());
+    }
   }
 
  private:

@@ -29,7 +29,7 @@ DataError with_remedy(const DataError& e) {
 }  // namespace
 
 ProvenanceRecord Tool::provenance(const std::string& input) const {
-  return {name(), kVersion, kGitRevision, command_line_, input, {}};
+  return {name(), kVersion, kGitRevision, command_line_, input, {}, {}};
 }
 
 io::OutputDocument Tool::derive_output(const io::InputDocument& in, const std::vector<std::string>& skip) const {
@@ -40,6 +40,7 @@ void Tool::finish_output(io::OutputDocument& out, const std::string& input) cons
   if (common_.provenance) {
     ProvenanceRecord rec = provenance(input);
     rec.references = io::referenced_files(out.file(), out.directory());
+    rec.warnings = issued_warnings();
     append_provenance(out.file(), rec);
   }
   out.commit();

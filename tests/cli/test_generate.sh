@@ -31,6 +31,11 @@ if grep -q "trajectory: 225 particles, $FRAMES frames" <<<"$out" && grep -q 'str
   grep -q '/observables/pressure_virial/value  *\[294\]\[3\]\[3\] \[m/(d\*tau^2)\]' <<<"$out" &&
   grep -qE '^regime, mean over frames: inertial number I 0\.[0-9]+, stiffness p d/kn [0-9.e-]+, ' <<<"$out" &&
   grep -q 'generate' <<<"$out"; then ok; else bad "show: $out"; fi
+# What generate warned of is kept in its provenance record, and show prints it there.
+nwarn=$(grep -c ': warning: ' "$T/a/err")
+if [[ $nwarn -ge 1 && $(grep -c '^     warned: ' <<<"$out") -eq $nwarn ]] &&
+  grep -q "^     warned: $(grep -m1 ': warning: ' "$T/a/err" | sed 's/^grantraj generate: warning: //' | cut -c1-40)" <<<"$out"
+then ok; else bad "warnings recorded: $nwarn printed, show: $out"; fi
 if [[ $("$G" export "$T/a/run.h5" coordination | wc -l) -eq $((FRAMES + 2)) ]]; then ok; else bad "export coordination"; fi
 if "$PY" - "$T/a/run.h5" "$S" <<'EOF'; then ok; else bad "h5py cross-check of the generated file"; fi
 import sys

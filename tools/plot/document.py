@@ -185,10 +185,21 @@ def provenance(f):
 
 
 def recorded_warnings(doc):
-    """What the documents record of their troubles (the tools' warnings go to stderr only)."""
-    found = []
+    """What the documents record of their troubles: each provenance record's warnings (what
+    that tool warned of while writing), and an unfinished generator run's `incomplete`."""
+    found, seen = [], set()
     for path, f in zip(doc.paths, doc.files):
         g = f.get("observables/generator")
         if isinstance(g, h5py.Group) and "incomplete" in g.attrs:
             found.append(f"{path}: /observables/generator: incomplete: {text(g.attrs['incomplete'])}")
+        prov = f.get("parameters/provenance")
+        if not isinstance(prov, h5py.Group):
+            continue
+        for k in sorted((k for k in prov if k.isdigit()), key=int):
+            w = prov[k].attrs.get("warnings")
+            tool = text(prov[k].attrs.get("tool", "?"))
+            for line in ([] if w is None else [text(x) for x in np.ravel(w)]):
+                if (tool, line) not in seen:  # a chain's documents repeat their inputs' records
+                    seen.add((tool, line))
+                    found.append(f"grantraj {tool}: {line}")
     return found

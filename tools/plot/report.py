@@ -10,9 +10,9 @@ D_ii, D_xz, xi, T, kurtosis, integral length, Q6, Z, p, I) and a figure per quan
 against phi, one line per e_n. No script, no stylesheet or font fetched: the file alone is
 the page. The same documents give the same bytes.
 
-grantraj's tools print their warnings on stderr and do not store them in documents: the
-page lists what the documents do record (an interrupted or blown-up generator run's
-`incomplete` attribute) and what `grantraj show` warns of now.
+Each tool records what it warned of in its provenance record (`warnings`): the page lists
+those of every document's chain, an interrupted or blown-up generator run's `incomplete`
+attribute, and what `grantraj show` warns of now.
 
 Example:
   grantraj report out/demo.h5 -o out/report.html
@@ -75,8 +75,8 @@ def warnings_block(doc, shown):
     from document import recorded_warnings
 
     found = recorded_warnings(doc) + shown
-    note = ('<p class="note">The tools print their warnings on stderr (grantraj::warn) and do not record them in '
-            "documents; listed here: what the documents record, and what grantraj show warns of.</p>")
+    note = ('<p class="note">What each tool of the chain warned of (its provenance record), and what '
+            "grantraj show warns of now.</p>")
     if not found:
         return note + "<p>None.</p>"
     return note + "<ul>" + "".join(f'<li class="warning">{H.esc(w)}</li>' for w in found) + "</ul>"

@@ -56,7 +56,7 @@ Checkpoint read_checkpoint(const std::string& path, const Scene& sc, Observables
         path);
   const std::string written_by = h5::read_attr_string(root, "grantraj_version");
   if (written_by != version())
-    warn("the checkpoint was written by grantraj " + written_by +
+    warn_unrecorded("the checkpoint was written by grantraj " + written_by +
          ": the result may differ from an uninterrupted run of this version");
   auto i64 = [&](const char* name) { return h5::read_dataset<int64_t>(f, name).at(0); };
   auto f64 = [&](const char* name) { return h5::read_dataset<double>(f, name).at(0); };

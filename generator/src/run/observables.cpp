@@ -172,18 +172,6 @@ Row Observables::row(size_t k) const {
   return r;
 }
 
-double Observables::over_frames(std::string_view name, bool largest) const {
-  for (size_t c = 0; c < cols_.size(); ++c) {
-    if (cols_[c]->name != name || cols_[c]->width != 1 || values_[c].empty()) continue;
-    const std::vector<double>& v = values_[c];
-    if (largest) return *std::max_element(v.begin(), v.end());
-    double sum = 0;
-    for (double x : v) sum += x;
-    return sum / static_cast<double>(v.size());
-  }
-  return std::nan("");
-}
-
 void Observables::add(const Row& r) {
   step_.push_back(r.step);
   auto at = r.values.begin();

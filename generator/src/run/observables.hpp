@@ -58,9 +58,6 @@ class Observables {
   const std::vector<int64_t>& steps() const { return step_; }
   Row measure(const System& s, const ContactTally& t, double shear_rate, const EnergyBalance* energy = nullptr) const;
   Row row(size_t k) const;
-  //! The mean over frames (the largest when `largest`) of a one-value column; NaN when
-  //! it is not recorded or there are no frames.
-  double over_frames(std::string_view name, bool largest = false) const;
   void add(const Row& r);
   //! As fixed datasets in `loc` (checkpoints), and read back expecting `rows` rows.
   void write(hid_t loc) const;

@@ -141,11 +141,11 @@ void Run::check_output() {
     if (!fs::is_directory(dir)) throw DataError("output directory does not exist", dir.string());
     if (fs::is_directory(target)) throw DataError("the output is a directory", opt_.output);
   } else if (sc_.checkpoint_every > 0) {
-    warn("run.checkpoint_every is ignored: checkpoints need a file output (-o FILE)");
+    warn_unrecorded("run.checkpoint_every is ignored: checkpoints need a file output (-o FILE)");
   }
   resume_ = opt_.resume && to_file_;
   if (resume_ && !fs::exists(ckpt_)) {
-    warn("no checkpoint " + ckpt_ + ": starting from step 0");
+    warn_unrecorded("no checkpoint " + ckpt_ + ": starting from step 0");
     resume_ = false;
   }
   if (!resume_ && to_file_ && fs::exists(ckpt_))
@@ -340,9 +340,6 @@ RunReport Run::report() const {
   rep.stopped_by_signal = stopped_by_;
   rep.part_path = part_;
   rep.checkpoint_path = ckpt_;
-  rep.regime = {obs_.over_frames("inertial_number"), obs_.over_frames("stiffness_number"),
-                obs_.over_frames("scaled_pressure"), obs_.over_frames("mean_overlap"),
-                obs_.over_frames("max_overlap", true)};
   return rep;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace grantraj {
 
@@ -23,8 +24,14 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-//! Warnings go through one sink so tools can silence or count them.
+//! Warnings go through one sink so tools can silence or count them. Each is also kept
+//! (even under -q), so that a tool can record in its output what it warned of.
 void warn(const std::string& message);
+//! A warning about how the tool was run, not about its output (a resume with nothing to
+//! resume): printed like warn(), not kept, so that the output's bytes do not depend on it.
+void warn_unrecorded(const std::string& message);
+//! Every warning issued by this process so far, in order.
+std::vector<std::string> issued_warnings();
 void set_warning_prefix(std::string prefix);  //!< e.g. "grantraj import-lammps"
 void set_quiet(bool quiet);                   //!< -q silences warnings and progress
 bool quiet();

@@ -16,6 +16,7 @@ struct ProvenanceRecord {
   std::string command_line;  //!< as typed, shell-quoted
   std::string input;         //!< identity of the input(s)
   std::vector<std::string> references;  //!< files the output refers to (external links)
+  std::vector<std::string> warnings;    //!< what the tool warned of while making the output
 };
 
 //! The command line joined with shell quoting where needed.

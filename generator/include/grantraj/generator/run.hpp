@@ -53,10 +53,6 @@ struct RunReport {
   bool resumed = false;
   int stopped_by_signal = 0;  //!< nonzero: interrupted; a checkpoint was written (file outputs)
   std::string part_path, checkpoint_path;
-  //! Frame means of the regime observables (docs/physics.md l); NaN where not recorded.
-  struct Regime {
-    double inertial_number, stiffness_number, scaled_pressure, mean_overlap, max_overlap;
-  } regime{};
 };
 
 //! The names of the in-progress files of output `out` ("-": none).
