@@ -9,6 +9,7 @@
 #include "grantraj/io/document.hpp"
 #include "grantraj/lammps_import.hpp"
 #include "grantraj/progress.hpp"
+#include "grantraj/units.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -30,8 +31,11 @@ by id; frames are streamed (memory of one frame). Image flags that LAMMPS wrappe
 
 Time: ITEM: TIME if the dump has it, else step * --dt, else dt inferred from
 --shear-rate and the tilt history. Shear rate: --shear-rate, else the slope of
-strain = cumulative tilt / Lz against time. Units are those of the simulation
-(d, m, tau = sqrt(m/k_n) for reduced granular units).
+strain = cumulative tilt / Lz against time. Units are those of the simulation: the
+dump's ITEM: UNITS, else --units (LIGGGHTS writes no ITEM: UNITS), named in every
+dataset's `unit`: si m, s, kg; cgs cm, s, g; micro um, us, pg; nano nm, ns, ag; real
+Angstrom, fs, g/mol; metal Angstrom, ps, g/mol; lj (or neither) the reduced granular
+d, m, tau = sqrt(m/k_n). --units that contradicts ITEM: UNITS is an error.
 
 Selections: --frames A:B imports dump frames A..B-1 (0-based; either end may be left
 out), --steps A:B the frames with timesteps A..B, --every K every K-th of those;
@@ -46,6 +50,7 @@ LAMMPS 2021/2022 loses the remap-v velocity shift of atoms wrapped at a box flip
 Example:
   grantraj import-lammps dump.sheared.gz -o run.h5
   grantraj import-lammps dump.sheared.gz | grantraj show
+  grantraj import-lammps dump.couette --units si --dt 5e-6 --type 1 -o run.h5
   grantraj import-lammps dump.pour.gz --steps 200000: --every 10 --type 1 -o run.h5)";
   }
   void configure(CLI::App& app) override {
@@ -54,6 +59,8 @@ Example:
     app.add_option("--dt", dt_, "time step (time per LAMMPS step), when the dump has no ITEM: TIME")
         ->check(CLI::PositiveNumber);
     app.add_option("--shear-rate", shear_rate_, "imposed shear rate (1/time); default: fitted to the tilt history");
+    app.add_option("--units", units_, "LAMMPS unit style, when the dump has no ITEM: UNITS")
+        ->check(CLI::IsMember(lammps_unit_styles()));
     app.add_option("--require", require_,
                    "comma-separated fields the dump must have: image,velocity,force,angular_velocity,diameter,mass");
     app.add_flag("--repair-flip-velocities", repair_, "subtract the lost remap-v shift where it is detected");
@@ -72,6 +79,7 @@ Example:
     ImportOptions opt;
     if (dt_ > 0) opt.dt = dt_;
     if (shear_rate_set()) opt.shear_rate = shear_rate_;
+    if (!units_.empty()) opt.units = units_;
     for (size_t a = 0, b; a < require_.size(); a = b + 1) {
       b = std::min(require_.find(',', a), require_.size());
       if (b > a) opt.require.push_back(require_.substr(a, b - a));
@@ -129,8 +137,8 @@ Example:
     h5::write_string(scene, "source_format", "lammps text dump");
     h5::write_string(scene, "position_columns", rep.position_columns);
     h5::write_string(scene, "lammps_units", rep.units.empty() ? "unknown (no ITEM: UNITS)" : rep.units);
-    h5::write_scalar<double>(scene, "dt", rep.dt, "tau");
-    h5::write_scalar<double>(scene, "shear_rate", rep.shear.nominal_rate, "1/tau");
+    h5::write_scalar<double>(scene, "dt", rep.dt, rep.unit_system.time);
+    h5::write_scalar<double>(scene, "shear_rate", rep.shear.nominal_rate, rep.unit_system.rate());
     h5::write_string(scene, "shear_rate_source", opt.shear_rate ? "--shear-rate" : "fitted to the tilt history");
     h5::write_scalar<int64_t>(scene, "image_flag_overflow_repairs", static_cast<int64_t>(rep.image_overflow_repairs));
     h5::write_scalar<int64_t>(scene, "flip_velocity_defects", static_cast<int64_t>(rep.flip_defects.size()));
@@ -156,6 +164,8 @@ Example:
       case ImportError::Remedy::time_information:
         throw UsageError("cannot tell the time of each frame: " + e.where() +
                          " has no ITEM: TIME; pass --dt (the time step) or --shear-rate");
+      case ImportError::Remedy::unit_style:
+        throw DataError(what + " (--units): drop --units, or give the dump's", e.where());
       case ImportError::Remedy::shear_rate_sign:
         throw DataError("cannot infer the time step from --shear-rate: the tilt does not grow with that sign",
                         e.where());
@@ -204,7 +214,7 @@ Example:
   std::string positional_output_;
   double dt_ = 0;
   double shear_rate_ = std::nan("");
-  std::string require_, frames_, steps_;
+  std::string require_, frames_, steps_, units_;
   size_t every_ = 1;
   std::string types_text_;
   bool repair_ = false;

@@ -160,7 +160,8 @@ Example:
     kt::TensorEstimate dt;
     dt.value = read_tensor(in, diff + "/D", false);
     dt.error = read_tensor(in, diff + "/D_error", true);
-    const std::string d_unit = unit_of(in, diff + "/D", "d^2/tau");
+    const UnitSystem units = io::units_of(in.file());  // the trajectory's, else reduced granular
+    const std::string d_unit = unit_of(in, diff + "/D", units.length + "^2/" + units.time);
     const kt::Estimate temp{read_number(in, vel + "/T"), read_number(in, vel + "/T_error", true)};
     if (!(temp.value > 0))
       throw DataError("the granular temperature must be positive", where(in, vel + "/T"));
@@ -170,14 +171,14 @@ Example:
         parameter(in, restitution_, "restitution", "--restitution E (the e_n of the contact law)", "1");
     const Sourced d = diameter_ || h5::exists(in.file(), std::string(kScene) + "/diameter") ||
                               !h5::exists(in.file(), "/particles/all/diameter")
-                          ? parameter(in, diameter_, "diameter", "--diameter D (1 in reduced units)", "d")
-                          : mean_diameter(in);
+                          ? parameter(in, diameter_, "diameter", "--diameter D (1 in reduced units)", units.length)
+                          : mean_diameter(in, units.length);
     // A flow the box does not impose: the bulk slope `unshear --mean-flow profile` measured.
     const double measured = io::measured_shear_rate(in.file());
     const Sourced rate =
         !shear_rate_ && !h5::exists(in.file(), std::string(kScene) + "/shear_rate") && std::isfinite(measured)
-            ? Sourced{measured, io::kMeasuredShearRate, "1/tau"}
-            : parameter(in, shear_rate_, "shear_rate", "--shear-rate RATE (the imposed rate)", "1/tau");
+            ? Sourced{measured, io::kMeasuredShearRate, unit_of(in, io::kMeasuredShearRate, units.rate())}
+            : parameter(in, shear_rate_, "shear_rate", "--shear-rate RATE (the imposed rate)", units.rate());
     // Where a value came from, for messages: the document's dataset, or the option.
     auto at = [&](const Sourced& v) { return v.source[0] == '/' ? where(in, v.source) : v.source; };
     if (!(phi.value > 0 && phi.value < phi_c_))
@@ -239,10 +240,11 @@ Example:
   }
 
   // The mean grain diameter of the trajectory (the paper's d for a polydisperse packing).
-  static Sourced mean_diameter(const io::InputDocument& in) {
+  static Sourced mean_diameter(const io::InputDocument& in, const std::string& length_unit) {
     const auto dia = h5::read_dataset<double>(in.file(), "/particles/all/diameter");
     if (dia.empty()) throw DataError("no grains to take the diameter from: pass --diameter", in.name());
-    return {io::mean_diameter(dia), "mean of /particles/all/diameter", "d"};
+    return {io::mean_diameter(dia), "mean of /particles/all/diameter",
+            unit_of(in, "/particles/all/diameter", length_unit)};
   }
 
   Sourced solid_fraction(const io::InputDocument& in) const {
@@ -269,8 +271,8 @@ Example:
                    const kt::TensorEstimate& dt, const kt::Comparison& c, const std::string& d_unit) const {
     FILE* o = stderr;
     std::fprintf(
-        o, "grantraj ktcompare: phi %.6g (%s), e_n %.6g, d %.6g, |shear rate| %.6g%s, g0 %s (phi_c %.6g)\n",
-        phi.value, phi.source.c_str(), e.value, d.value, std::abs(rate.value),
+        o, "grantraj ktcompare: phi %.6g (%s), e_n %.6g, d %.6g [%s], |shear rate| %.6g [%s]%s, g0 %s (phi_c %.6g)\n",
+        phi.value, phi.source.c_str(), e.value, d.value, d.unit.c_str(), std::abs(rate.value), rate.unit.c_str(),
         rate.source == io::kMeasuredShearRate ? " (measured bulk slope)" : "", kt::model_name(model_).c_str(), phi_c_);
     std::fprintf(o, "  g0(phi)                        %.6g\n", c.g0);
     std::fprintf(o, "  D_KT                           %.6g +- %.2g [%s]\n", c.d_kt.value, c.d_kt.error,

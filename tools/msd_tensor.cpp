@@ -158,7 +158,7 @@ Example:
 
     auto out = derive_output(in, {"analysis/msd", "analysis/diffusion", "analysis/diffusion_by_diameter"});
     const std::string len = tr.unit(field_);
-    const std::string tu = "tau";
+    const std::string tu = io::units_of(in.file()).time;
     const std::string len2 = len + "^2";
     const auto lags = diffusion::lags(t, log_lags_);
     const size_t nl = lags.size();

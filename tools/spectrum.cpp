@@ -106,7 +106,7 @@ Example:
     auto out = derive_output(run.in.document(), {"analysis/spectrum"});
     const std::string L = run.in.length_unit();
     const std::string v2 = "(" + run.in.velocity_unit() + ")^2";
-    const std::string mass_unit = UnitSystem{}.mass;
+    const std::string mass_unit = run.in.units().mass;
     const std::string e_unit = mass_unit + "*" + v2 + "*" + L;  // energy per unit k
     const std::string energy = mass_unit + "*" + v2;
     const std::string inv_l = "1/" + L;

@@ -96,7 +96,6 @@ Example:
       if (h5::exists(out.file(), old)) H5Ldelete(out.file(), old, H5P_DEFAULT);
 
     const size_t n = tr.particles(), t = tr.frames();
-    const UnitSystem units;
     const std::string len_unit = tr.unit("position");
     const std::string vel_unit = have_v ? tr.unit("velocity") : "";
     io::ElementWriter u_out(out.file(), "nonaffine_displacement", H5T_NATIVE_DOUBLE, n, len_unit, {});
@@ -141,7 +140,7 @@ Example:
     h5::write_dataset(g, "drift", un.drift(), {t, 3}, len_unit);
     if (have_v) {
       h5::write_dataset(g, "z0", z0s, {t}, len_unit);
-      h5::write_dataset(g, "velocity_profile_slope", slopes, {t}, units.rate());
+      h5::write_dataset(g, "velocity_profile_slope", slopes, {t}, in.units().rate());
       const double mean_ratio =
           check_profile_slope(slopes, rates, flow_rms, tr.boxes()[0].edges(sh.gradient_axis, sh.gradient_axis));
       h5::write_scalar<double>(g, "slope_over_shear_rate", mean_ratio, "1");

@@ -157,7 +157,7 @@ Example:
     h5::write_dataset(g, "n_outside", std::vector<int64_t>(dr.linear.outside.begin(), dr.linear.outside.end()), {3}, "1");
     h5::write_scalar<int64_t>(g, "n_samples", static_cast<int64_t>(mr.n_samples), "1");
     h5::write_scalar<int64_t>(g, "n_frames", static_cast<int64_t>(mr.frames), "1");
-    h5::write_scalar<double>(g, "shear_rate", rate, UnitSystem{}.rate());
+    h5::write_scalar<double>(g, "shear_rate", rate, "1/" + in.time_unit());
     h5::write_scalar<double>(g, "mean_diameter", d, len_unit);
     write_pdf(out.file(), "/analysis/velocity/pdf", dr.linear);
     write_pdf(out.file(), "/analysis/velocity/pdf_log", dr.log);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <optional>
+#include <stdexcept>
 
 #include "grantraj/error.hpp"
 #include "lammps_frames.hpp"
@@ -251,6 +252,7 @@ class Importer {
  private:
   void map_columns_of_first();
   void read_first_atoms();
+  UnitSystem unit_system();
   void start_report();
   void check_frame(size_t atoms) const;
   void import_frame(size_t k);
@@ -282,6 +284,8 @@ class Importer {
   ParticleProperties props_;
   std::optional<io::TrajectoryWriter> writer_;
   ImportReport rep_;
+  std::string style_;  // the unit style, "" when neither the dump nor the options name one
+  UnitSystem units_;
 
   Frame fr_;
   std::vector<int32_t> prev_raw_image_, prev_image_;
@@ -308,12 +312,8 @@ Importer::Importer(io::DumpReader& reader, hid_t file, const ImportOptions& opt)
   map_columns_of_first();
   slots_ = parse_slots(cm_, wrapped_form_);
   read_first_atoms();
-  UnitSystem units;
-  if (first_.units && *first_.units != "lj") {
-    const std::string u = "lammps-" + *first_.units;
-    units = {u + "-length", u + "-time", u + "-mass"};
-  }
-  writer_.emplace(file, props_, fields_, units, opt.chunking);
+  units_ = unit_system();
+  writer_.emplace(file, props_, fields_, units_, opt.chunking);
   writer_->set_boundary(periodic_of(first_.boundary));
   start_report();
 }
@@ -384,10 +384,28 @@ void Importer::read_first_atoms() {
   if (s.mass < 0) warn("the dump has no mass column: masses set to 1");
 }
 
+// The dump's ITEM: UNITS, else the requested style; a style with no names here keeps
+// its own name in each unit ("lammps-electron-length").
+UnitSystem Importer::unit_system() {
+  if (opt_.units && !lammps_unit_system(*opt_.units))
+    throw std::invalid_argument("unknown LAMMPS unit style '" + *opt_.units + "'");
+  if (first_.units && opt_.units && *first_.units != *opt_.units)
+    throw ImportError(ImportError::Remedy::unit_style,
+                      "the dump's ITEM: UNITS is '" + *first_.units + "', the unit style asked for is '" +
+                          *opt_.units + "'",
+                      where_line(first_));
+  style_ = first_.units ? *first_.units : opt_.units.value_or("");
+  if (style_.empty()) return {};
+  if (auto u = lammps_unit_system(style_)) return *u;
+  const std::string u = "lammps-" + style_;
+  return {u + "-length", u + "-time", u + "-mass", ""};
+}
+
 void Importer::start_report() {
   rep_.atoms = n_;
   rep_.position_columns = std::string(form_name(cm_.form)) + (flags_given_ && wrapped_form_ ? " + ix iy iz" : "");
-  rep_.units = first_.units.value_or("");
+  rep_.units = style_;
+  rep_.unit_system = units_;
   rep_.fields = {"position", "image"};
   if (fields_.velocity) rep_.fields.push_back("velocity");
   if (fields_.force) rep_.fields.push_back("force");

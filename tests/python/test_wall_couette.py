@@ -7,10 +7,15 @@ Asserts: the z boundary recorded as "none"; unshear --mean-flow profile | vpdf -
 reference (measured: 1e-6 and 3e-5) and the bulk slope within 3 % (count-weighted against
 an unweighted fit: 0.1 %); the default chain
 (the imposed profile, here none) is flagged twice (the slope guard and msd-tensor's
-advective alpha) while the profile chain is not; q6 refuses the walled box.
+advective alpha) while the profile chain is not; q6 refuses the walled box. Units: the
+chain imported with --units si carries SI names in every dataset's `unit` (each the
+reduced chain's with d -> m, tau -> s, m -> kg, none left with tau or d^2) and the same
+numbers bit for bit as the chain imported without it; show and export say m^2/s;
+--units against the dump's own ITEM: UNITS is refused.
 usage: test_wall_couette.py GRANTRAJ SOURCE_DIR
 """
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -42,6 +47,56 @@ def run(*args, expect=0):
     return p.stderr
 
 
+def numeric_datasets(path):
+    """Every numeric dataset of one file (its own, not those it links to): name -> (values, unit)."""
+    out = {}
+    with h5py.File(path, "r") as f:
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset) and obj.dtype.kind in "iuf":
+                unit = obj.attrs.get("unit", obj.attrs.get("grantraj_unit"))
+                out[name] = (obj[()], unit.decode() if isinstance(unit, bytes) else unit)
+        f.visititems(visit)
+    return out
+
+
+def check_units(region):
+    """The SI chain (run, u, v, m) against the same chain imported with no unit style."""
+    run("import-lammps", "-q", "dump.couette", "--dt", str(DT), "--type", "1", "-o", "run_r.h5")
+    run("unshear", "-q", "--mean-flow", "profile", "--region", region, "run_r.h5", "-o", "u_r.h5")
+    run("vpdf", "-q", "u_r.h5", "--region", region, "-o", "v_r.h5")
+    run("msd-tensor", "-q", "v_r.h5", "--region", region, "--blocks", "4", "--fit-time", "%r,%r" % FIT_TIME,
+        "-o", "m_r.h5")
+    si_name = {"d": "m", "tau": "s", "m": "kg"}
+    units, same, mapped, left = 0, True, True, []
+    for stage in ("run", "u", "v", "m"):
+        si, reduced = numeric_datasets(stage + ".h5"), numeric_datasets(stage + "_r.h5")
+        same = same and si.keys() == reduced.keys()
+        for name, (value, unit) in si.items():
+            same = same and np.array_equal(value, reduced[name][0], equal_nan=True)
+            if unit is None:
+                continue
+            units += 1
+            if "tau" in unit or "d^2" in unit or "d/" in unit:
+                left.append(f"{stage}.h5:{name} [{unit}]")
+            expected = re.sub(r"[A-Za-z]+", lambda t: si_name.get(t.group(0), t.group(0)), reduced[name][1] or "")
+            mapped = mapped and unit == expected
+    check(units > 40 and not left, f"--units si: {units} unit attributes, none reduced {left[:3]}")
+    check(mapped, "--units si: every unit is the reduced one with d -> m, tau -> s, m -> kg")
+    check(same, "--units si: every number the same bits as without it")
+    show = subprocess.run([G, "show", "m.h5"], capture_output=True, text=True, check=True).stdout
+    check("self-diffusion tensor [m^2/s]" in show and "/analysis/diffusion/D " in show and "[m^2/s]" in show,
+          "show says m^2/s")
+    head = subprocess.run([G, "export", "m.h5", "diffusion/D"], capture_output=True, text=True,
+                          check=True).stdout.split("\n")[1]
+    check(head.startswith("D_x[m^2/s]"), f"export diffusion/D header {head[:40]}")
+    with open("dump.couette") as src, open("dump.lj", "w") as dst:
+        dst.write("ITEM: UNITS\nlj\n" + "".join(next(src) for _ in range(9 + 800)))
+    err = run("import-lammps", "dump.lj", "--units", "si", "--dt", str(DT), "-o", "lj.h5", expect=1)
+    check("ITEM: UNITS is 'lj'" in err and "dump.lj:" in err and "--units" in err and not os.path.exists("lj.h5"),
+          "--units si against ITEM: UNITS lj: refused, no output")
+    run("import-lammps", "dump.lj", "--units", "furlong", "-o", "lj.h5", expect=2)
+
+
 def main():
     if shutil.which("liggghts") is None:
         sys.exit("no liggghts on PATH (Debian: apt-get install liggghts)")
@@ -49,7 +104,7 @@ def main():
     os.chdir(tmp)
     subprocess.run(["liggghts", "-log", "none", "-screen", "none", "-in",
                     os.path.join(SRC, "tests/liggghts/couette.in")], check=True)
-    run("import-lammps", "-q", "dump.couette", "--dt", str(DT), "--type", "1", "-o", "run.h5")
+    run("import-lammps", "-q", "dump.couette", "--units", "si", "--dt", str(DT), "--type", "1", "-o", "run.h5")
     with h5py.File("run.h5", "r") as f:
         boundary = [b.decode() if isinstance(b, bytes) else b for b in f["particles/all/box"].attrs["boundary"]]
     check(boundary == ["periodic", "periodic", "none"], f"box boundary {boundary}")
@@ -70,10 +125,12 @@ def main():
     table = subprocess.run([G, "export", "m.h5", "msd"], capture_output=True, text=True, check=True).stdout.split("\n")
     header = table[1].split("\t")
     rows = np.loadtxt(table[2:], ndmin=2)
-    check(header[:4] == ["lag_step", "lag_time[1/tau]".replace("1/", ""), "lag_strain[1]", "msd_xx[d^2]"],
+    check(header[:4] == ["lag_step", "lag_time[s]", "lag_strain[1]", "msd_xx[m^2]"],
           f"export msd columns {header[:4]}")
     check(rows.shape[0] == 161 and np.allclose(rows[:, 1], rows[:, 0] * DT) and rows[20, 0] == 2000,
           "export msd: lag_time = lag_step dt over 161 lags")
+
+    check_units(region)
 
     ref = WallFlow("dump.couette", DT, [1])
     width = ref.diameter.mean() / 2

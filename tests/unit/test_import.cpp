@@ -154,6 +154,34 @@ TEST(Import, NoTimeInformationAsksForATimeStepOrRate) {
   }
 }
 
+// Unit names: reduced granular without a style; a LAMMPS style's own names from
+// ITEM: UNITS or ImportOptions::units; the two contradicting each other is refused.
+TEST(Import, UnitStyleNamesEveryDataset) {
+  const std::string text = synth::write_dump(sheared_frames(3, 4, 1e-3, 10.0, 6), kImageColumns);
+  auto names = [](const synth::Imported& imp) {
+    const UnitSystem u = io::units_of(imp.file);
+    io::TrajectoryReader r(imp.file, "mem");
+    return u.length + " " + u.time + " " + u.mass + " " + r.unit("velocity");
+  };
+  EXPECT_EQ(names(synth::import_text(text, with_dt(1))), "d tau m d/tau");
+  ImportOptions si = with_dt(1);
+  si.units = "si";
+  const auto imp = synth::import_text(text, si);
+  EXPECT_EQ(names(imp), "m s kg m/s");
+  EXPECT_EQ(imp.report.units, "si");
+  EXPECT_EQ(names(synth::import_text("ITEM: UNITS\nreal\n" + text, with_dt(1))), "Angstrom fs g/mol Angstrom/fs");
+  EXPECT_EQ(names(synth::import_text("ITEM: UNITS\nlj\n" + text, with_dt(1))), "d tau m d/tau");
+  EXPECT_EQ(names(synth::import_text("ITEM: UNITS\nsi\n" + text, si)), "m s kg m/s");  // agreeing: fine
+  try {
+    synth::import_text("ITEM: UNITS\nlj\n" + text, si);
+    ADD_FAILURE() << "--units si was taken for a dump that says lj";
+  } catch (const ImportError& e) {
+    EXPECT_EQ(e.remedy(), ImportError::Remedy::unit_style);
+    EXPECT_NE(std::string(e.what()).find("'lj'"), std::string::npos) << e.what();
+    EXPECT_NE(e.where().find("synthetic.dump:"), std::string::npos) << e.where();
+  }
+}
+
 TEST(Import, ImageFlagsWrappedAt512AreRepaired) {
   // An atom crossing the x boundary 3000 times; LAMMPS stores ix in 10 bits.
   std::vector<synth::Frame> frames;

@@ -29,6 +29,9 @@ struct ImportSelection {
 struct ImportOptions {
   std::optional<double> dt;          //!< time per step, if the dump has no ITEM: TIME
   std::optional<double> shear_rate;  //!< imposed rate (1/time); else fitted from the tilts
+  //! The LAMMPS unit style (lammps_unit_styles()), for a dump without ITEM: UNITS (LIGGGHTS
+  //! writes none); one that contradicts the dump's ITEM: UNITS is an ImportError.
+  std::optional<std::string> units;
   //! Fields that must be present: "image", "velocity", "force", "angular_velocity",
   //! "diameter", "mass". Everything present is imported either way.
   std::vector<std::string> require;
@@ -57,6 +60,7 @@ class ImportError : public DataError {
     constant_atoms,      //!< the atom count changes: select frames or types where it does not
     time_information,    //!< no ITEM: TIME and neither ImportOptions::dt nor shear_rate
     shear_rate_sign,     //!< the tilt does not grow with the sign of ImportOptions::shear_rate
+    unit_style,          //!< ImportOptions::units contradicts the dump's ITEM: UNITS
   };
   ImportError(Remedy remedy, const std::string& what, std::string where)
       : DataError(what, std::move(where)), remedy_(remedy) {}
@@ -71,7 +75,8 @@ struct ImportReport {
   size_t atoms = 0;
   std::string position_columns;  //!< e.g. "x y z + ix iy iz"
   std::vector<std::string> fields;
-  std::string units;             //!< ITEM: UNITS, or empty
+  std::string units;             //!< the unit style: ITEM: UNITS or ImportOptions::units, or empty
+  UnitSystem unit_system;        //!< the names every dataset carries
   ShearHistory shear;
   double dt = std::nan("");
   //! The slope of strain against time, where it differs from ImportOptions::shear_rate

@@ -7,19 +7,9 @@
 #include <vector>
 
 #include "grantraj/box.hpp"
+#include "grantraj/units.hpp"
 
 namespace grantraj {
-
-//! Names of the simulation's units, attached to every dataset as `unit`.
-struct UnitSystem {
-  std::string length = "d";  //!< grain diameter
-  std::string time = "tau";  //!< sqrt(m / k_n)
-  std::string mass = "m";    //!< mass of a grain of diameter d
-  std::string velocity() const { return length + "/" + time; }
-  std::string force() const { return mass + "*" + length + "/" + time + "^2"; }
-  std::string angular_velocity() const { return "1/" + time; }
-  std::string rate() const { return "1/" + time; }
-};
 
 struct ParticleProperties {
   std::vector<int64_t> id;        //!< ascending; row i of every array is particle id[i]

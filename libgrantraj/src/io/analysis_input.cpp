@@ -122,18 +122,8 @@ void AnalysisInput::open_fluctuation() {
   opened_ = true;
 }
 
-std::string AnalysisInput::length_unit() const {
-  const std::string u = tr_.unit("position");
-  return u.empty() ? UnitSystem{}.length : u;
-}
-
-std::string AnalysisInput::time_unit() const {
-  constexpr const char* kTime = "/particles/all/position/time";
-  if (!h5::exists(doc_.file(), kTime)) return UnitSystem{}.time;
-  h5::Handle td = h5::open_dataset(doc_.file(), kTime);
-  const std::string u = h5::read_unit(td);
-  return u.empty() ? UnitSystem{}.time : u;
-}
+std::string AnalysisInput::length_unit() const { return units_of(doc_.file()).length; }
+std::string AnalysisInput::time_unit() const { return units_of(doc_.file()).time; }
 
 std::vector<double> AnalysisInput::masses() const {
   std::vector<double> mass = tr_.properties().mass;

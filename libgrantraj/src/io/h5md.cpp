@@ -402,6 +402,19 @@ bool TrajectoryReader::has(const std::string& field) const {
   return h5::exists(file_, element_path(field + "/value"));
 }
 
+UnitSystem units_of(hid_t file) {
+  UnitSystem u;
+  auto named = [&](const std::string& path, std::string& name) {
+    if (!h5::exists(file, path)) return;
+    h5::Handle d = h5::open_dataset(file, path);
+    if (std::string v = h5::read_unit(d); !v.empty()) name = std::move(v);
+  };
+  named(element_path("position/value"), u.length);
+  named(element_path("position/time"), u.time);
+  named(element_path("mass"), u.mass);
+  return u;
+}
+
 std::string TrajectoryReader::unit(const std::string& field) const {
   h5::Handle d = h5::open_dataset(file_, element_path(field + "/value"));
   return h5::read_unit(d);

@@ -76,6 +76,7 @@ class AnalysisInput {
   const std::string& velocity_unit() const { return velocity_unit_; }
   std::string length_unit() const;  //!< position's, else d
   std::string time_unit() const;    //!< position/time's, else tau
+  UnitSystem units() const { return units_of(doc_.file()); }  //!< all three (io::units_of)
 
   //! Masses, 1 where not recorded; DataError if one is not positive and finite.
   std::vector<double> masses() const;

@@ -162,6 +162,10 @@ class TrajectoryReader {
   std::array<bool, 3> periodic_{true, true, true};
 };
 
+//! The unit names a trajectory document carries: position's (length), position/time's
+//! (time), mass's (mass), each the reduced granular one where it is absent.
+UnitSystem units_of(hid_t file);
+
 //! Writes the /h5md header group (version 1.1, author, creator).
 void write_h5md_header(hid_t file);
 //! True if the file looks like an H5MD trajectory with /particles/all/position.
