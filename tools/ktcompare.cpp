@@ -11,6 +11,8 @@
 #include "grantraj/io/layout.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/kinetic_theory.hpp"
+#include "grantraj/region.hpp"
+#include "region_option.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -122,8 +124,14 @@ gdot is used as |gdot|.
 Inputs are taken from /parameters/scene/{phi, restitution, diameter, shear_rate};
 --phi, --restitution, --diameter, --shear-rate override them. Without phi anywhere, it
 is computed from the trajectory when /particles/all/diameter exists: the sum of
-pi d_i^3/6 over the first frame's cell volume. A summary table goes to stderr (not
-with -q); stdout carries only the document.
+pi d_i^3/6 over the first frame's cell volume. In a bulk instead, with --region LO,HI
+or where the box has walls along z (box@boundary none; the bulk is then the region
+msd-tensor, else vpdf, measured over, else unshear's measured_shear_rate_region): phi
+is each grain's volume between LO and HI (spherical caps: an edge cutting a grain
+counts its part) over the slab's volume, the mean over all frames. The shear rate of a
+walled box, or of one that imposes none, is the bulk slope `unshear --mean-flow
+profile` measured (/analysis/unshear/measured_shear_rate). A summary table goes to
+stderr (not with -q); stdout carries only the document.
 
 Example:
   grantraj import-lammps dump.gz | grantraj unshear | grantraj msd-tensor | \
@@ -147,6 +155,7 @@ Example:
     app.add_option("--phi-c", phi_c_, "where g0 diverges and the domain ends (random close packing)")
         ->check(interval(kt::kFreezingFraction, 1, true))
         ->capture_default_str();
+    region_.add(app, "the bulk for phi (default: the region D was measured over, where the box has walls)");
     app.add_option("--g0", model_name_, "radial distribution at contact g0(phi)")
         ->check(CLI::IsMember({"torquato", "carnahan-starling", "chialvo-sundaresan"}))
         ->capture_default_str();
@@ -166,7 +175,8 @@ Example:
     if (!(temp.value > 0))
       throw DataError("the granular temperature must be positive", where(in, vel + "/T"));
 
-    const Sourced phi = solid_fraction(in);
+    Bulk bulk = bulk_of(in);
+    const Sourced phi = bulk.region && !phi_ ? bulk_fraction(in, bulk) : solid_fraction(in);
     const Sourced e =
         parameter(in, restitution_, "restitution", "--restitution E (the e_n of the contact law)", "1");
     const Sourced d = diameter_ || h5::exists(in.file(), std::string(kScene) + "/diameter") ||
@@ -176,7 +186,7 @@ Example:
     // A flow the box does not impose: the bulk slope `unshear --mean-flow profile` measured.
     const double measured = io::measured_shear_rate(in.file());
     const Sourced rate =
-        !shear_rate_ && !h5::exists(in.file(), std::string(kScene) + "/shear_rate") && std::isfinite(measured)
+        !shear_rate_ && std::isfinite(measured) && (bulk.walled || !imposes_rate(in))
             ? Sourced{measured, io::kMeasuredShearRate, unit_of(in, io::kMeasuredShearRate, units.rate())}
             : parameter(in, shear_rate_, "shear_rate", "--shear-rate RATE (the imposed rate)", units.rate());
     // Where a value came from, for messages: the document's dataset, or the option.
@@ -224,12 +234,82 @@ Example:
     h5::write_scalar<double>(k, "shear_rate", std::abs(rate.value), rate.unit);
     h5::write_string(k, "g0_model", kt::model_name(model_));
     h5::write_string(k, "phi_source", phi.source);
+    if (bulk.region && !phi_) {
+      h5::write_dataset(k, "region_z", std::vector<double>{bulk.region->lo, bulk.region->hi}, {2}, units.length);
+      h5::write_scalar<double>(k, "region_grains", bulk.grains, "1");
+    }
     finish_output(out, in.identity());
 
-    if (!common_.quiet) print_table(phi, e, d, rate, dt, c, d_unit);
+    if (!common_.quiet) {
+      if (bulk.region && !phi_)
+        std::fprintf(stderr, "grantraj ktcompare: phi %.4g from the bulk z in [%.6g, %.6g] %s (%.0f grains)\n",
+                     phi.value, bulk.region->lo, bulk.region->hi, units.length.c_str(), bulk.grains);
+      if (rate.source == io::kMeasuredShearRate)
+        std::fprintf(stderr, "grantraj ktcompare: shear rate %.4g %s measured (%s)\n", std::abs(rate.value),
+                     rate.unit.c_str(), rate.source.c_str());
+      print_table(phi, e, d, rate, dt, c, d_unit);
+    }
   }
 
  private:
+  //! The slab phi is taken over, and whether the box has walls along z.
+  struct Bulk {
+    std::optional<Region> region;
+    std::string source;
+    bool walled = false;
+    double grains = 0;  //!< mean number of centres inside, once measured
+  };
+  Bulk bulk_of(const io::InputDocument& in) {
+    Bulk b;
+    b.walled = io::is_trajectory(in.file()) && !io::TrajectoryReader(in.file(), in.name()).periodic()[2];
+    if ((b.region = region_.get())) {
+      b.source = "--region";
+      return b;
+    }
+    if (!b.walled) return b;
+    for (const std::string path : {io::result_group(in.file(), "msd") + "/region_z",
+                                   io::result_group(in.file(), "velocity") + "/region_z",
+                                   std::string(io::kMeasuredShearRate) + "_region"}) {
+      if (!h5::exists(in.file(), path)) continue;
+      const auto v = h5::read_dataset<double>(in.file(), path);
+      if (v.size() != 2 || !(v[1] > v[0])) throw DataError("expected LO < HI", where(in, path));
+      b.region = Region{2, v[0], v[1]};
+      b.source = path;
+      return b;
+    }
+    throw DataError("the box has walls along z and no bulk region is recorded: pass --region LO,HI or --phi",
+                    in.name());
+  }
+  //! The slab's solid fraction (region.hpp), the mean over all frames.
+  static Sourced bulk_fraction(const io::InputDocument& in, Bulk& bulk) {
+    if (!h5::exists(in.file(), "/particles/all/diameter") || !io::is_trajectory(in.file()))
+      throw DataError("no trajectory with /particles/all/diameter to measure the bulk's phi in: pass --phi",
+                      in.name());
+    io::TrajectoryReader tr(in.file(), in.name());
+    if (tr.frames() == 0) throw DataError("the trajectory has no frames to compute phi from: pass --phi", in.name());
+    std::vector<double> pos(3 * tr.particles());
+    double phi = 0, grains = 0;
+    for (size_t k = 0; k < tr.frames(); ++k) {
+      tr.read_frame("position", k, pos.data());
+      const Box& box = tr.boxes()[k];
+      size_t inside = 0;
+      phi += slab_solid_fraction(*bulk.region, pos.data(), tr.properties().diameter, box.volume() / box.lz(), &inside);
+      grains += static_cast<double>(inside);
+    }
+    const double t = static_cast<double>(tr.frames());
+    bulk.grains = grains / t;
+    char src[160];
+    std::snprintf(src, sizeof src, "bulk z in [%.10g, %.10g] (%s), grains' volume in the slab, mean of %zu frames",
+                  bulk.region->lo, bulk.region->hi, bulk.source.c_str(), tr.frames());
+    return {phi / t, src, "1"};
+  }
+  //! /parameters/scene/shear_rate holds a finite, nonzero rate (a box that tilts).
+  static bool imposes_rate(const io::InputDocument& in) {
+    const std::string path = std::string(kScene) + "/shear_rate";
+    if (!h5::exists(in.file(), path)) return false;
+    const auto v = h5::read_dataset<double>(in.file(), path);
+    return v.size() == 1 && std::isfinite(v[0]) && v[0] != 0;
+  }
   //! The option if given, else /parameters/scene/<name>, else a DataError naming both.
   static Sourced parameter(const io::InputDocument& in, const std::optional<double>& option,
                            const std::string& name, const std::string& flag, const std::string& unit) {
@@ -295,6 +375,7 @@ Example:
   std::optional<double> phi_, restitution_, diameter_, shear_rate_;
   double phi_c_ = kt::kRandomClosePacking;
   std::string model_name_ = "torquato";
+  RegionOption region_;
   kt::G0Model model_ = kt::G0Model::torquato;
 };
 

@@ -66,9 +66,10 @@ def check_units(region):
     run("vpdf", "-q", "u_r.h5", "--region", region, "-o", "v_r.h5")
     run("msd-tensor", "-q", "v_r.h5", "--region", region, "--blocks", "4", "--fit-time", "%r,%r" % FIT_TIME,
         "-o", "m_r.h5")
+    run("ktcompare", "-q", "--restitution", "0.7", "m_r.h5", "-o", "k_r.h5")
     si_name = {"d": "m", "tau": "s", "m": "kg"}
     units, same, mapped, left = 0, True, True, []
-    for stage in ("run", "u", "v", "m"):
+    for stage in ("run", "u", "v", "m", "k"):
         si, reduced = numeric_datasets(stage + ".h5"), numeric_datasets(stage + "_r.h5")
         same = same and si.keys() == reduced.keys()
         for name, (value, unit) in si.items():
@@ -95,6 +96,30 @@ def check_units(region):
     check("ITEM: UNITS is 'lj'" in err and "dump.lj:" in err and "--units" in err and not os.path.exists("lj.h5"),
           "--units si against ITEM: UNITS lj: refused, no output")
     run("import-lammps", "dump.lj", "--units", "furlong", "-o", "lj.h5", expect=2)
+
+
+def check_bulk(ref, err, slope):
+    """ktcompare's phi and shear rate: the bulk's (REGION, the measured slope), not the box's."""
+    with h5py.File("k.h5", "r") as f:
+        k = f["analysis/kinetic_theory"]
+        phi, rate, source = k["phi"][()], k["shear_rate"][()], k["phi_source"][()].decode()
+    lo, hi = REGION
+    r, z = ref.diameter / 2, ref.x[:, :, 2]                     # [N], [T][N]
+    t_hi, t_lo = np.clip(hi - z, -r, r), np.clip(lo - z, -r, r)  # sphere parts below hi and lo
+    cap = np.pi / 3 * ((r + t_hi) ** 2 * (2 * r - t_hi) - (r + t_lo) ** 2 * (2 * r - t_lo))
+    area = np.prod(ref.bounds[:2, 1] - ref.bounds[:2, 0])
+    phi_ref = np.mean(cap.sum(axis=1)) / (area * (hi - lo))
+    inside = (z >= lo) & (z <= hi)
+    phi_centres = np.mean((inside * np.pi / 6 * ref.diameter ** 3).sum(axis=1)) / (area * (hi - lo))
+    phi_box = np.sum(np.pi / 6 * ref.diameter ** 3) / (area * (ref.bounds[2, 1] - ref.bounds[2, 0]))
+    print(f"phi grantraj {phi:.6g}, numpy caps {phi_ref:.6g}, centres {phi_centres:.6g}, whole box {phi_box:.6g}")
+    # The same sum in another order: 1e-9. The centres' count differs by the edge grains only.
+    check(abs(phi / phi_ref - 1) < 1e-9, f"ktcompare phi {phi:.6g} = the bulk's {phi_ref:.6g} (numpy)")
+    check(abs(phi / phi_centres - 1) < 0.05 and phi - phi_box > 0.1,
+          f"bulk phi near the centres' count {phi_centres:.4g}, far above the box's {phi_box:.4g}")
+    check(rate == slope and "shear rate %.4g 1/s measured" % slope in err, f"ktcompare shear rate {rate:.6g} measured")
+    check("phi %.4g from the bulk z in [%.6g, %.6g] m (%.0f grains)" % (phi, lo, hi, inside.sum(axis=1).mean()) in err
+          and "msd/region_z" in source, "ktcompare says phi's bulk on stderr: " + err.split("\n")[0])
 
 
 def main():
@@ -130,6 +155,7 @@ def main():
     check(rows.shape[0] == 161 and np.allclose(rows[:, 1], rows[:, 0] * DT) and rows[20, 0] == 2000,
           "export msd: lag_time = lag_step dt over 161 lags")
 
+    err = run("ktcompare", "--restitution", "0.7", "m.h5", "-o", "k.h5")
     check_units(region)
 
     ref = WallFlow("dump.couette", DT, [1])
@@ -145,6 +171,7 @@ def main():
         check(abs(var[i] / var_ref[i] - 1) < 1e-3, f"var dv_{c} {var[i]:.6g} vs numpy {var_ref[i]:.6g} within 1e-3")
     slope_ref = ref.bulk_slope(width, REGION)
     check(abs(slope / slope_ref - 1) < 0.03, f"measured shear rate {slope:.5g} vs numpy {slope_ref:.5g}")
+    check_bulk(ref, err, slope)
     # Advection left in: D_xx of the default chain is tens of times larger.
     check(D[0] < 5 * D[2], f"D_xx/D_zz = {D[0] / D[2]:.3g} < 5 (no advection left)")
 

@@ -18,6 +18,13 @@ struct Region {
 size_t rows_inside(const Region& region, const double* position, const double* values, size_t n,
                    std::vector<double>& out);
 
+//! The slab's solid fraction: the volume of each sphere (centre position [n][3], diameter
+//! [n]) that lies between lo and hi along the axis (two spherical caps: a grain the edge
+//! cuts counts in part, so layering at the edges biases nothing), over area * (hi - lo).
+//! `inside` (if given) receives how many centres lie in the slab.
+double slab_solid_fraction(const Region& region, const double* position, const std::vector<double>& diameter,
+                           double area, size_t* inside = nullptr);
+
 //! One msd group per particle: 0 inside (position [n][3]), -1 (left out) outside.
 std::vector<int> region_groups(const Region& region, const std::vector<double>& position);
 
