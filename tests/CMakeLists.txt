@@ -72,6 +72,10 @@ grantraj_python_test(python_h5md_readers test_h5md_readers.py "python;io")
 grantraj_python_test(python_msd_selection test_msd_selection.py "python;analysis")
 # A LIGGGHTS 3.8 rough-wall Couette run (tests/liggghts/couette.in) against a numpy analysis; the wall guards.
 grantraj_python_test(python_wall_couette test_wall_couette.py "python;liggghts;diffusion")
+# The same flow from LAMMPS (tests/lammps/couette.in: frozen rough walls, gran/hooke/history, ITEM: UNITS si).
+add_test(NAME python_wall_couette_lammps COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_wall_couette.py
+  $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR} lammps)
+set_tests_properties(python_wall_couette_lammps PROPERTIES LABELS "python;lammps;diffusion")
 # GSD export (tools/export_gsd.py) read back with Debian's gsd module.
 grantraj_python_test(python_export_gsd test_export_gsd.py "python;io")
 # No function over 150 lines outside the list in ARCHITECTURE.md.

@@ -1,6 +1,8 @@
 """A wall-driven flow from LIGGGHTS 3.8 (tests/liggghts/couette.in: plane Couette flow
-between two rough walls, SI units), imported and analysed by grantraj, against an
-independent numpy analysis of the same dump (wall_flow_reference.py).
+between two rough walls, SI units), or the same flow from LAMMPS (tests/lammps/couette.in:
+frozen rough walls moved by `fix move`, gran/hooke/history, a dump with ITEM: UNITS si and
+ITEM: TIME), imported and analysed by grantraj, against an independent numpy analysis of
+the same dump (wall_flow_reference.py).
 
 Asserts: the z boundary recorded as "none"; unshear --mean-flow profile | vpdf --region
 | msd-tensor --region give D_xx, D_yy, D_zz and the dv variances within 1e-3 of the
@@ -11,8 +13,10 @@ advective alpha) while the profile chain is not; q6 refuses the walled box. Unit
 chain imported with --units si carries SI names in every dataset's `unit` (each the
 reduced chain's with d -> m, tau -> s, m -> kg, none left with tau or d^2) and the same
 numbers bit for bit as the chain imported without it; show and export say m^2/s;
---units against the dump's own ITEM: UNITS is refused.
-usage: test_wall_couette.py GRANTRAJ SOURCE_DIR
+--units against the dump's own ITEM: UNITS is refused (LAMMPS: the SI names come from
+the dump's ITEM: UNITS, with no --units and no --dt). ktcompare: phi of the bulk slab
+against numpy's (1e-9), the measured shear rate.
+usage: test_wall_couette.py GRANTRAJ SOURCE_DIR [liggghts|lammps]
 """
 import os
 import re
@@ -28,6 +32,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from wall_flow_reference import WallFlow  # noqa: E402
 
 G, SRC = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
+CODE = sys.argv[3] if len(sys.argv) > 3 else "liggghts"
+# The program, its deck, and what import-lammps needs besides the dump: LIGGGHTS writes
+# neither ITEM: UNITS nor ITEM: TIME; the LAMMPS deck dumps both.
+PROGRAM, DECK, IMPORT = {"liggghts": ("liggghts", "tests/liggghts/couette.in", ["--units", "si", "--dt", "5e-06"]),
+                         "lammps": ("lmp", "tests/lammps/couette.in", [])}[CODE]
 DT = 5e-6
 REGION = (0.00375, 0.00785)   # 3 d from the centres of the inner wall layers (0.775, 10.85 mm)
 FIT_TIME = (0.0025, 0.01)     # lags 5..20 frames of 5e-4 s (lag strain ~0.3..1.1)
@@ -59,8 +68,27 @@ def numeric_datasets(path):
     return out
 
 
+def check_units_from_dump():
+    """LAMMPS: the SI names from the dump's ITEM: UNITS; --units against it is refused."""
+    units, left = 0, []
+    for stage in ("run", "u", "v", "m", "k"):
+        for name, (_, unit) in numeric_datasets(stage + ".h5").items():
+            units += unit is not None
+            if unit is not None and ("tau" in unit or "d^2" in unit or "d/" in unit or unit == "d"):
+                left.append(f"{stage}.h5:{name} [{unit}]")
+    with h5py.File("run.h5", "r") as f:
+        names = [f[p].attrs["grantraj_unit" if p.endswith("value") else "unit"] for p in
+                 ("particles/all/position/value", "particles/all/velocity/value", "particles/all/mass")]
+    names = [n.decode() if isinstance(n, bytes) else n for n in names]
+    check(units > 40 and not left and names == ["m", "m/s", "kg"],
+          f"ITEM: UNITS si: {units} unit attributes, none reduced {left[:3]}; position, velocity, mass {names}")
+    err = run("import-lammps", "dump.couette", "--units", "lj", "-o", "lj.h5", expect=1)
+    check("ITEM: UNITS is 'si'" in err and "--units" in err and not os.path.exists("lj.h5"),
+          "--units lj against ITEM: UNITS si: refused, no output")
+
+
 def check_units(region):
-    """The SI chain (run, u, v, m) against the same chain imported with no unit style."""
+    """The SI chain (run, u, v, m, k) against the same chain imported with no unit style."""
     run("import-lammps", "-q", "dump.couette", "--dt", str(DT), "--type", "1", "-o", "run_r.h5")
     run("unshear", "-q", "--mean-flow", "profile", "--region", region, "run_r.h5", "-o", "u_r.h5")
     run("vpdf", "-q", "u_r.h5", "--region", region, "-o", "v_r.h5")
@@ -123,13 +151,12 @@ def check_bulk(ref, err, slope):
 
 
 def main():
-    if shutil.which("liggghts") is None:
-        sys.exit("no liggghts on PATH (Debian: apt-get install liggghts)")
+    if shutil.which(PROGRAM) is None:
+        sys.exit(f"no {PROGRAM} on PATH (Debian: apt-get install {'liggghts' if CODE == 'liggghts' else 'lammps'})")
     tmp = tempfile.mkdtemp(prefix="grantraj_couette_")
     os.chdir(tmp)
-    subprocess.run(["liggghts", "-log", "none", "-screen", "none", "-in",
-                    os.path.join(SRC, "tests/liggghts/couette.in")], check=True)
-    run("import-lammps", "-q", "dump.couette", "--units", "si", "--dt", str(DT), "--type", "1", "-o", "run.h5")
+    subprocess.run([PROGRAM, "-log", "none", "-screen", "none", "-in", os.path.join(SRC, DECK)], check=True)
+    run("import-lammps", "-q", "dump.couette", *IMPORT, "--type", "1", "-o", "run.h5")
     with h5py.File("run.h5", "r") as f:
         boundary = [b.decode() if isinstance(b, bytes) else b for b in f["particles/all/box"].attrs["boundary"]]
     check(boundary == ["periodic", "periodic", "none"], f"box boundary {boundary}")
@@ -156,7 +183,7 @@ def main():
           "export msd: lag_time = lag_step dt over 161 lags")
 
     err = run("ktcompare", "--restitution", "0.7", "m.h5", "-o", "k.h5")
-    check_units(region)
+    check_units(region) if CODE == "liggghts" else check_units_from_dump()
 
     ref = WallFlow("dump.couette", DT, [1])
     width = ref.diameter.mean() / 2

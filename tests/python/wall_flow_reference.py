@@ -1,6 +1,6 @@
 """An independent numpy analysis of a wall-driven flow dump (LAMMPS/LIGGGHTS text,
 `dump custom` with id type x y z ix iy iz vx vy vz, orthogonal box, flow along x,
-walls along z). It shares no code with grantraj: it parses the text itself.
+walls along z; ITEM: UNITS and ITEM: TIME, where present, are skipped: times are step * dt). It shares no code with grantraj: it parses the text itself.
 
   U(z)  the time-averaged measured velocity profile: the mean v of all selected grains
         in bins of width `bin_width` along z over the whole run, linearly interpolated
@@ -23,7 +23,10 @@ def read_dump(path):
     with opener(path, "rt") as f:
         lines = f.read().split("\n")
     frames, i = [], 0
-    while i < len(lines) and lines[i].startswith("ITEM: TIMESTEP"):
+    while i < len(lines) and (lines[i] in ("ITEM: UNITS", "ITEM: TIME") or lines[i].startswith("ITEM: TIMESTEP")):
+        if lines[i] in ("ITEM: UNITS", "ITEM: TIME"):  # LAMMPS's dump_modify units/time: skipped
+            i += 2
+            continue
         step = int(lines[i + 1])
         n = int(lines[i + 3])
         assert lines[i + 4].startswith("ITEM: BOX BOUNDS"), lines[i + 4]
