@@ -1,16 +1,25 @@
 """A wall-driven flow from LIGGGHTS 3.8 (tests/liggghts/couette.in: plane Couette flow
-between two rough walls, SI units), imported and analysed by grantraj, against an
-independent numpy analysis of the same dump (wall_flow_reference.py).
+between two rough walls, SI units), or the same flow from LAMMPS (tests/lammps/couette.in:
+frozen rough walls moved by `fix move`, gran/hooke/history, a dump with ITEM: UNITS si and
+ITEM: TIME), imported and analysed by grantraj, against an independent numpy analysis of
+the same dump (wall_flow_reference.py).
 
 Asserts: the z boundary recorded as "none"; unshear --mean-flow profile | vpdf --region
 | msd-tensor --region give D_xx, D_yy, D_zz and the dv variances within 1e-3 of the
 reference (measured: 1e-6 and 3e-5) and the bulk slope within 3 % (count-weighted against
 an unweighted fit: 0.1 %); the default chain
 (the imposed profile, here none) is flagged twice (the slope guard and msd-tensor's
-advective alpha) while the profile chain is not; q6 refuses the walled box.
-usage: test_wall_couette.py GRANTRAJ SOURCE_DIR
+advective alpha) while the profile chain is not; q6 refuses the walled box. Units: the
+chain imported with --units si carries SI names in every dataset's `unit` (each the
+reduced chain's with d -> m, tau -> s, m -> kg, none left with tau or d^2) and the same
+numbers bit for bit as the chain imported without it; show and export say m^2/s;
+--units against the dump's own ITEM: UNITS is refused (LAMMPS: the SI names come from
+the dump's ITEM: UNITS, with no --units and no --dt). ktcompare: phi of the bulk slab
+against numpy's (1e-9), the measured shear rate.
+usage: test_wall_couette.py GRANTRAJ SOURCE_DIR [liggghts|lammps]
 """
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -23,6 +32,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from wall_flow_reference import WallFlow  # noqa: E402
 
 G, SRC = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
+CODE = sys.argv[3] if len(sys.argv) > 3 else "liggghts"
+# The program, its deck, and what import-lammps needs besides the dump: LIGGGHTS writes
+# neither ITEM: UNITS nor ITEM: TIME; the LAMMPS deck dumps both.
+PROGRAM, DECK, IMPORT = {"liggghts": ("liggghts", "tests/liggghts/couette.in", ["--units", "si", "--dt", "5e-06"]),
+                         "lammps": ("lmp", "tests/lammps/couette.in", [])}[CODE]
 DT = 5e-6
 REGION = (0.00375, 0.00785)   # 3 d from the centres of the inner wall layers (0.775, 10.85 mm)
 FIT_TIME = (0.0025, 0.01)     # lags 5..20 frames of 5e-4 s (lag strain ~0.3..1.1)
@@ -42,14 +56,107 @@ def run(*args, expect=0):
     return p.stderr
 
 
+def numeric_datasets(path):
+    """Every numeric dataset of one file (its own, not those it links to): name -> (values, unit)."""
+    out = {}
+    with h5py.File(path, "r") as f:
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset) and obj.dtype.kind in "iuf":
+                unit = obj.attrs.get("unit", obj.attrs.get("grantraj_unit"))
+                out[name] = (obj[()], unit.decode() if isinstance(unit, bytes) else unit)
+        f.visititems(visit)
+    return out
+
+
+def check_units_from_dump():
+    """LAMMPS: the SI names from the dump's ITEM: UNITS; --units against it is refused."""
+    units, left = 0, []
+    for stage in ("run", "u", "v", "m", "k"):
+        for name, (_, unit) in numeric_datasets(stage + ".h5").items():
+            units += unit is not None
+            if unit is not None and ("tau" in unit or "d^2" in unit or "d/" in unit or unit == "d"):
+                left.append(f"{stage}.h5:{name} [{unit}]")
+    with h5py.File("run.h5", "r") as f:
+        names = [f[p].attrs["grantraj_unit" if p.endswith("value") else "unit"] for p in
+                 ("particles/all/position/value", "particles/all/velocity/value", "particles/all/mass")]
+    names = [n.decode() if isinstance(n, bytes) else n for n in names]
+    check(units > 40 and not left and names == ["m", "m/s", "kg"],
+          f"ITEM: UNITS si: {units} unit attributes, none reduced {left[:3]}; position, velocity, mass {names}")
+    err = run("import-lammps", "dump.couette", "--units", "lj", "-o", "lj.h5", expect=1)
+    check("ITEM: UNITS is 'si'" in err and "--units" in err and not os.path.exists("lj.h5"),
+          "--units lj against ITEM: UNITS si: refused, no output")
+
+
+def check_units(region):
+    """The SI chain (run, u, v, m, k) against the same chain imported with no unit style."""
+    run("import-lammps", "-q", "dump.couette", "--dt", str(DT), "--type", "1", "-o", "run_r.h5")
+    run("unshear", "-q", "--mean-flow", "profile", "--region", region, "run_r.h5", "-o", "u_r.h5")
+    run("vpdf", "-q", "u_r.h5", "--region", region, "-o", "v_r.h5")
+    run("msd-tensor", "-q", "v_r.h5", "--region", region, "--blocks", "4", "--fit-time", "%r,%r" % FIT_TIME,
+        "-o", "m_r.h5")
+    run("ktcompare", "-q", "--restitution", "0.7", "m_r.h5", "-o", "k_r.h5")
+    si_name = {"d": "m", "tau": "s", "m": "kg"}
+    units, same, mapped, left = 0, True, True, []
+    for stage in ("run", "u", "v", "m", "k"):
+        si, reduced = numeric_datasets(stage + ".h5"), numeric_datasets(stage + "_r.h5")
+        same = same and si.keys() == reduced.keys()
+        for name, (value, unit) in si.items():
+            same = same and np.array_equal(value, reduced[name][0], equal_nan=True)
+            if unit is None:
+                continue
+            units += 1
+            if "tau" in unit or "d^2" in unit or "d/" in unit:
+                left.append(f"{stage}.h5:{name} [{unit}]")
+            expected = re.sub(r"[A-Za-z]+", lambda t: si_name.get(t.group(0), t.group(0)), reduced[name][1] or "")
+            mapped = mapped and unit == expected
+    check(units > 40 and not left, f"--units si: {units} unit attributes, none reduced {left[:3]}")
+    check(mapped, "--units si: every unit is the reduced one with d -> m, tau -> s, m -> kg")
+    check(same, "--units si: every number the same bits as without it")
+    show = subprocess.run([G, "show", "m.h5"], capture_output=True, text=True, check=True).stdout
+    check("self-diffusion tensor [m^2/s]" in show and "/analysis/diffusion/D " in show and "[m^2/s]" in show,
+          "show says m^2/s")
+    head = subprocess.run([G, "export", "m.h5", "diffusion/D"], capture_output=True, text=True,
+                          check=True).stdout.split("\n")[1]
+    check(head.startswith("D_x[m^2/s]"), f"export diffusion/D header {head[:40]}")
+    with open("dump.couette") as src, open("dump.lj", "w") as dst:
+        dst.write("ITEM: UNITS\nlj\n" + "".join(next(src) for _ in range(9 + 800)))
+    err = run("import-lammps", "dump.lj", "--units", "si", "--dt", str(DT), "-o", "lj.h5", expect=1)
+    check("ITEM: UNITS is 'lj'" in err and "dump.lj:" in err and "--units" in err and not os.path.exists("lj.h5"),
+          "--units si against ITEM: UNITS lj: refused, no output")
+    run("import-lammps", "dump.lj", "--units", "furlong", "-o", "lj.h5", expect=2)
+
+
+def check_bulk(ref, err, slope):
+    """ktcompare's phi and shear rate: the bulk's (REGION, the measured slope), not the box's."""
+    with h5py.File("k.h5", "r") as f:
+        k = f["analysis/kinetic_theory"]
+        phi, rate, source = k["phi"][()], k["shear_rate"][()], k["phi_source"][()].decode()
+    lo, hi = REGION
+    r, z = ref.diameter / 2, ref.x[:, :, 2]                     # [N], [T][N]
+    t_hi, t_lo = np.clip(hi - z, -r, r), np.clip(lo - z, -r, r)  # sphere parts below hi and lo
+    cap = np.pi / 3 * ((r + t_hi) ** 2 * (2 * r - t_hi) - (r + t_lo) ** 2 * (2 * r - t_lo))
+    area = np.prod(ref.bounds[:2, 1] - ref.bounds[:2, 0])
+    phi_ref = np.mean(cap.sum(axis=1)) / (area * (hi - lo))
+    inside = (z >= lo) & (z <= hi)
+    phi_centres = np.mean((inside * np.pi / 6 * ref.diameter ** 3).sum(axis=1)) / (area * (hi - lo))
+    phi_box = np.sum(np.pi / 6 * ref.diameter ** 3) / (area * (ref.bounds[2, 1] - ref.bounds[2, 0]))
+    print(f"phi grantraj {phi:.6g}, numpy caps {phi_ref:.6g}, centres {phi_centres:.6g}, whole box {phi_box:.6g}")
+    # The same sum in another order: 1e-9. The centres' count differs by the edge grains only.
+    check(abs(phi / phi_ref - 1) < 1e-9, f"ktcompare phi {phi:.6g} = the bulk's {phi_ref:.6g} (numpy)")
+    check(abs(phi / phi_centres - 1) < 0.05 and phi - phi_box > 0.1,
+          f"bulk phi near the centres' count {phi_centres:.4g}, far above the box's {phi_box:.4g}")
+    check(rate == slope and "shear rate %.4g 1/s measured" % slope in err, f"ktcompare shear rate {rate:.6g} measured")
+    check("phi %.4g from the bulk z in [%.6g, %.6g] m (%.0f grains)" % (phi, lo, hi, inside.sum(axis=1).mean()) in err
+          and "msd/region_z" in source, "ktcompare says phi's bulk on stderr: " + err.split("\n")[0])
+
+
 def main():
-    if shutil.which("liggghts") is None:
-        sys.exit("no liggghts on PATH (Debian: apt-get install liggghts)")
+    if shutil.which(PROGRAM) is None:
+        sys.exit(f"no {PROGRAM} on PATH (Debian: apt-get install {'liggghts' if CODE == 'liggghts' else 'lammps'})")
     tmp = tempfile.mkdtemp(prefix="grantraj_couette_")
     os.chdir(tmp)
-    subprocess.run(["liggghts", "-log", "none", "-screen", "none", "-in",
-                    os.path.join(SRC, "tests/liggghts/couette.in")], check=True)
-    run("import-lammps", "-q", "dump.couette", "--dt", str(DT), "--type", "1", "-o", "run.h5")
+    subprocess.run([PROGRAM, "-log", "none", "-screen", "none", "-in", os.path.join(SRC, DECK)], check=True)
+    run("import-lammps", "-q", "dump.couette", *IMPORT, "--type", "1", "-o", "run.h5")
     with h5py.File("run.h5", "r") as f:
         boundary = [b.decode() if isinstance(b, bytes) else b for b in f["particles/all/box"].attrs["boundary"]]
     check(boundary == ["periodic", "periodic", "none"], f"box boundary {boundary}")
@@ -70,10 +177,13 @@ def main():
     table = subprocess.run([G, "export", "m.h5", "msd"], capture_output=True, text=True, check=True).stdout.split("\n")
     header = table[1].split("\t")
     rows = np.loadtxt(table[2:], ndmin=2)
-    check(header[:4] == ["lag_step", "lag_time[1/tau]".replace("1/", ""), "lag_strain[1]", "msd_xx[d^2]"],
+    check(header[:4] == ["lag_step", "lag_time[s]", "lag_strain[1]", "msd_xx[m^2]"],
           f"export msd columns {header[:4]}")
     check(rows.shape[0] == 161 and np.allclose(rows[:, 1], rows[:, 0] * DT) and rows[20, 0] == 2000,
           "export msd: lag_time = lag_step dt over 161 lags")
+
+    err = run("ktcompare", "--restitution", "0.7", "m.h5", "-o", "k.h5")
+    check_units(region) if CODE == "liggghts" else check_units_from_dump()
 
     ref = WallFlow("dump.couette", DT, [1])
     width = ref.diameter.mean() / 2
@@ -88,6 +198,7 @@ def main():
         check(abs(var[i] / var_ref[i] - 1) < 1e-3, f"var dv_{c} {var[i]:.6g} vs numpy {var_ref[i]:.6g} within 1e-3")
     slope_ref = ref.bulk_slope(width, REGION)
     check(abs(slope / slope_ref - 1) < 0.03, f"measured shear rate {slope:.5g} vs numpy {slope_ref:.5g}")
+    check_bulk(ref, err, slope)
     # Advection left in: D_xx of the default chain is tens of times larger.
     check(D[0] < 5 * D[2], f"D_xx/D_zz = {D[0] / D[2]:.3g} < 5 (no advection left)")
 
