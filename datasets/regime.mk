@@ -113,3 +113,17 @@ $(REGIME_DIR)/pressure.tsv: $(foreach r,$(PRESSURE_RUNS),$(r)/kt.h5) regime_tabl
 	$(PYTHON) regime_table.py $@ $(PRESSURE_RUNS)
 $(REGIME_DIR)/pressure.png: $(REGIME_DIR)/pressure.tsv plot_pressure.py
 	$(PYTHON) plot_pressure.py $(PAPER_DIR)/results.tsv $< $@
+
+# A run still going, analysed as far as it has got (`make -C datasets rates-partial`):
+# its in-progress file's production frames copied to partial/run.h5 and put through
+# the same chain with 2 blocks; the table marks such rows by their strain.
+RATE_PARTIAL ?=
+.PHONY: rates-partial
+rates-partial: $(foreach r,$(RATE_PARTIAL),$(r)/partial/kt.h5)
+$(RATE_WORK)/%/partial/run.h5: FORCE
+	mkdir -p $(dir $@)
+	cp $(RATE_WORK)/$*/run.h5.part $@
+$(RATE_WORK)/%/partial/kt.h5: $(RATE_WORK)/%/partial/run.h5
+	$(G) unshear -q $< | $(G) vpdf -q | $(G) msd-tensor -q --fit-strain $(RATE_FIT) --blocks 2 | $(G) ktcompare -q -o $@
+.PHONY: FORCE
+FORCE:

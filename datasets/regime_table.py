@@ -74,6 +74,8 @@ def run_row(run_dir):
                "prep_strain": float(strain[0]), "strain": float(strain[-1] - strain[0]),
                "steps": int(f["observables/strain/step"][-1])}
         row.update(regime_columns(f))
+    # A run still going, analysed as far as it got (regime.mk's rates-partial).
+    row["partial"] = int(os.path.basename(os.path.normpath(run_dir)) == "partial")
     row["cpu_generate_s"] = cpu_seconds(run_dir, ["run.h5"])
     kt = os.path.join(run_dir, "kt.h5")
     if os.path.exists(kt):
