@@ -26,6 +26,7 @@ add_library(grantraj
   src/shear_flow.cpp
   src/mean_profile.cpp
   src/region.cpp
+  src/regime.cpp src/io/regime.cpp
   src/units.cpp
   src/velocity_stats.cpp
   src/kinetic_theory.cpp

@@ -13,6 +13,7 @@
 #include "grantraj/generator/scene.hpp"
 #include "grantraj/hdf5/h5.hpp"
 #include "grantraj/io/layout.hpp"
+#include "grantraj/io/regime.hpp"
 #include "grantraj/io/steady_state.hpp"
 #include "scene_options.hpp"
 #include "tool.hpp"
@@ -109,45 +110,13 @@ std::string steadiness_warning(hid_t file, double prep_strain) {
   return buf;
 }
 
-// The regime (docs/physics.md l): frame means from the document's observables.
-double frame_mean(hid_t file, const char* name, bool largest = false) {
-  const std::string path = io::generator_observable(file, name);
-  if (path.empty()) return std::nan("");
-  const auto v = h5::read_dataset<double>(file, path);
-  if (v.empty()) return std::nan("");
-  if (largest) return *std::max_element(v.begin(), v.end());
-  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
-
-// da Cruz et al. (2005): below I = 1e-3 the flow is quasi-static. Chialvo, Sun &
-// Sundaresan (2012): the stresses depend on kn once p d/kn exceeds about 1e-3.
-constexpr double kQuasiStatic = 1e-3;
-constexpr double kSoft = 1e-3;
-
-//! The run's regime as one line, "" without the series; warns where the paper's
-//! scalings D ~ rate d^2, T ~ (rate d)^2 (collisional flow of hard grains) are not to be
-//! assumed.
+//! The run's regime as one line ("" without the series), warned of where the paper's
+//! scalings are not to be assumed (docs/physics.md l).
 std::string regime_line(hid_t file) {
-  const double I = frame_mean(file, "inertial_number"), kappa = frame_mean(file, "stiffness_number");
-  if (!std::isfinite(I)) return {};
-  const double mean_overlap = frame_mean(file, "mean_overlap");
-  if (I < kQuasiStatic)
-    warn("inertial number I = " + g3(I) + " < " + g3(kQuasiStatic) +
-         ": a quasi-static flow, whose stresses no longer scale as rate^2, so D/(rate d^2) and T/(rate d)^2 may "
-         "depend on the rate (docs/physics.md l)");
-  if (kappa > kSoft)
-    warn("stiffness number p d/kn = " + g3(kappa) + " > " + g3(kSoft) + " (mean overlap " + g3(mean_overlap) +
-         " d): the contact stiffness, not only the collisions, sets the stresses; hard-grain results need a "
-         "stiffer contact or a slower rate (docs/physics.md l)");
-  return "regime, mean over frames: inertial number I " + g3(I) + ", stiffness p d/kn " + g3(kappa) +
-         ", p/(rho d^2 rate^2) " + g3(frame_mean(file, "scaled_pressure")) + ", overlap/d mean " + g3(mean_overlap) +
-         ", largest " + g3(frame_mean(file, "max_overlap", true));
+  const regime::Regime r = io::read_regime(file);
+  if (!r.known()) return {};
+  regime::check(r, "D/(rate d^2) and T/(rate d)^2");
+  return "regime, mean over frames: " + regime::describe(r);
 }
 
 class Generate final : public Tool {

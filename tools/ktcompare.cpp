@@ -8,6 +8,7 @@
 #include "grantraj/error.hpp"
 #include "grantraj/io/analysis_input.hpp"
 #include "grantraj/io/document.hpp"
+#include "grantraj/io/regime.hpp"
 #include "grantraj/io/layout.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/kinetic_theory.hpp"
@@ -211,6 +212,9 @@ Example:
     }
 
     kt::check_empirical_ratio(c.empirical.value);
+    // The scalings compared here assume hard grains in collisional flow: say when the
+    // run that made the document was not (docs/physics.md l).
+    regime::check(io::read_regime(in.file()), "D/(rate d^2), D/(d sqrt T) and xi");
     auto out = derive_output(in, {"analysis/kinetic_theory"});
     h5::Handle k = h5::create_group(out.file(), "/analysis/kinetic_theory");
     h5::write_scalar<double>(k, "g0", c.g0, "1");
