@@ -88,6 +88,11 @@ if(TARGET grantraj_python)
     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
   set_tests_properties(python_module PROPERTIES LABELS "python;analysis" ENVIRONMENT
     "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>;GRANTRAJ=$<TARGET_FILE:grantraj_cli>;GRANTRAJ_SOURCE=${PROJECT_SOURCE_DIR}")
+  # The guard rails as grantraj.GrantrajWarning through Python's warnings (Unshear, MSD, KineticTheory).
+  add_test(NAME python_guards COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
+    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_guards.py)
+  set_tests_properties(python_guards PROPERTIES LABELS "python;analysis" ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>")
   # Equilibration detection against pymbar 3.1 (python3-pymbar; skipped without it), and show,
   # --skip-strain auto and generate's warning on a generated run.
   grantraj_python_test(python_equilibration test_equilibration.py "python;analysis")

@@ -107,10 +107,27 @@ py::array copy(const Container& data, std::vector<py::ssize_t> shape) {
 
 //! A member `void compute(args...)` bound as a method that returns self (for chaining:
 //! `grantraj.MSD().compute(u, dt=0.1).D`).
+//! The library's warnings issued since the last call, raised as grantraj.GrantrajWarning
+//! through Python's `warnings` (module.cpp queues them: a warning may come from a thread
+//! without the GIL). Needs the GIL; throws error_already_set where a filter turns one into
+//! an error.
+void issue_warnings();
+
+//! A member `void compute(args...)` bound as a method that returns self (for chaining:
+//! `grantraj.MSD().compute(u, dt=0.1).D`); the warnings it raised go to `warnings`.
 template <class C, class... A>
 auto returns_self(void (C::*f)(A...)) {
   return [f](py::object self, A... a) {
-    (self.cast<C&>().*f)(std::forward<A>(a)...);
+    try {
+      (self.cast<C&>().*f)(std::forward<A>(a)...);
+    } catch (...) {
+      try {
+        issue_warnings();
+      } catch (const py::error_already_set&) {  // the compute's own error is the one to raise
+      }
+      throw;
+    }
+    issue_warnings();
     return self;
   };
 }

@@ -230,6 +230,8 @@ Trajectory(path): a file written by `grantraj generate`, `import-lammps` or `uns
                              "the imposed (or fitted) shear rate, NaN if none (1/tau)")
       .def_property_readonly("flow_axis", [](const Trajectory& t) { return t.reader().shear().flow_axis; })
       .def_property_readonly("gradient_axis", [](const Trajectory& t) { return t.reader().shear().gradient_axis; })
+      .def_property_readonly("periodic", [](const Trajectory& t) { return t.reader().periodic(); },
+                             "(x, y, z): which directions are periodic (box@boundary; False: walls)")
       .def_property_readonly("id", [](const Trajectory& t) { return series(t.reader().properties().id); }, "[N]")
       .def_property_readonly("species", [](const Trajectory& t) { return series(t.reader().properties().species); },
                              "[N] LAMMPS atom type")

@@ -44,6 +44,7 @@ struct KineticTheory {
     d.value = tensor9(D, "D");
     d.error = tensor9(D_error, "D_error");
     result = kt::compare(state, d, kt::Estimate{T, T_error}, shear_rate);
+    kt::check_empirical_ratio(result.empirical.value);  // ktcompare's guard: a GrantrajWarning
   }
 };
 
@@ -77,7 +78,8 @@ KineticTheory(phi, restitution, diameter=1.0, model='torquato', phi_c=0.64)
 compute(D, D_error, T, T_error, shear_rate)
   D, D_error [3][3] (MSD.D, MSD.D_error), T, T_error (VelocityStats.T, T_error).
   D_KT = sqrt(pi)/(8(1+e)) d/(phi g0) sqrt(T); xi = D_yy/D_KT with first-order errors;
-  D/(|rate| d^2), D/(d sqrt(T)) and (tr D/3)/(0.05 |rate| d^2) (docs/physics.md g).)")
+  D/(|rate| d^2), D/(d sqrt(T)) and (tr D/3)/(0.05 |rate| d^2) (docs/physics.md g).
+  Warns (GrantrajWarning) where (tr D/3)/(0.05 |rate| d^2) is outside 0.1..10, as ktcompare.)")
       .def(py::init<double, double, double, const std::string&, double>(), py::arg("phi"), py::arg("restitution"),
            py::arg("diameter") = 1.0, py::arg("model") = "torquato", py::arg("phi_c") = kt::kRandomClosePacking)
       .def("compute", returns_self(&K::compute), py::arg("D"), py::arg("D_error"), py::arg("T"), py::arg("T_error"),

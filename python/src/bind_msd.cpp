@@ -49,7 +49,7 @@ struct MsdCompute {
   }
 
   void compute(const py::handle& u_in, std::optional<double> dt_in, const py::handle& time_in, double shear_rate,
-               Window fit_strain_in, Window fit_time_in, size_t log_lags) {
+               Window fit_strain_in, Window fit_time_in, size_t log_lags, std::array<bool, 3> periodic) {
     const auto u = input<double>(u_in, "u", {-1, -1, 3});
     const size_t t = u.dim(0), n = u.dim(1);
     const auto time = optional_input<double>(time_in, "time", {static_cast<py::ssize_t>(t)});
@@ -74,6 +74,7 @@ struct MsdCompute {
         diffusion::window_lags(diffusion::window_time(fit_time_in, fit_strain_in, rate, r.block_frames, dt), dt,
                                r.block_frames, t);
     fit = diffusion::fit(r, dt, lo, hi);
+    diffusion::check_window(diffusion::window_exponent(r.full, lo, hi), periodic);  // msd-tensor's guard
     window = diffusion::lag_axis({lo, hi}, t, dt, rate);
     const auto lags = diffusion::lags(t, log_lags);
     lag.assign(lags.begin(), lags.end());
@@ -100,7 +101,8 @@ void bind_msd(py::module_& m) {
   py::class_<M>(m, "MSD", R"(The MSD tensor over all time origins and the self-diffusion tensor.
 
 MSD(blocks=8, method='fft', memory='512M', threads=0)
-compute(u, dt=None, time=None, shear_rate=0.0, fit_strain=None, fit_time=None, log_lags=0)
+compute(u, dt=None, time=None, shear_rate=0.0, fit_strain=None, fit_time=None, log_lags=0,
+        periodic=(True, True, True))
   u [T][N][3] non-affine displacements (Unshear.displacement), frames evenly spaced:
   the frame interval dt, or time [T] (checked to be even, as msd-tensor does).
   M_ij(lag) = <(u_i(t+lag) - u_i(t)) (u_j(t+lag) - u_j(t))> over all origins and grains,
@@ -108,12 +110,16 @@ compute(u, dt=None, time=None, shear_rate=0.0, fit_strain=None, fit_time=None, l
   lag time / 2 over the diffusive window: fit_time (LO, HI), or fit_strain (LO, HI)
   over |shear_rate|, or lag strain 1 to half a block. Errors: the run is cut into
   `blocks` time blocks and D fitted in each, error = std/sqrt(blocks)
-  (docs/physics.md d, e). log_lags = K keeps about K log-spaced lags in the outputs.)")
+  (docs/physics.md d, e). log_lags = K keeps about K log-spaced lags in the outputs.
+  Warns (GrantrajWarning) as msd-tensor does: M_ii growing faster than lag^1.6 across
+  the window (advective: the mean flow left in u), or slower than lag^0.85 along a
+  direction that `periodic` (Trajectory.periodic: box@boundary) marks bounded by walls.)")
       .def(py::init<size_t, const std::string&, const py::object&, int>(), py::arg("blocks") = 8,
            py::arg("method") = "fft", py::arg("memory") = "512M", py::arg("threads") = 0)
       .def("compute", returns_self(&M::compute), py::arg("u"), py::arg("dt") = py::none(),
            py::arg("time") = py::none(), py::arg("shear_rate") = 0.0, py::arg("fit_strain") = py::none(),
-           py::arg("fit_time") = py::none(), py::arg("log_lags") = 0, "computes; returns self")
+           py::arg("fit_time") = py::none(), py::arg("log_lags") = 0,
+           py::arg("periodic") = std::array<bool, 3>{true, true, true}, "computes; returns self")
       .def_property_readonly("lag", [=](py::object self) { return view(self_of(self).lag, {L(self_of(self))}, self); },
                              "[L] lags in frames")
       .def_property_readonly("lag_time", [=](py::object self) { return view(self_of(self).axis.time, {L(self_of(self))}, self); },

@@ -2,6 +2,7 @@
 // frame by frame as `grantraj unshear` computes them.
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -24,6 +25,7 @@ struct UnshearCompute {
   size_t frames = 0, particles = 0;
   double z0_integral = 0;
   std::vector<double> displacement, drift, fluctuation, z0, slope;
+  double slope_ratio = std::nan("");  //!< mean measured slope / imposed rate
 
   UnshearCompute(const std::string& q, bool drift_off, const std::string& mean_flow, size_t slab_count, int f, int g)
       : remove_drift(drift_off), slabs(slab_count), flow(f), gradient(g) {
@@ -79,7 +81,7 @@ struct UnshearCompute {
     slope.assign(v.data ? t : 0, 0.0);
     py::gil_scoped_release release;
     Unshear un(props, flow, gradient, z0_integral, quadrature, remove_drift);
-    std::vector<double> u;
+    std::vector<double> u, flow_rms;
     for (size_t k = 0; k < t; ++k) {
       const Frame f = frame_at(k, n, x, img, edges, origin, time, v);
       un.add(f, strain.data[k], u);
@@ -90,8 +92,13 @@ struct UnshearCompute {
       std::copy(fl.velocity.begin(), fl.velocity.end(), fluctuation.begin() + static_cast<std::ptrdiff_t>(k * n * 3));
       z0[k] = fl.z0;
       slope[k] = fl.profile_slope;
+      flow_rms.push_back(fl.flow_rms);
     }
     drift = un.drift();
+    // unshear's guard: the measured profile against the imposed rate (a GrantrajWarning).
+    if (v.data && t > 0)
+      slope_ratio = check_profile_slope(slope, std::vector<double>(rate.data, rate.data + t), flow_rms,
+                                        edges.data[4 * static_cast<size_t>(gradient)]);
   }
 };
 
@@ -115,7 +122,10 @@ compute(position, image, edges, origin, strain, time=None, velocity=None,
   z0 the gradient coordinate where the imposed stream vanishes (default: origin[0]
   along the gradient axis, LAMMPS's zlo).
   u(t) = x_u(t) - x_u(0) - e_flow int rate (z_u - z0) dt', minus the drift; dv = v -
-  rate (z - z0') e_flow with z0' making <dv_flow> = 0 per frame (docs/physics.md c).)")
+  rate (z - z0') e_flow with z0' making <dv_flow> = 0 per frame (docs/physics.md c).
+  With velocity it warns (GrantrajWarning) as unshear does: a mean profile slope more
+  than 20 % from the imposed rate, or a mean flow larger than the fluctuations across a
+  box that imposes none (rate 0: a wall-driven flow).)")
       .def(py::init<const std::string&, bool, const std::string&, size_t, int, int>(),
            py::arg("quadrature") = "trapezoid", py::arg("remove_drift") = true, py::arg("mean_flow") = "imposed",
            py::arg("slabs") = 0, py::arg("flow_axis") = 0, py::arg("gradient_axis") = 2)
@@ -143,7 +153,9 @@ compute(position, image, edges, origin, strain, time=None, velocity=None,
         const U& u = self.cast<const U&>();
         return view(u.slope, {static_cast<py::ssize_t>(u.slope.size())}, self);
       }, "[T] least-squares d<v_flow>/dz per frame (1/time)")
-      .def_readonly("z0_integral", &U::z0_integral, "z0 of the displacement integral (length)");
+      .def_readonly("z0_integral", &U::z0_integral, "z0 of the displacement integral (length)")
+      .def_readonly("slope_over_shear_rate", &U::slope_ratio,
+                    "mean of profile_slope / shear_rate (1; NaN without velocity, inf where the rate is 0)");
 }
 
 }  // namespace grantraj::python

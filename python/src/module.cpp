@@ -1,9 +1,12 @@
 // The Python module `grantraj`: libgrantraj's analyses on numpy arrays (docs/python.md).
 #include <pybind11/pybind11.h>
 
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "grantraj/error.hpp"
 #include "grantraj/hdf5/h5.hpp"
@@ -24,7 +27,29 @@ void raise_data_error(const grantraj::DataError& e) {
   PyErr_SetObject(data_error_type, err.ptr());
 }
 
+// grantraj.GrantrajWarning(UserWarning), and the library's warnings waiting for the GIL.
+PyObject* warning_type = nullptr;
+std::mutex pending_mutex;
+std::vector<std::string> pending;
+
+void queue_warning(const std::string& message) {
+  const std::lock_guard<std::mutex> lock(pending_mutex);
+  pending.push_back(message);
+}
+
 }  // namespace
+
+namespace grantraj::python {
+void issue_warnings() {
+  std::vector<std::string> now;
+  {
+    const std::lock_guard<std::mutex> lock(pending_mutex);
+    now.swap(pending);
+  }
+  for (const std::string& message : now)
+    if (PyErr_WarnEx(warning_type, message.c_str(), 1) != 0) throw py::error_already_set();
+}
+}  // namespace grantraj::python
 
 PYBIND11_MODULE(grantraj, m) {
   m.doc() = R"(grantraj: self-diffusion and velocity statistics of sheared granular flows.
@@ -37,7 +62,8 @@ IntegralLength, Steinhardt and equilibration detection
 int32), C-contiguous, never copied or converted; arrays out are read-only views.
 Units are those of the inputs: reduced units d (length), tau (time), m (mass) for
 grantraj's generator. Errors in the data raise grantraj.DataError (a ValueError) with
-`.what` and `.where`; a bad array or argument raises ValueError.
+`.what` and `.where`; a bad array or argument raises ValueError. The CLI's guard
+rails warn through Python's `warnings` as grantraj.GrantrajWarning.
 See docs/python.md.)";
   m.attr("__version__") = grantraj::kVersion;
   m.attr("revision") = grantraj::kGitRevision;
@@ -48,6 +74,12 @@ See docs/python.md.)";
                                               "(file, dataset, frame).",
                                               PyExc_ValueError, nullptr);
   m.attr("DataError") = py::handle(data_error_type);
+  warning_type = PyErr_NewExceptionWithDoc("grantraj.GrantrajWarning",
+                                           "A result that is computed but suspect (the library's guard rails: "
+                                           "an advective MSD, a profile slope far from the imposed rate, ...).",
+                                           PyExc_UserWarning, nullptr);
+  m.attr("GrantrajWarning") = py::handle(warning_type);
+  grantraj::set_warning_handler(queue_warning);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

@@ -1,6 +1,7 @@
 // Errors carry "what" and "where" separately so every tool prints
 // `grantraj <tool>: <what>: <where>` and picks the exit code from the type.
 #pragma once
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -35,5 +36,10 @@ std::vector<std::string> issued_warnings();
 void set_warning_prefix(std::string prefix);  //!< e.g. "grantraj import-lammps"
 void set_quiet(bool quiet);                   //!< -q silences warnings and progress
 bool quiet();
+//! Where warnings go instead of stderr (the Python module: Python's `warnings`); an empty
+//! function restores stderr. With a handler, warnings are handed to it (under -q too: the
+//! handler's owner filters) and not kept for issued_warnings(). It may be called from any
+//! thread that warns, under the sink's lock: it must not warn itself.
+void set_warning_handler(std::function<void(const std::string&)> handler);
 
 }  // namespace grantraj
