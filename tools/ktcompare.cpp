@@ -125,9 +125,10 @@ Inputs are taken from /parameters/scene/{phi, restitution, diameter, shear_rate}
 --phi, --restitution, --diameter, --shear-rate override them. Without phi anywhere, it
 is computed from the trajectory when /particles/all/diameter exists: the sum of
 pi d_i^3/6 over the first frame's cell volume. In a bulk instead, with --region LO,HI
-or where the box has walls along z (box@boundary none; the bulk is then the region
+or where the box has walls along the gradient (box@boundary none; the bulk is then the region
 msd-tensor, else vpdf, measured over, else unshear's measured_shear_rate_region): phi
-is each grain's volume between LO and HI (spherical caps: an edge cutting a grain
+is each grain's volume between LO and HI along the gradient (unshear's gradient_axis, else
+the walls' normal, else z) (spherical caps: an edge cutting a grain
 counts its part) over the slab's volume, the mean over all frames. The shear rate of a
 walled box, or of one that imposes none, is the bulk slope `unshear --mean-flow
 profile` measured (/analysis/unshear/measured_shear_rate). A summary table goes to
@@ -235,15 +236,15 @@ Example:
     h5::write_string(k, "g0_model", kt::model_name(model_));
     h5::write_string(k, "phi_source", phi.source);
     if (bulk.region && !phi_) {
-      h5::write_dataset(k, "region_z", std::vector<double>{bulk.region->lo, bulk.region->hi}, {2}, units.length);
+      h5::write_dataset(k, io::region_name(bulk.axis), std::vector<double>{bulk.region->lo, bulk.region->hi}, {2}, units.length);
       h5::write_scalar<double>(k, "region_grains", bulk.grains, "1");
     }
     finish_output(out, in.identity());
 
     if (!common_.quiet) {
       if (bulk.region && !phi_)
-        std::fprintf(stderr, "grantraj ktcompare: phi %.4g from the bulk z in [%.6g, %.6g] %s (%.0f grains)\n",
-                     phi.value, bulk.region->lo, bulk.region->hi, units.length.c_str(), bulk.grains);
+        std::fprintf(stderr, "grantraj ktcompare: phi %.4g from the bulk %c in [%.6g, %.6g] %s (%.0f grains)\n",
+                     phi.value, "xyz"[bulk.axis], bulk.region->lo, bulk.region->hi, units.length.c_str(), bulk.grains);
       if (rate.source == io::kMeasuredShearRate)
         std::fprintf(stderr, "grantraj ktcompare: shear rate %.4g %s measured (%s)\n", std::abs(rate.value),
                      rate.unit.c_str(), rate.source.c_str());
@@ -252,32 +253,39 @@ Example:
   }
 
  private:
-  //! The slab phi is taken over, and whether the box has walls along z.
+  //! The slab phi is taken over, and whether the box has walls along its axis (the gradient).
   struct Bulk {
     std::optional<Region> region;
     std::string source;
+    int axis = 2;
     bool walled = false;
     double grains = 0;  //!< mean number of centres inside, once measured
   };
   Bulk bulk_of(const io::InputDocument& in) {
     Bulk b;
-    b.walled = io::is_trajectory(in.file()) && !io::TrajectoryReader(in.file(), in.name()).periodic()[2];
-    if ((b.region = region_.get())) {
+    if (io::is_trajectory(in.file())) {
+      const std::array<bool, 3> periodic = io::TrajectoryReader(in.file(), in.name()).periodic();
+      b.axis = io::region_axis(in.file(), periodic);
+      b.walled = !periodic[static_cast<size_t>(b.axis)];
+    }
+    if ((b.region = region_.get(b.axis))) {
       b.source = "--region";
       return b;
     }
     if (!b.walled) return b;
-    for (const std::string path : {io::result_group(in.file(), "msd") + "/region_z",
-                                   io::result_group(in.file(), "velocity") + "/region_z",
+    const std::string name = io::region_name(b.axis);
+    for (const std::string path : {io::result_group(in.file(), "msd") + "/" + name,
+                                   io::result_group(in.file(), "velocity") + "/" + name,
                                    std::string(io::kMeasuredShearRate) + "_region"}) {
       if (!h5::exists(in.file(), path)) continue;
       const auto v = h5::read_dataset<double>(in.file(), path);
       if (v.size() != 2 || !(v[1] > v[0])) throw DataError("expected LO < HI", where(in, path));
-      b.region = Region{2, v[0], v[1]};
+      b.region = Region{b.axis, v[0], v[1]};
       b.source = path;
       return b;
     }
-    throw DataError("the box has walls along z and no bulk region is recorded: pass --region LO,HI or --phi",
+    throw DataError(std::string("the box has walls along ") + "xyz"[b.axis] +
+                        " and no bulk region is recorded: pass --region LO,HI or --phi",
                     in.name());
   }
   //! The slab's solid fraction (region.hpp), the mean over all frames.
@@ -293,14 +301,15 @@ Example:
       tr.read_frame("position", k, pos.data());
       const Box& box = tr.boxes()[k];
       size_t inside = 0;
-      phi += slab_solid_fraction(*bulk.region, pos.data(), tr.properties().diameter, box.volume() / box.lz(), &inside);
+      const double height = box.edges(bulk.axis, bulk.axis);  // the slab's area: the cell's volume over it
+      phi += slab_solid_fraction(*bulk.region, pos.data(), tr.properties().diameter, box.volume() / height, &inside);
       grains += static_cast<double>(inside);
     }
     const double t = static_cast<double>(tr.frames());
     bulk.grains = grains / t;
     char src[160];
-    std::snprintf(src, sizeof src, "bulk z in [%.10g, %.10g] (%s), grains' volume in the slab, mean of %zu frames",
-                  bulk.region->lo, bulk.region->hi, bulk.source.c_str(), tr.frames());
+    std::snprintf(src, sizeof src, "bulk %c in [%.10g, %.10g] (%s), grains' volume in the slab, mean of %zu frames",
+                  "xyz"[bulk.axis], bulk.region->lo, bulk.region->hi, bulk.source.c_str(), tr.frames());
     return {phi / t, src, "1"};
   }
   //! /parameters/scene/shear_rate holds a finite, nonzero rate (a box that tilts).

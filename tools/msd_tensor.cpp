@@ -129,7 +129,7 @@ Example:
     Progress progress("msd-tensor");
     const auto read = [&](size_t p0, size_t p1, double* o) { tr.read_particles(field_, first, t, every, p0, p1, o); };
     const auto on_progress = [&](double f) { progress.update(f, "particles"); };
-    const std::optional<Region> region = region_.get();
+    const std::optional<Region> region = region_.get(io::region_axis(in.file(), tr.periodic()));
     if (region && diameter_bins_ > 0) throw UsageError("--diameter-bins and --region: give one of them");
     std::vector<int> group;
     if (region) group = region_groups(*region, tr.frame(first).position);
@@ -173,7 +173,7 @@ Example:
     h5::write_attr(g, "method", std::string(direct_ ? "direct" : "fft"));
     h5::write_attr(g, "field", field_);
     if (region) {
-      h5::write_dataset(g, "region_z", region_.bounds, {2}, tr.unit("position"));
+      h5::write_dataset(g, io::region_name(region->axis), region_.bounds, {2}, tr.unit("position"));
       h5::write_scalar<int64_t>(g, "region_particles", static_cast<int64_t>(r.particles));
     }
     h5::write_dataset(g, "lag_step", lag_step, {nl});

@@ -1,4 +1,5 @@
-// --region LO,HI (header only): the command-line side of grantraj::Region, along z.
+// --region LO,HI (header only): the command-line side of grantraj::Region, along the
+// gradient axis (io::region_axis: unshear's, else the walls' normal, else z).
 #pragma once
 #include <CLI/CLI.hpp>
 #include <optional>
@@ -15,10 +16,11 @@ struct RegionOption {
   std::vector<double> bounds;  //!< after get(): LO, HI, or empty
 
   void add(CLI::App& app, const std::string& what) {
-    app.add_option("--region", text, "LO,HI: only grains with LO <= z <= HI [length] " + what);
+    app.add_option("--region", text, "LO,HI: only grains with LO <= coordinate <= HI along the gradient (unshear's axis, else the walls' "
+                    "normal, else z) [length] " + what);
   }
   //! The region given (one string, so that a positional INPUT after it is not taken as a value).
-  std::optional<Region> get() {
+  std::optional<Region> get(int axis = 2) {
     if (text.empty()) return std::nullopt;
     const size_t comma = text.find(',');
     try {
@@ -31,7 +33,7 @@ struct RegionOption {
     } catch (const std::logic_error&) {
       throw UsageError("--region: '" + text + "' is not LO,HI (two numbers)");
     }
-    return Region{2, bounds[0], bounds[1]};
+    return Region{axis, bounds[0], bounds[1]};
   }
 };
 

@@ -37,14 +37,20 @@ component by component. Slabs of 2 d hold enough grains that their means do not 
 the fluctuations (a slab of n grains removes about 1/n of the variance).
 --mean-flow profile: for a flow the box does not impose (walls moved, no tilt; or any
 box): the measured mean velocity profile U(z), averaged over the whole run in bins of
---bin-width along z (default half the mean diameter), linearly interpolated, is removed
+--bin-width along the gradient z (default half the mean diameter), linearly interpolated, is removed
 from the displacements along each grain's path, u = x_u - x_u(0) - integral U(z(t')) dt'
 (trapezoid; in a tilted box plus each image's velocity), then the centre-of-mass drift,
 and from the velocities, dv = v - U(z). Time-averaged, not per frame: a frame's own
 slab means would remove that frame's collective fluctuations, which are part of the
 motion measured, and hold few grains. Adds profile_position, profile_velocity,
-profile_count and measured_shear_rate (the slope over --region LO,HI along z, default
-the filled bins more than 3 d from either end) to /analysis/unshear. On a sheared
+profile_count and measured_shear_rate (the slope over --region LO,HI along the gradient,
+default the filled bins more than 3 d from either end) to /analysis/unshear. The axes,
+any of the LAMMPS conventions (flow x or y, gradient y or z), are --flow-axis and
+--gradient-axis, or detected (said on stderr): the gradient is the one direction with
+walls (box@boundary none) where there is exactly one, else the shear history's (z); the
+flow is the component of U with the largest spread across the gradient bins. They are
+stored as /analysis/unshear@flow_axis and @gradient_axis, and vpdf, msd-tensor and
+ktcompare take --region along that gradient. On a sheared
 periodic box it agrees with the default (the imposed profile) within the profile's noise.
 --mean-flow measured removes the slab means from dv only: with no tilt, u keeps the
 mean flow (an advective D), and unshear warns.
@@ -69,6 +75,12 @@ Example:
     app.add_option("--bin-width", bin_width_, "with --mean-flow profile: bin width along z [length] (default d/2)")
         ->check(CLI::PositiveNumber);
     region_.add(app, "with --mean-flow profile: the bulk for measured_shear_rate");
+    const auto axis = CLI::IsMember({"x", "y", "z"});
+    app.add_option("--flow-axis", flow_axis_, "with --mean-flow profile: the flow direction (default: detected)")
+        ->check(axis);
+    app.add_option("--gradient-axis", gradient_axis_,
+                   "with --mean-flow profile: the gradient direction (default: the walls' normal, else the shear's)")
+        ->check(axis);
   }
   void run() override {
     io::AnalysisInput in(input_);
@@ -78,8 +90,10 @@ Example:
     const bool measured = mean_flow_ == "measured";
     if (mean_flow_ != "imposed" && !have_v)
       throw DataError("--mean-flow " + mean_flow_ + " needs velocities, and the trajectory has none", in.name());
-    if ((bin_width_ > 0 || region_.get()) && mean_flow_ != "profile")
-      throw UsageError("--bin-width and --region need --mean-flow profile");
+    if ((bin_width_ > 0 || region_.get() || !flow_axis_.empty() || !gradient_axis_.empty()) && mean_flow_ != "profile")
+      throw UsageError("--bin-width, --region, --flow-axis and --gradient-axis need --mean-flow profile");
+    if (!flow_axis_.empty() && flow_axis_ == gradient_axis_)
+      throw UsageError("--flow-axis and --gradient-axis are both " + flow_axis_ + ": give two different axes");
     if (slabs_ > 0 && !measured) throw UsageError("--slabs needs --mean-flow measured");
     if (q == Quadrature::hermite && !have_v)
       throw DataError("--quadrature hermite needs velocities, and the trajectory has none", in.name());
@@ -155,14 +169,40 @@ Example:
 
  private:
   void run_profile(io::AnalysisInput& in) const;
+  int gradient_of(const io::AnalysisInput& in) const;
+  int flow_of(const MeanProfile& profile) const;
 
   std::string input_ = "-";
   std::string quadrature_ = "trapezoid", mean_flow_ = "imposed";
   size_t slabs_ = 0;
   double bin_width_ = 0;
+  std::string flow_axis_, gradient_axis_;
   RegionOption region_;
   bool remove_drift_ = true;
 };
+
+//! --gradient-axis, else the one direction with walls, else the shear history's; said on stderr.
+int UnshearTool::gradient_of(const io::AnalysisInput& in) const {
+  const int shear = in.reader().shear().gradient_axis, wall = wall_normal(in.reader().periodic());
+  const int g = !gradient_axis_.empty() ? gradient_axis_[0] - 'x' : wall >= 0 ? wall : shear;
+  if (!quiet() && gradient_axis_.empty())
+    std::fprintf(stderr, "unshear: gradient along %c: %s\n", "xyz"[g],
+                 wall >= 0 ? "the one direction with walls (box@boundary none)"
+                           : "the shear history's (no single walled direction)");
+  return g;
+}
+
+//! --flow-axis, else the profile component that varies most across the gradient; said on stderr.
+int UnshearTool::flow_of(const MeanProfile& profile) const {
+  if (!flow_axis_.empty()) return flow_axis_[0] - 'x';
+  const int f = profile.flow_axis();
+  const std::array<double, 3> s = profile.spread();
+  if (!quiet())
+    std::fprintf(stderr, "unshear: flow along %c: the mean velocity component that varies most across %c "
+                         "(spread of the bin means x %.4g, y %.4g, z %.4g)\n",
+                 "xyz"[f], "xyz"[profile.gradient_axis()], s[0], s[1], s[2]);
+  return f;
+}
 
 //! --mean-flow profile: one pass for the run's profile, a second for u and dv.
 void UnshearTool::run_profile(io::AnalysisInput& in) const {
@@ -170,13 +210,25 @@ void UnshearTool::run_profile(io::AnalysisInput& in) const {
   const ShearHistory& sh = tr.shear();
   const size_t n = tr.particles(), t = tr.frames();
   if (t == 0) throw DataError("the trajectory has no frames", in.name());
-  const int g = sh.gradient_axis;
+  const int g = gradient_of(in);
+  if (!flow_axis_.empty() && flow_axis_[0] - 'x' == g)
+    throw UsageError("--flow-axis " + flow_axis_ + " is the gradient axis: give another");
   const Box& b0 = tr.boxes()[0];
   const double lo = b0.origin[g], len = b0.edges(g, g);
   const double d = io::mean_diameter(tr.properties().diameter);
   const double width = bin_width_ > 0 ? bin_width_ : d / 2;
   MeanProfile profile(lo, lo + len, std::max<size_t>(1, static_cast<size_t>(std::lround(len / width))), g);
   for (size_t k = 0; k < t; ++k) profile.add(tr.frame(k));
+  const int flow = flow_of(profile);
+  // The shear history's tilt moves images along its own axes only; other axes need a box
+  // that does not tilt their way.
+  const bool shear_axes = flow == sh.flow_axis && g == sh.gradient_axis;
+  if (!shear_axes)
+    for (size_t k = 0; k < t; ++k)
+      if (tr.boxes()[k].edges(g, flow) != 0)
+        throw DataError(std::string("the box tilts along ") + "xyz"[flow] + " across " + "xyz"[g] +
+                            ", and the shear history is along other axes: a profile along these is not supported",
+                        in.name() + ": frame " + std::to_string(k));
   auto out = derive_output(in.document());
   for (const char* old : {"/particles/all/nonaffine_displacement", "/particles/all/fluctuation_velocity",
                           "/analysis/unshear"})
@@ -184,11 +236,11 @@ void UnshearTool::run_profile(io::AnalysisInput& in) const {
   const std::string len_unit = tr.unit("position"), vel_unit = tr.unit("velocity");
   io::ElementWriter u_out(out.file(), "nonaffine_displacement", H5T_NATIVE_DOUBLE, n, len_unit, {});
   io::ElementWriter dv_out(out.file(), "fluctuation_velocity", H5T_NATIVE_DOUBLE, n, vel_unit, io::Chunking{});
-  ProfileUnshear un(tr.properties(), profile, sh.flow_axis, remove_drift_);
+  ProfileUnshear un(tr.properties(), profile, flow, remove_drift_);
   std::vector<double> u, dv;
   Progress progress("unshear");
   for (size_t k = 0; k < t; ++k) {
-    un.add(tr.frame(k), sh.offset.size() == t ? sh.offset[k] : 0.0, u, &dv);
+    un.add(tr.frame(k), shear_axes && sh.offset.size() == t ? sh.offset[k] : 0.0, u, &dv);
     u_out.append(u.data());
     dv_out.append(dv.data());
     progress.update(static_cast<double>(k + 1) / static_cast<double>(t), "frame " + std::to_string(k + 1));
@@ -198,14 +250,16 @@ void UnshearTool::run_profile(io::AnalysisInput& in) const {
   dv_out.link_time(out.file());
   const std::array<double, 2> fit =
       region_.bounds.empty() ? profile.core(3 * d) : std::array{region_.bounds[0], region_.bounds[1]};
-  const double slope = profile.slope(sh.flow_axis, fit[0], fit[1]);
-  double rate = 0;
-  for (size_t k = 0; k < t; ++k) rate += in.shear_rate(k) / static_cast<double>(t);
+  const double slope = profile.slope(flow, fit[0], fit[1]);
+  double rate = 0;  // the imposed rate acts along the shear history's axes only
+  for (size_t k = 0; shear_axes && k < t; ++k) rate += in.shear_rate(k) / static_cast<double>(t);
   check_profile_slope({slope}, {rate}, {}, len);
 
   h5::Handle grp = h5::create_group(out.file(), "/analysis/unshear");
   h5::write_attr(grp, "quadrature", quadrature_);
   h5::write_attr(grp, "mean_flow", mean_flow_);
+  h5::write_attr(grp, "flow_axis", std::string(1, "xyz"[flow]));
+  h5::write_attr(grp, "gradient_axis", std::string(1, "xyz"[g]));
   h5::write_dataset(grp, "drift", un.drift(), {t, 3}, len_unit);
   h5::write_dataset(grp, "profile_position", profile.centres(), {profile.bins()}, len_unit);
   h5::write_dataset(grp, "profile_velocity", profile.mean(), {profile.bins(), 3}, vel_unit);

@@ -87,7 +87,7 @@ Example:
     const size_t n = in.particles();
     Progress progress("vpdf");
     const double total = 2.0 * static_cast<double>(use.size());
-    const std::optional<Region> region = region_.get();
+    const std::optional<Region> region = region_.get(io::region_axis(in.document().file(), in.reader().periodic()));
     std::vector<double> inside;
     // Frame k's dv, or its rows inside the region.
     const auto load = [&](size_t k) -> std::pair<const double*, size_t> {
@@ -142,7 +142,7 @@ Example:
     h5::write_attr(g, "blocks", static_cast<int64_t>(blocks_));
     h5::write_attr(g, "range_sigma", opt_.range);
     h5::write_attr(g, "tail_threshold_sigma", opt_.tail_threshold);
-    if (!region_.bounds.empty()) h5::write_dataset(g, "region_z", region_.bounds, {2}, len_unit);
+    if (!region_.bounds.empty()) h5::write_dataset(g, io::region_name(io::region_axis(in.document().file(), in.reader().periodic())), region_.bounds, {2}, len_unit);
     h5::write_dataset(g, "mean", vec(mr.mean), {3}, vel_unit);
     h5::write_dataset(g, "variance", vec(mr.variance), {3}, v2);
     h5::write_dataset(g, "variance_error", vec(mr.variance_error), {3}, v2);

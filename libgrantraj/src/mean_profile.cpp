@@ -64,6 +64,33 @@ std::array<double, 3> MeanProfile::at(double z) const {
   return u;
 }
 
+std::array<double, 3> MeanProfile::spread() const {
+  std::array<double, 3> s{0, 0, 0};
+  double n = 0;
+  std::array<double, 3> mean{0, 0, 0};
+  for (size_t b : filled_) {
+    n += count_[b];
+    for (size_t d = 0; d < 3; ++d) mean[d] += sum_[3 * b + d];
+  }
+  if (n == 0) return s;
+  for (size_t d = 0; d < 3; ++d) mean[d] /= n;
+  for (size_t b : filled_)
+    for (size_t d = 0; d < 3; ++d) {
+      const double dev = sum_[3 * b + d] / count_[b] - mean[d];
+      s[d] += count_[b] * dev * dev / n;
+    }
+  for (double& v : s) v = std::sqrt(v);
+  return s;
+}
+
+int MeanProfile::flow_axis() const {
+  const std::array<double, 3> s = spread();
+  int best = -1;
+  for (int d = 0; d < 3; ++d)
+    if (d != grad_ && (best < 0 || s[static_cast<size_t>(d)] > s[static_cast<size_t>(best)])) best = d;
+  return best;
+}
+
 std::array<double, 2> MeanProfile::core(double margin) const {
   if (filled_.empty()) return {lo_, lo_ + width_ * static_cast<double>(count_.size())};
   const std::vector<double> c = centres();

@@ -5,6 +5,16 @@
 
 namespace grantraj {
 
+int wall_normal(const std::array<bool, 3>& periodic) {
+  int axis = -1, walled = 0;
+  for (int a = 0; a < 3; ++a)
+    if (!periodic[static_cast<size_t>(a)]) {
+      axis = a;
+      ++walled;
+    }
+  return walled == 1 ? axis : -1;
+}
+
 size_t rows_inside(const Region& r, const double* position, const double* values, size_t n,
                    std::vector<double>& out) {
   out.clear();

@@ -150,6 +150,71 @@ def check_bulk(ref, err, slope):
           and "msd/region_z" in source, "ktcompare says phi's bulk on stderr: " + err.split("\n")[0])
 
 
+def permuted_dump(src, dst, new_of):
+    """The dump with its axes renamed: old axis a becomes new_of[a] (columns relabelled in
+    ITEM: ATOMS, the BOX BOUNDS lines and flags reordered): the same grains in another
+    LAMMPS convention, walls in y or flow along y."""
+    old_of = [new_of.index(b) for b in range(3)]
+    rename = {f"{p}{'xyz'[a]}{s}": f"{p}{'xyz'[new_of[a]]}{s}" for a in range(3) for p, s in
+              (("", ""), ("i", ""), ("v", ""))}
+    with open(src) as f:
+        lines = f.read().split("\n")
+    k = 0
+    while k < len(lines):
+        if lines[k].startswith("ITEM: BOX BOUNDS"):
+            words = lines[k].split()
+            flags = words[3:6]
+            lines[k] = " ".join(words[:3] + [flags[old_of[b]] for b in range(3)] + words[6:])
+            lines[k + 1:k + 4] = [lines[k + 1 + old_of[b]] for b in range(3)]
+            k += 4
+        elif lines[k].startswith("ITEM: ATOMS"):
+            lines[k] = " ".join(rename.get(w, w) for w in lines[k].split())
+            k += 1
+        else:
+            k += 1
+    with open(dst, "w") as f:
+        f.write("\n".join(lines))
+
+
+def check_axes(region, D, var, slope, phi):
+    """The chain on the same flow with walls in y (boundary p f p, flow x: the gradient
+    detected from box@boundary) and with flow along y (walls in z: the flow detected from
+    the profile's spread): D, the variances, the slope and the bulk phi those of the
+    original, permuted, to 1e-9 (the same sums on the same numbers)."""
+    for tag, new_of, grad, flow in (("walls_y", [0, 2, 1], "y", "x"), ("flow_y", [1, 0, 2], "z", "y")):
+        permuted_dump("dump.couette", f"dump.{tag}", new_of)
+        h5 = {s: f"{s}_{tag}.h5" for s in "ruvmk"}
+        run("import-lammps", "-q", f"dump.{tag}", *IMPORT, "--type", "1", "-o", h5["r"])
+        err = run("unshear", "--mean-flow", "profile", "--region", region, h5["r"], "-o", h5["u"])
+        said = f"gradient along {grad}: the one direction with walls"
+        check(said in err and f"flow along {flow}: the mean velocity component that varies most" in err,
+              f"{tag}: unshear says the detected axes ({grad} gradient, {flow} flow)")
+        run("vpdf", "-q", h5["u"], "--region", region, "-o", h5["v"])
+        run("msd-tensor", "-q", h5["v"], "--region", region, "--blocks", "4", "--fit-time", "%r,%r" % FIT_TIME,
+            "-o", h5["m"])
+        run("ktcompare", "-q", "--restitution", "0.7", h5["m"], "-o", h5["k"])
+        with h5py.File(h5["k"], "r") as f:
+            Dp = np.diag(f["analysis/diffusion/D"][()])
+            varp = f["analysis/velocity/variance"][()]
+            u = f["analysis/unshear"]
+            slopep, axes = u["measured_shear_rate"][()], (u.attrs["flow_axis"], u.attrs["gradient_axis"])
+            phip = f["analysis/kinetic_theory/phi"][()]
+            regions = [f"analysis/{g}/region_{grad}" in f for g in ("msd", "velocity", "kinetic_theory")]
+        axes = tuple(a.decode() if isinstance(a, bytes) else a for a in axes)
+        close = lambda a, b: np.all(np.abs(np.asarray(a) / np.asarray(b) - 1) < 1e-9)  # noqa: E731
+        check(axes == (flow, grad) and all(regions), f"{tag}: axes {axes} stored, region_{grad} recorded")
+        check(close(Dp[new_of], D) and close(varp[new_of], var),
+              f"{tag}: D {Dp} and variances the original's permuted to 1e-9")
+        check(close(slopep, slope) and close(phip, phi), f"{tag}: slope {slopep:.8g}, bulk phi {phip:.8g} to 1e-9")
+    err = run("unshear", "--mean-flow", "profile", "--region", region, "--flow-axis", "y", "--gradient-axis", "z",
+              h5["r"], "-o", "given.h5")
+    with h5py.File("given.h5", "r") as f:
+        given = f["analysis/unshear/measured_shear_rate"][()]
+    check(given == slopep and "along" not in err, f"--flow-axis y --gradient-axis z: slope {given:.8g}, nothing detected")
+    err = run("unshear", "--mean-flow", "profile", "--flow-axis", "z", h5["r"], "-o", "bad.h5", expect=2)
+    check("gradient axis" in err and not os.path.exists("bad.h5"), "--flow-axis along the gradient: refused")
+
+
 def main():
     if shutil.which(PROGRAM) is None:
         sys.exit(f"no {PROGRAM} on PATH (Debian: apt-get install {'liggghts' if CODE == 'liggghts' else 'lammps'})")
@@ -199,6 +264,8 @@ def main():
     slope_ref = ref.bulk_slope(width, REGION)
     check(abs(slope / slope_ref - 1) < 0.03, f"measured shear rate {slope:.5g} vs numpy {slope_ref:.5g}")
     check_bulk(ref, err, slope)
+    with h5py.File("k.h5", "r") as f:
+        check_axes(region, D, var, slope, f["analysis/kinetic_theory/phi"][()])
     # Advection left in: D_xx of the default chain is tens of times larger.
     check(D[0] < 5 * D[2], f"D_xx/D_zz = {D[0] / D[2]:.3g} < 5 (no advection left)")
 

@@ -39,6 +39,12 @@ class MeanProfile {
   std::vector<double> mean() const;  //!< [bins][3]; NaN in an empty bin
   const std::vector<double>& count() const { return count_; }
   int gradient_axis() const { return grad_; }
+  //! The count-weighted standard deviation of U_d over the filled bins, per component d:
+  //! how much of the mean flow varies across the gradient.
+  std::array<double, 3> spread() const;
+  //! The flow: the component other than the gradient with the largest spread (the lower
+  //! axis on a tie, x where nothing flows).
+  int flow_axis() const;
 
  private:
   size_t bin_of(double z) const;

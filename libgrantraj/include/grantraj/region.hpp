@@ -2,6 +2,7 @@
 // gradient: z) lies in [lo, hi], in length units, so that walls, the grains glued in
 // them and their slip layers stay out of D, the velocity moments and phi.
 #pragma once
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -12,6 +13,10 @@ struct Region {
   double lo = 0, hi = 0;
   bool contains(double x) const { return x >= lo && x <= hi; }
 };
+
+//! The one direction that is not periodic (walls: box@boundary "none"), or -1 when
+//! none or several are: the gradient of a wall-driven flow.
+int wall_normal(const std::array<bool, 3>& periodic);
 
 //! The rows of `values` ([n][3]) whose `position` ([n][3], as recorded) lies inside,
 //! compacted into `out`; returns how many.

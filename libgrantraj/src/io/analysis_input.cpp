@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "grantraj/error.hpp"
+#include "grantraj/region.hpp"
 #include "grantraj/shear_flow.hpp"
 
 namespace grantraj::io {
@@ -48,6 +49,19 @@ double measured_shear_rate(hid_t file) {
   if (!h5::exists(file, kMeasuredShearRate)) return std::nan("");
   const std::vector<double> v = h5::read_dataset<double>(file, kMeasuredShearRate);
   return v.size() == 1 ? std::abs(v[0]) : std::nan("");
+}
+
+int region_axis(hid_t file, const std::array<bool, 3>& periodic) {
+  if (h5::exists(file, "/analysis/unshear")) {
+    h5::Handle g = h5::open_group(file, "/analysis/unshear");
+    if (h5::has_attr(g, "gradient_axis")) {
+      const std::string a = h5::read_attr_string(g, "gradient_axis");
+      if (a.size() == 1 && a[0] >= 'x' && a[0] <= 'z') return a[0] - 'x';
+      throw DataError("gradient_axis is '" + a + "', not x, y or z", "/analysis/unshear");
+    }
+  }
+  const int wall = wall_normal(periodic);
+  return wall >= 0 ? wall : 2;
 }
 
 void AnalysisInput::require_periodic(const std::string& why) const {

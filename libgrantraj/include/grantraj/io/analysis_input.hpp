@@ -44,6 +44,11 @@ double mean_diameter_termwise(const std::vector<double>& diameter);
 inline constexpr const char* kMeasuredShearRate = "/analysis/unshear/measured_shear_rate";
 //! |measured_shear_rate| of the document, NaN if it has none.
 double measured_shear_rate(hid_t file);
+//! The axis `--region` acts along: unshear's /analysis/unshear@gradient_axis when the
+//! document has one, else the one non-periodic direction of box@boundary (walls), else z.
+int region_axis(hid_t file, const std::array<bool, 3>& periodic);
+//! "region_x", "region_y" or "region_z": where a tool records the bulk it used.
+inline std::string region_name(int axis) { return std::string("region_") + "xyz"[axis]; }
 
 class AnalysisInput {
  public:
