@@ -13,6 +13,8 @@ import sys
 import h5py
 import numpy as np
 
+from paper_table import fmt
+
 AX = "xyz"
 
 
@@ -83,14 +85,6 @@ def run_row(run_dir):
             row.update(analysis_columns(f))
         row["cpu_analysis_s"] = cpu_seconds(run_dir, ["u.h5", "v.h5", "msd.h5", "kt.h5"])
     return row
-
-
-def fmt(v):
-    if isinstance(v, str):
-        return v
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    return f"{float(v):.6g}"
 
 
 def main(out, run_dirs):
