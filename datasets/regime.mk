@@ -88,10 +88,15 @@ PRESSURE_RUN_PHIS = $(shell awk -F'\t' 'NR > 2 && $$3 !~ /^unreachable/ { print 
 PRESSURE_RUNS = $(foreach p,$(PRESSURE_RUN_PHIS),$(PRESSURE_WORK)/phi$(p))
 pressure_every = $(shell awk 'BEGIN { printf "%d", 0.01 / ($(1) * 0.02) + 0.5 }')
 
-# The campaign's table is read as committed (a prerequisite would rerun the campaign).
-$(PRESSURE_RATES_TSV): pressure_rates.py $(wildcard $(REGIME_DIR)/rates.tsv)
+# The campaign's and the sweep's tables are read as committed: as prerequisites they would
+# rerun the campaign and the sweep. `make -C datasets pressure-rates` rewrites the rates
+# after either changes.
+.PHONY: pressure-rates
+pressure-rates:
 	mkdir -p $(REGIME_DIR)
-	$(PYTHON) pressure_rates.py $(PAPER_DIR)/results.tsv $(if $(wildcard $(REGIME_DIR)/rates.tsv),$(REGIME_DIR)/rates.tsv,-) $@ $(PRESSURE_PHIS)
+	$(PYTHON) pressure_rates.py $(PAPER_DIR)/results.tsv $(if $(wildcard $(REGIME_DIR)/rates.tsv),$(REGIME_DIR)/rates.tsv,-) $(PRESSURE_RATES_TSV) $(PRESSURE_PHIS)
+$(PRESSURE_RATES_TSV):
+	$(MAKE) pressure-rates
 
 $(PRESSURE_WORK)/phi%/run.h5: | $(G) $(PRESSURE_RATES_TSV)
 	$(call generate,scenes/phi$*_en0.7.toml,$@,--set run.shear_rate=$(call pressure_rate,$*) \
