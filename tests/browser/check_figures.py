@@ -94,8 +94,14 @@ doc.close()
 for name in ("pressure", "energy"):
     marks = [l.get_xdata()[0] for l in figs[name].axes[0].lines if l.get_label().startswith("steady from")]
     check(marks == [0.375], f"{name}: steady-state marks {marks}, not [0.375]")
-check(not any(l.get_label().startswith("steady") for l in gen_figs["pressure"].axes[0].lines),
-      "a steady-state mark without a record")
+# Without a record the mark is where Chodera's rule puts the series' t0 (what show prints).
+import grantraj  # noqa: E402
+
+with h5py.File(gen, "r") as f:
+    p, strain = f["observables/pressure/value"][()], f["observables/strain/value"][()]
+t0 = grantraj.detect_equilibration(np.ascontiguousarray(p))[0]
+marks = [l.get_xdata()[0] for l in gen_figs["pressure"].axes[0].lines if l.get_label().startswith("steady from")]
+check(marks == [strain[t0]], f"the computed steady-state mark {marks}, not the pressure's t0 strain {strain[t0]}")
 for b in bad:
     print(b)
 sys.exit(1 if bad else 0)

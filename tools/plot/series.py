@@ -45,6 +45,21 @@ def _panel_lines(doc, lines, n):
     return got
 
 
+def detected_start(values, strain):
+    """Where the series becomes steady by Chodera's rule, as `grantraj show` says
+    (docs/physics.md m), through the Python module; None without it or on a series too
+    short. As the strain of frame t0, the figures' axis."""
+    try:
+        import grantraj
+    except ImportError:
+        return None
+    try:
+        t0, _g, _n = grantraj.detect_equilibration(np.ascontiguousarray(values, dtype=np.float64))
+    except (ValueError, grantraj.DataError):
+        return None
+    return float(strain[t0])
+
+
 def series_figure(doc, name, panels, x, xl):
     drawn = [(p, _panel_lines(doc, p[2], len(x))) for p in panels]
     drawn = [(p, lines) for p, lines in drawn if lines]
@@ -60,6 +75,8 @@ def series_figure(doc, name, panels, x, xl):
         ax.set_yscale(scale if all(np.any(v > 0) for *_, v, _u in lines) else "linear")
         ax.set_ylabel(label(ylab, lines[0][3]))
         start = doc.steady_start(lines[0][0])
+        if start is None and xl.startswith("strain"):
+            start = detected_start(lines[0][2], x)
         if start is not None:
             ax.axvline(start, color="k", lw=0.8, ls="--", label=f"steady from {start:.3g}")
         ax.legend(fontsize=7)
