@@ -1,9 +1,7 @@
 // grantraj generate: runs a scene (TOML) with the reference DEM generator -> H5MD trajectory.
 #include <signal.h>
 
-#include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -11,8 +9,6 @@
 #include "grantraj/error.hpp"
 #include "grantraj/generator/run.hpp"
 #include "grantraj/generator/scene.hpp"
-#include "grantraj/hdf5/h5.hpp"
-#include "grantraj/io/layout.hpp"
 #include "grantraj/io/regime.hpp"
 #include "grantraj/io/steady_state.hpp"
 #include "scene_options.hpp"

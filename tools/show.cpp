@@ -5,6 +5,7 @@
 
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/layout.hpp"
+#include "grantraj/io/regime.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/io/links.hpp"
 #include "grantraj/io/steady_state.hpp"
@@ -63,35 +64,19 @@ void print_steady_state(hid_t f) {
   }
 }
 
-// The mean over frames of component `at` of a generator series of `stride` values a
-// frame (the largest when `largest`); NaN when the document has no such series.
-double frame_mean(hid_t f, const std::string& name, size_t stride = 1, size_t at = 0, bool largest = false) {
-  const std::string path = io::generator_observable(f, name);
-  if (path.empty()) return std::nan("");
-  const auto v = h5::read_dataset<double>(f, path);
-  double sum = 0, hi = -HUGE_VAL;
-  size_t n = 0;
-  for (size_t k = at; k < v.size(); k += stride, ++n) {
-    sum += v[k];
-    hi = std::max(hi, v[k]);
-  }
-  if (n == 0) return std::nan("");
-  return largest ? hi : sum / static_cast<double>(n);
-}
-
 // The generator's per-frame stress and contacts, and the run's regime (docs/physics.md).
 void print_generator(hid_t f) {
   if (io::generator_observable(f, "coordination").empty()) return;
   std::printf("generator, mean over frames: coordination %.4g, pressure (virial) xx %.4g yy %.4g zz %.4g xz %.4g [%s]\n",
-              frame_mean(f, "coordination"), frame_mean(f, "pressure_virial", 9, 0),
-              frame_mean(f, "pressure_virial", 9, 4), frame_mean(f, "pressure_virial", 9, 8),
-              frame_mean(f, "pressure_virial", 9, 2),
+              io::frame_mean(f, "coordination"), io::frame_mean(f, "pressure_virial", 9, 0),
+              io::frame_mean(f, "pressure_virial", 9, 4), io::frame_mean(f, "pressure_virial", 9, 8),
+              io::frame_mean(f, "pressure_virial", 9, 2),
               unit_at(f, io::generator_observable(f, "pressure_virial")).c_str());
   if (io::generator_observable(f, "inertial_number").empty()) return;
+  const regime::Regime r = io::read_regime(f);
   std::printf("regime, mean over frames: inertial number I %.4g, stiffness p d/kn %.4g, p/(rho d^2 gdot^2) %.5g,\n"
               "  overlap/d mean %.3g, largest %.3g\n",
-              frame_mean(f, "inertial_number"), frame_mean(f, "stiffness_number"), frame_mean(f, "scaled_pressure"),
-              frame_mean(f, "mean_overlap"), frame_mean(f, "max_overlap", 1, 0, true));
+              r.inertial_number, r.stiffness_number, r.scaled_pressure, r.mean_overlap, r.max_overlap);
 }
 
 // The results of the analysis tools, as a table a person reads.

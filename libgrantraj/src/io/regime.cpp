@@ -1,23 +1,26 @@
 #include "grantraj/io/regime.hpp"
 
 #include <algorithm>
-#include <numeric>
+#include <cmath>
 #include <string>
 
 #include "grantraj/hdf5/h5.hpp"
 #include "grantraj/io/layout.hpp"
 
 namespace grantraj::io {
-namespace {
-double frame_mean(hid_t file, const char* name, bool largest = false) {
+double frame_mean(hid_t file, const std::string& name, size_t stride, size_t at, bool largest) {
   const std::string path = generator_observable(file, name);
   if (path.empty()) return std::nan("");
   const auto v = h5::read_dataset<double>(file, path);
-  if (v.empty()) return std::nan("");
-  if (largest) return *std::max_element(v.begin(), v.end());
-  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  double sum = 0, hi = -HUGE_VAL;
+  size_t n = 0;
+  for (size_t k = at; k < v.size(); k += stride, ++n) {
+    sum += v[k];
+    hi = std::max(hi, v[k]);
+  }
+  if (n == 0) return std::nan("");
+  return largest ? hi : sum / static_cast<double>(n);
 }
-}  // namespace
 
 regime::Regime read_regime(hid_t file) {
   regime::Regime r;
@@ -25,7 +28,7 @@ regime::Regime read_regime(hid_t file) {
   r.stiffness_number = frame_mean(file, "stiffness_number");
   r.scaled_pressure = frame_mean(file, "scaled_pressure");
   r.mean_overlap = frame_mean(file, "mean_overlap");
-  r.max_overlap = frame_mean(file, "max_overlap", true);
+  r.max_overlap = frame_mean(file, "max_overlap", 1, 0, true);
   return r;
 }
 
