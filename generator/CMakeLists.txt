@@ -17,6 +17,7 @@ add_library(grantraj_generator STATIC
   src/run/part_file.cpp
   src/run/checkpoint.cpp
   src/run/health.cpp
+  src/run/extend.cpp
   src/run/finished.cpp
   src/run/run.cpp
 )

@@ -53,10 +53,9 @@ class StopSignals {
   }, old_term_{};
 };
 
-// The command line recorded in provenance, without --resume: a resumed run's document is
-// the same, byte for byte, as the uninterrupted run's.
-std::string without_resume(std::string cmd) {
-  const std::string flag = " --resume";
+// The command line recorded in provenance, without --resume and --extend: a resumed or
+// extended run's document is the same, byte for byte, as the uninterrupted run's.
+std::string without_flag(std::string cmd, const std::string& flag) {
   for (size_t at = cmd.find(flag); at != std::string::npos; at = cmd.find(flag, at)) {
     const size_t end = at + flag.size();
     if (end == cmd.size() || cmd[end] == ' ')
@@ -65,6 +64,10 @@ std::string without_resume(std::string cmd) {
       at = end;
   }
   return cmd;
+}
+
+std::string without_resume(const std::string& cmd) {
+  return without_flag(without_flag(cmd, " --resume"), " --extend");
 }
 
 // The check at the end (docs/physics.md m): the production is not steady when one of
@@ -144,7 +147,10 @@ With -o FILE the trajectory grows in FILE.part (readable after a crash, every fr
 flushed) and checkpoints go to FILE.ckpt every run.checkpoint_every steps and on
 SIGINT/SIGTERM (the run then stops after writing one; exit status 130/143).
 --resume continues from FILE.ckpt; the finished FILE is identical to that of an
-uninterrupted run. A run that blows up (NaN, an overlap above half a diameter, a
+uninterrupted run. --extend continues the finished run FILE to the scene's longer
+production (--set run.prod_strain=LONGER; the scene must be the file's otherwise): the
+extended FILE is identical to that of a run made at the longer length from the start
+(FILE keeps the generator's state after its last step for this). A run that blows up (NaN, an overlap above half a diameter, a
 grain faster than 1000 shear_rate L relative to the flow) stops with exit 1 and
 keeps its good frames in FILE.part.
 
@@ -158,20 +164,25 @@ when I < 1e-3 (quasi-static) or p d/kn > 1e-3 (soft grains).
 Examples:
   grantraj generate datasets/scenes/demo.toml -o demo.h5
   grantraj generate datasets/scenes/demo.toml -o demo.h5 --resume   # after Ctrl-C
+  grantraj generate datasets/scenes/demo.toml -o demo.h5 --extend --set run.prod_strain=40
   grantraj generate demo.toml | grantraj unshear | grantraj msd-tensor -o msd.h5)";
   }
   void configure(CLI::App& app) override {
     scene_.add(app);
     app.add_flag("--resume", resume_, "continue an interrupted run from OUTPUT.ckpt (needs -o FILE)");
+    app.add_flag("--extend", extend_,
+                 "continue the finished run OUTPUT to the scene's longer run.prod_strain (needs -o FILE)");
   }
   void run() override {
     if (resume_ && common_.output == "-")
       throw UsageError("--resume needs -o FILE: checkpoints live beside the output");
+    if (extend_ && common_.output == "-") throw UsageError("--extend needs -o FILE: the finished run to extend");
     const gen::Scene scene = scene_.load();
     const std::string source = scene_.where();
     gen::RunOptions opt;
     opt.output = common_.output;
     opt.resume = resume_;
+    opt.extend = extend_;
     opt.source = source;
     opt.stop = &g_stop;
     // The regime and the steady state are read from the finished document, and warned
@@ -225,7 +236,9 @@ Examples:
           "s), %.3g atom-steps/s, %lld neighbour-list rebuilds -> %s\n",
           rep.grains, static_cast<long long>(rep.total_steps), static_cast<long long>(rep.prep_steps),
           rep.frames,
-          rep.resumed ? (" (resumed at step " + std::to_string(rep.first_step) + ")").c_str() : "",
+          rep.resumed    ? (" (resumed at step " + std::to_string(rep.first_step) + ")").c_str()
+          : rep.extended ? (" (extended from step " + std::to_string(rep.first_step) + ")").c_str()
+                         : "",
           rep.wall_seconds, rep.stepping_seconds, rep.atom_steps_per_second,
           static_cast<long long>(rep.rebuilds), common_.output == "-" ? "stdout" : common_.output.c_str());
     }
@@ -235,7 +248,7 @@ Examples:
 
  private:
   SceneOptions scene_;
-  bool resume_ = false;
+  bool resume_ = false, extend_ = false;
 };
 
 }  // namespace

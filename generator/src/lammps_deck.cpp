@@ -85,8 +85,11 @@ void write_lammps_deck(const Scene& sc, const System& s, const Plan& plan, const
         << " format \" %.17g\"\n";
       dumping = true;
     }
-    o << "run " << seg.steps << "   # steps " << seg.begin << " .. " << seg.begin + seg.steps
-      << (seg.record ? "" : " (preparation)") << '\n';
+    o << "run " << seg.steps;
+    // The last run's box schedule spans to the next cut, as a longer run's would.
+    if (seg.span != seg.steps) o << " start " << seg.begin << " stop " << seg.begin + seg.span;
+    o << "   # steps " << seg.begin << " .. " << seg.begin + seg.steps << (seg.record ? "" : " (preparation)")
+      << '\n';
   }
   if (!o.flush()) throw DataError("write failed", path);
 }

@@ -192,6 +192,41 @@ expect 0 'no checkpoint run.h5.ckpt: starting from step 0' "--resume without a c
   bash -c "cd '$T/fresh' && '$G' generate '$S' -o run.h5 --resume"
 if cmp -s "$T/a/run.h5" "$T/fresh/run.h5"; then ok; else bad "--resume from nothing = a fresh run"; fi
 
+# --- --extend: a finished run continued to a longer production = the longer run ---
+# Strain 1.2 (6000 steps, a flip before the end and one after) extended to the scene's
+# 2.35 gives b's bytes (b is `generate -q SCENE -o run.h5`, which the extension's command
+# line is without --extend); then 0.5 -> 1.2 -> 2.35 in two extensions. Without the
+# last segment's box schedule spanning to the next cut (plan.hpp) the bytes differ from
+# the flip cut at strain 1.2 on.
+mkdir -p "$T/ext" "$T/ext2"
+expect 2 'grantraj generate: --extend needs -o FILE' "--extend to stdout" -- "$G" generate "$S" --extend
+expect 1 'no finished run here to extend' "--extend without a file" -- \
+  bash -c "cd '$T/ext' && '$G' generate -q '$S' -o run.h5 --extend"
+if (cd "$T/ext" && "$G" generate -q "$S" -o run.h5 --set run.prod_strain=1.2 &&
+  "$G" generate "$S" -o short.h5 --set run.prod_strain=1.2 -q && cp run.h5 before.h5 &&
+  "$G" generate -q "$S" -o run.h5 --extend 2>err); then ok; else bad "--extend: $(cat "$T/ext/err")"; fi
+if cmp -s "$T/b/run.h5" "$T/ext/run.h5"; then ok; else bad "strain 1.2 extended to 2.35 differs from a run of 2.35"; fi
+if [[ ! -e $T/ext/run.h5.part && ! -e $T/ext/run.h5.ckpt ]]; then ok; else bad "in-progress files left after --extend"; fi
+if (cd "$T/ext2" && "$G" generate -q "$S" -o run.h5 --set run.prod_strain=0.5 &&
+  "$G" generate -q "$S" -o run.h5 --extend --set run.prod_strain=1.2 && "$G" generate -q "$S" -o run.h5 --extend) &&
+  cmp -s "$T/b/run.h5" "$T/ext2/run.h5"; then ok; else bad "0.5 -> 1.2 -> 2.35 differs from a run of 2.35"; fi
+# Refused, with the file untouched: another scene, a production not longer, a tool's
+# output (unshear's links to the run's /parameters, end state included).
+cp "$T/ext/short.h5" "$T/ext/short0.h5"
+expect 1 'the run is of another scene \(hash [0-9a-f]{16}, .*changing run.prod_strain only: short.h5' "--extend of another scene" -- \
+  bash -c "cd '$T/ext' && '$G' generate -q '$S' -o short.h5 --extend --set run.seed=4"
+expect 1 'its production strain is 1.2, not shorter than run.prod_strain = 1.2: nothing to extend.*: short.h5' "--extend not longer" -- \
+  bash -c "cd '$T/ext' && '$G' generate -q '$S' -o short.h5 --extend --set run.prod_strain=1.2"
+if cmp -s "$T/ext/short0.h5" "$T/ext/short.h5"; then ok; else bad "a refused --extend changed the file"; fi
+(cd "$T/ext" && "$G" unshear short.h5 -o unsheared.h5 2>/dev/null)
+expect 1 '/parameters/generator links to another file: a tool.s output.*: unsheared.h5' "--extend of a tool's output" -- \
+  bash -c "cd '$T/ext' && '$G' generate -q '$S' -o unsheared.h5 --extend --set run.prod_strain=2"
+# At 2 threads (the 4260-grain scene): strain 0.03 extended to 0.06 = t1's 1-thread run.
+mkdir -p "$T/ext_t2"
+(cd "$T/ext_t2" && OMP_NUM_THREADS=2 "$G" generate -q ../big.toml -o run.h5 --set run.prod_strain=0.03 &&
+  OMP_NUM_THREADS=2 "$G" generate -q ../big.toml -o run.h5 --extend)
+if cmp -s "$T/t1/run.h5" "$T/ext_t2/run.h5"; then ok; else bad "2 threads: 0.03 extended to 0.06 differs from a 1-thread run of 0.06"; fi
+
 # --- bad scenes: exit 1 naming the key, before any work, no output ---
 bad_scene() {
   local desc=$1 pat=$2 from=$3 to=$4

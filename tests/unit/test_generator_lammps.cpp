@@ -152,7 +152,7 @@ Both::Both(RebuildRule rule) {
   plan = make_plan(scene);
   Engine e(contact_model(scene), scene.shear_rate, scene.skin, s, rule);
   for (const Segment& seg : plan.segments) {
-    e.begin_segment(seg.steps);
+    e.begin_segment(seg.span);
     for (int64_t k = 0; k < seg.steps; ++k) {
       const bool snap = (s.step + 1) % scene.snapshot_every == 0;
       ContactTally t;

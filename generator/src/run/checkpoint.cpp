@@ -10,9 +10,43 @@ namespace {
 
 constexpr const char* kFormat = "grantraj generate checkpoint 1";
 
-std::string version() { return std::string(kVersion) + " (" + kGitRevision + ")"; }
-
 }  // namespace
+
+std::string generator_version() { return std::string(kVersion) + " (" + kGitRevision + ")"; }
+
+void write_state(hid_t loc, const Checkpoint& c) {
+  h5::write_scalar<int64_t>(loc, "grains", static_cast<int64_t>(c.grains));
+  h5::write_scalar<int64_t>(loc, "step", c.step);
+  h5::write_scalar<int64_t>(loc, "frames", static_cast<int64_t>(c.frames));
+  h5::write_scalar<int64_t>(loc, "last_frame_step", c.last_frame_step);
+  h5::write_scalar<double>(loc, "packing_phi", c.packing.phi);
+  h5::write_scalar<double>(loc, "packing_min_gap", c.packing.min_gap);
+  h5::write_scalar<int64_t>(loc, "packing_stages", c.packing.stages);
+  h5::write_scalar<int64_t>(loc, "packing_iterations", c.packing.iterations);
+  h5::write_scalar<double>(loc, "packing_q6", c.packing.q6);
+  const std::vector<uint8_t> engine(c.engine.begin(), c.engine.end());
+  h5::write_dataset(loc, "engine_state", engine, {engine.size()});
+}
+
+Checkpoint read_state(hid_t loc, const std::string& where) {
+  auto i64 = [&](const char* name) { return h5::read_dataset<int64_t>(loc, name).at(0); };
+  auto f64 = [&](const char* name) { return h5::read_dataset<double>(loc, name).at(0); };
+  Checkpoint c;
+  c.grains = static_cast<size_t>(i64("grains"));
+  c.step = i64("step");
+  c.frames = static_cast<size_t>(i64("frames"));
+  c.last_frame_step = i64("last_frame_step");
+  c.packing.phi = f64("packing_phi");
+  c.packing.min_gap = f64("packing_min_gap");
+  c.packing.stages = static_cast<int>(i64("packing_stages"));
+  c.packing.iterations = i64("packing_iterations");
+  c.packing.q6 = f64("packing_q6");
+  std::vector<hsize_t> dims;
+  const std::vector<uint8_t> engine = h5::read_dataset<uint8_t>(loc, "engine_state", &dims);
+  if (dims.size() != 1) throw DataError("corrupt engine state (engine_state)", where);
+  c.engine.assign(engine.begin(), engine.end());
+  return c;
+}
 
 void write_checkpoint(const std::string& path, const Scene& sc, const Checkpoint& c, const Observables& obs) {
   auto out = io::OutputDocument::create(path);  // until commit() the previous checkpoint stays
@@ -21,20 +55,10 @@ void write_checkpoint(const std::string& path, const Scene& sc, const Checkpoint
     h5::Handle root = h5::open_group(f, "/");
     h5::write_attr(root, "format", std::string(kFormat));
     h5::write_attr(root, "scene_hash", scene_hash(sc));
-    h5::write_attr(root, "grantraj_version", version());
+    h5::write_attr(root, "grantraj_version", generator_version());
   }
   h5::write_string(f, "scene", to_toml(sc));
-  h5::write_scalar<int64_t>(f, "grains", static_cast<int64_t>(c.grains));
-  h5::write_scalar<int64_t>(f, "step", c.step);
-  h5::write_scalar<int64_t>(f, "frames", static_cast<int64_t>(c.frames));
-  h5::write_scalar<int64_t>(f, "last_frame_step", c.last_frame_step);
-  h5::write_scalar<double>(f, "packing_phi", c.packing.phi);
-  h5::write_scalar<double>(f, "packing_min_gap", c.packing.min_gap);
-  h5::write_scalar<int64_t>(f, "packing_stages", c.packing.stages);
-  h5::write_scalar<int64_t>(f, "packing_iterations", c.packing.iterations);
-  h5::write_scalar<double>(f, "packing_q6", c.packing.q6);
-  const std::vector<uint8_t> engine(c.engine.begin(), c.engine.end());
-  h5::write_dataset(f, "engine_state", engine, {engine.size()});
+  write_state(f, c);
   {
     h5::Handle g = h5::create_group(f, "observables");
     obs.write(g);
@@ -55,25 +79,10 @@ Checkpoint read_checkpoint(const std::string& path, const Scene& sc, Observables
             "): resume with the scene the run started with, or remove the checkpoint to start again",
         path);
   const std::string written_by = h5::read_attr_string(root, "grantraj_version");
-  if (written_by != version())
+  if (written_by != generator_version())
     warn_unrecorded("the checkpoint was written by grantraj " + written_by +
          ": the result may differ from an uninterrupted run of this version");
-  auto i64 = [&](const char* name) { return h5::read_dataset<int64_t>(f, name).at(0); };
-  auto f64 = [&](const char* name) { return h5::read_dataset<double>(f, name).at(0); };
-  Checkpoint c;
-  c.grains = static_cast<size_t>(i64("grains"));
-  c.step = i64("step");
-  c.frames = static_cast<size_t>(i64("frames"));
-  c.last_frame_step = i64("last_frame_step");
-  c.packing.phi = f64("packing_phi");
-  c.packing.min_gap = f64("packing_min_gap");
-  c.packing.stages = static_cast<int>(i64("packing_stages"));
-  c.packing.iterations = i64("packing_iterations");
-  c.packing.q6 = f64("packing_q6");
-  std::vector<hsize_t> dims;
-  const std::vector<uint8_t> engine = h5::read_dataset<uint8_t>(f, "engine_state", &dims);
-  if (dims.size() != 1) throw DataError("corrupt checkpoint (engine_state)", path);
-  c.engine.assign(engine.begin(), engine.end());
+  Checkpoint c = read_state(f, path);
   h5::Handle g = h5::open_group(f, "observables");
   obs.read(g, c.frames, path);
   return c;

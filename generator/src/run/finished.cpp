@@ -5,6 +5,7 @@
 #include "grantraj/error.hpp"
 #include "grantraj/hdf5/h5.hpp"
 #include "grantraj/io/h5md.hpp"
+#include "checkpoint.hpp"
 #include "part_file.hpp"
 
 namespace grantraj::gen::run {
@@ -35,11 +36,24 @@ void copy_trajectory(const io::TrajectoryReader& r, hid_t out, const Scene& sc) 
   }
 }
 
+//! The state at the end, for `generate --extend` (docs/file-format.md).
+void write_end_state(hid_t out, const Scene& sc, const Checkpoint& end) {
+  h5::Handle g = h5::create_group(h5::open_group(out, "/parameters/generator"), kEndState);
+  h5::write_attr(g, "description",
+                 std::string("the generator's state after the last step (engine image with the contacts' "
+                             "tangential history, neighbour lists and box schedule; packing): `grantraj "
+                             "generate --extend` continues from it, bit for bit, on the same kind of machine"));
+  h5::write_attr(g, "grantraj_version", generator_version());
+  h5::write_attr(g, "scene_hash", scene_hash(sc));
+  write_state(g, end);
+}
+
 }  // namespace
 
 void write_finished(const std::string& part, const std::string& output,
                     const std::function<void(io::OutputDocument&)>& commit, const Scene& sc,
-                    const RunFacts& facts, const Plan& plan, const Observables& obs, int64_t rebuilds) {
+                    const RunFacts& facts, const Plan& plan, const Observables& obs, int64_t rebuilds,
+                    const Checkpoint& end) {
   auto in = io::InputDocument::open(part);
   io::TrajectoryReader r(in.file(), part);
   if (r.frames() != obs.rows())
@@ -52,6 +66,7 @@ void write_finished(const std::string& part, const std::string& output,
   obs.write_elements(out.file());
   h5::write_scalar<int64_t>(h5::open_group(out.file(), "/parameters/generator"), "neighbour_list_rebuilds",
                             rebuilds, "1");
+  write_end_state(out.file(), sc, end);
   if (commit)
     commit(out);
   else

@@ -7,16 +7,19 @@
 
 #include "grantraj/generator/plan.hpp"
 #include "grantraj/generator/scene.hpp"
+#include "checkpoint.hpp"
 #include "grantraj/io/document.hpp"
 #include "observables.hpp"
 #include "parameters.hpp"
 
 namespace grantraj::gen::run {
 
-//! Writes `output` from the in-progress file `part` and commits it through `commit`
+//! Writes `output` from the in-progress file `part`, with the state `end` after the last
+//! step in /parameters/generator/end_state (what --extend continues from), and commits it through `commit`
 //! (default: OutputDocument::commit).
 void write_finished(const std::string& part, const std::string& output,
                     const std::function<void(io::OutputDocument&)>& commit, const Scene& sc,
-                    const RunFacts& facts, const Plan& plan, const Observables& obs, int64_t rebuilds);
+                    const RunFacts& facts, const Plan& plan, const Observables& obs, int64_t rebuilds,
+                    const Checkpoint& end);
 
 }  // namespace grantraj::gen::run

@@ -222,4 +222,24 @@ void Observables::read(hid_t loc, size_t rows, const std::string& where) {
   }
 }
 
+void Observables::read_elements(hid_t file, size_t rows, const std::string& where) {
+  if (cols_.size() < 2) throw DataError("no observables to read back", where);
+  const std::string first = std::string("/observables/") + cols_[1]->name;
+  auto read = [&](const std::string& name, size_t width) {
+    if (!h5::exists(file, name)) throw DataError(name + " is missing: not a run of this scene", where);
+    std::vector<double> v = h5::read_dataset<double>(file, name);
+    if (v.size() != rows * width)
+      throw DataError(name + " holds " + std::to_string(v.size()) + " values, expected " +
+                          std::to_string(rows * width),
+                      where);
+    return v;
+  };
+  if (!h5::exists(file, first + "/step")) throw DataError(first + "/step is missing", where);
+  step_ = h5::read_dataset<int64_t>(file, first + "/step");
+  if (step_.size() != rows) throw DataError("the observables do not match the frames", where);
+  values_.front() = read(first + "/time", 1);
+  for (size_t c = 1; c < cols_.size(); ++c)
+    values_[c] = read(std::string("/observables/") + cols_[c]->name + "/value", cols_[c]->width);
+}
+
 }  // namespace grantraj::gen::run

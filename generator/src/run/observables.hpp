@@ -64,6 +64,8 @@ class Observables {
   //! As H5MD elements /observables/NAME/{step, time, value} (what readers such as
   //! MDAnalysis expect); the first holds step and time, the others hard-link to them.
   void write_elements(hid_t file) const;
+  //! Reads back what write_elements wrote (a finished run extended), expecting `rows` rows.
+  void read_elements(hid_t file, size_t rows, const std::string& where);
 
  private:
   const Scene& sc_;

@@ -111,26 +111,26 @@ void PartFile::flush() {
   traj_->flush();
 }
 
-std::unique_ptr<PartFile> resume_part_file(const std::string& part, size_t frames, const Scene& sc,
-                                           const RunFacts& facts, const Plan& plan,
+std::unique_ptr<PartFile> resume_part_file(const std::string& source, const std::string& part, size_t frames,
+                                           const Scene& sc, const RunFacts& facts, const Plan& plan,
                                            const ParticleProperties& props, const Observables& obs) {
   const std::string fresh = part + ".resume";
   struct Discard {  // the rebuilt file, until it is renamed into place
     std::string path;
     ~Discard() { remove_file(path); }
   } discard{fresh};
-  auto old = io::InputDocument::open(part);
-  io::TrajectoryReader r(old.file(), part);
+  auto old = io::InputDocument::open(source);
+  io::TrajectoryReader r(old.file(), source);
   if (r.frames() < frames)
-    throw DataError("holds " + std::to_string(r.frames()) + " frames, fewer than the checkpoint's " +
-                        std::to_string(frames) + ": it does not belong to the checkpoint",
-                    part);
+    throw DataError("holds " + std::to_string(r.frames()) + " frames, fewer than the state's " +
+                        std::to_string(frames) + ": it does not belong to the state",
+                    source);
   for (size_t k = 0; k < frames; ++k)
     if (r.step()[k] != obs.steps()[k])
       throw DataError("frame " + std::to_string(k) + " is of step " + std::to_string(r.step()[k]) +
-                          ", the checkpoint's of step " + std::to_string(obs.steps()[k]) +
-                          ": it does not belong to the checkpoint",
-                      part);
+                          ", the state's of step " + std::to_string(obs.steps()[k]) +
+                          ": it does not belong to the state",
+                      source);
   auto pf = std::make_unique<PartFile>(fresh, sc, facts, plan, props, obs);
   size_t k = 0;
   copy_frames(r, frames, sc.record_nonaffine,

@@ -19,6 +19,7 @@ namespace grantraj::gen::run {
 
 inline constexpr const char* kObservablesGroup = "/observables/generator";
 inline constexpr const char* kNonaffine = "nonaffine_displacement_exact";
+inline constexpr const char* kEndState = "end_state";  //!< in /parameters/generator of a finished run
 inline const UnitSystem kUnits{};
 
 ParticleProperties properties(const System& s);
@@ -86,11 +87,12 @@ void copy_frames(const io::TrajectoryReader& r, size_t frames, bool nonaffine, A
   }
 }
 
-//! The in-progress file of a resumed run: `part` rebuilt from the frames the checkpoint
-//! counts (frames written after the checkpoint are dropped) and renamed into place while
-//! it stays open for appending. Throws if `part` does not belong to the checkpoint.
-std::unique_ptr<PartFile> resume_part_file(const std::string& part, size_t frames, const Scene& sc,
-                                           const RunFacts& facts, const Plan& plan,
+//! The in-progress file of a resumed (or extended) run: `part` rebuilt from the frames of
+//! `source` (the old `part`, or the finished run extended) that the state counts (frames
+//! written after a checkpoint are dropped) and renamed into place while it stays open for
+//! appending. Throws if `source` does not belong to the state.
+std::unique_ptr<PartFile> resume_part_file(const std::string& source, const std::string& part, size_t frames,
+                                           const Scene& sc, const RunFacts& facts, const Plan& plan,
                                            const ParticleProperties& props, const Observables& obs);
 
 //! The in-progress file of a run to stdout, in the temporary directory.

@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "checkpoint.hpp"
+#include "extend.hpp"
 #include "finished.hpp"
 #include "grantraj/error.hpp"
 #include "grantraj/generator/cell_math.hpp"
@@ -80,6 +81,7 @@ class Run {
   void write_frame(const ContactTally& t);
   void verify(const ContactTally& t);
   [[noreturn]] void blow_up(const BlowUp& b);
+  Checkpoint state() const;
   void checkpoint();
   void show_progress();
   void finish();
@@ -93,7 +95,7 @@ class Run {
   double stepping_seconds_ = 0;
   const bool to_file_;
   const std::string part_, ckpt_;
-  bool resume_ = false;
+  bool resume_ = false, extend_ = false;
   Plan plan_;
   Observables obs_;
   RunFacts facts_;
@@ -145,9 +147,13 @@ void Run::check_output() {
   }
   resume_ = opt_.resume && to_file_;
   if (resume_ && !fs::exists(ckpt_)) {
-    warn_unrecorded("no checkpoint " + ckpt_ + ": starting from step 0");
+    // With --extend too: no extension was interrupted, so this one starts.
+    if (!opt_.extend) warn_unrecorded("no checkpoint " + ckpt_ + ": starting from step 0");
     resume_ = false;
   }
+  extend_ = opt_.extend && !resume_;
+  if (extend_ && !to_file_) throw DataError("--extend needs the finished run as the output (-o FILE)", "stdout");
+  if (extend_ && !fs::exists(opt_.output)) throw DataError("no finished run here to extend", opt_.output);
   if (!resume_ && to_file_ && fs::exists(ckpt_))
     throw DataError(
         "a checkpoint of an interrupted run is here: continue it with --resume, or remove it and " + part_ +
@@ -157,8 +163,13 @@ void Run::check_output() {
 
 void Run::start() {
   Checkpoint loaded;
-  if (resume_) {
-    loaded = read_checkpoint(ckpt_, sc_, obs_);
+  const std::string from = resume_ ? ckpt_ : opt_.output;  // where a loaded state comes from
+  if (resume_ || extend_) {
+    loaded = resume_ ? read_checkpoint(ckpt_, sc_, obs_) : read_end_state(from, sc_, obs_);
+    if (extend_ && loaded.step >= plan_.total())
+      throw DataError("its run ends at step " + std::to_string(loaded.step) + ", the longer production at step " +
+                          std::to_string(plan_.total()) + ": nothing to extend",
+                      from);
     s_.n = loaded.grains;
     facts_.packing = loaded.packing;
     frames_ = loaded.frames;
@@ -169,15 +180,15 @@ void Run::start() {
   // Resumed: the grains, and all the engine derives from them, come from the state image.
   e_.emplace(contact_model(sc_), sc_.shear_rate, sc_.skin, s_, RebuildRule::sheared, sc_.method);
   if (sc_.record_energy_balance) e_->track_energy(true);
-  if (resume_) e_->load_state(loaded.engine, ckpt_);
+  if (resume_ || extend_) e_->load_state(loaded.engine, from);
   facts_.grains = s_.n;
   facts_.mean_diameter = mean_diameter(s_);
   first_step_ = s_.step;
   r_max_ = s_.n ? *std::max_element(s_.radius.begin(), s_.radius.end()) : 0.0;
   const ParticleProperties props = properties(s_);
   stage_ = Stage::part;
-  pf_ = resume_ ? resume_part_file(part_, frames_, sc_, facts_, plan_, props, obs_)
-                : std::make_unique<PartFile>(part_, sc_, facts_, plan_, props, obs_);
+  pf_ = resume_ || extend_ ? resume_part_file(resume_ ? part_ : from, part_, frames_, sc_, facts_, plan_, props, obs_)
+                          : std::make_unique<PartFile>(part_, sc_, facts_, plan_, props, obs_);
   if (!to_file_) temp_part_.path = part_;  // goes when the run ends (kept only after a blow-up)
 }
 
@@ -195,7 +206,7 @@ bool Run::run_plan() {
 }
 
 void Run::begin_segment(const Segment& seg) {
-  e_->begin_segment(seg.steps);  // LAMMPS `run`: setup wraps, rebuilds and evaluates forces
+  e_->begin_segment(seg.span);  // LAMMPS `run`: setup wraps, rebuilds and evaluates forces
   if (!seg.record || s_.step % sc_.snapshot_every != 0 || s_.step == last_frame_step_) return;
   // A frame at a run's setup (LAMMPS dumps there too): the setup's contact sums,
   // evaluated on copies so that the engine's state is untouched.
@@ -280,8 +291,7 @@ void Run::blow_up(const BlowUp& b) {
                   opt_.source.empty() ? sc_.name : opt_.source);
 }
 
-void Run::checkpoint() {
-  e_->settle();
+Checkpoint Run::state() const {
   Checkpoint c;
   c.engine = e_->save_state();
   c.grains = s_.n;
@@ -289,6 +299,12 @@ void Run::checkpoint() {
   c.frames = frames_;
   c.last_frame_step = last_frame_step_;
   c.packing = facts_.packing;
+  return c;
+}
+
+void Run::checkpoint() {
+  e_->settle();
+  const Checkpoint c = state();
   stage_ = Stage::checkpoint;
   write_checkpoint(ckpt_, sc_, c, obs_);
   stage_ = Stage::part;
@@ -313,7 +329,7 @@ void Run::finish() {
   pf_->close();
   pf_.reset();
   stage_ = Stage::output;
-  write_finished(part_, opt_.output, opt_.commit, sc_, facts_, plan_, obs_, e_->rebuilds());
+  write_finished(part_, opt_.output, opt_.commit, sc_, facts_, plan_, obs_, e_->rebuilds(), state());
   stage_ = Stage::none;
   remove_file(part_);
   temp_part_.keep = true;
@@ -337,6 +353,7 @@ RunReport Run::report() const {
   rep.checkpoints = checkpoints_;
   rep.packing = facts_.packing;
   rep.resumed = resume_;
+  rep.extended = extend_;
   rep.stopped_by_signal = stopped_by_;
   rep.part_path = part_;
   rep.checkpoint_path = ckpt_;

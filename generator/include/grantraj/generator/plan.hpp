@@ -14,6 +14,11 @@ namespace grantraj::gen {
 struct Segment {
   int64_t begin = 0;   //!< step at which the segment's setup runs
   int64_t steps = 0;
+  //! Steps the box schedule of the segment spans (LAMMPS `run steps start begin stop
+  //! begin+span`): `steps`, except for the last segment, which spans to the cut a longer
+  //! run would make next, so that the schedule, hence every bit of the trajectory, does
+  //! not depend on where the production ends (an extended run equals a longer one).
+  int64_t span = 0;
   bool record = false; //!< production (frames are written)
 };
 

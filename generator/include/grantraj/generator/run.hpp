@@ -9,7 +9,9 @@
 //   OUT.ckpt   the last checkpoint (engine state, frames written, observables so far),
 //              replaced atomically (temporary file + rename).
 // When the run ends, OUT is written afresh from OUT.part (so its bytes do not depend on
-// how OUT.part was appended, e.g. across a resume) and both are removed. With OUT = "-"
+// how OUT.part was appended, e.g. across a resume) and both are removed. OUT keeps the
+// state after the last step, from which an extension (a longer production) continues:
+// the extended OUT equals, byte for byte, that of a run made at the longer length. With OUT = "-"
 // (stdout) the .part lives in the temporary directory and there are no checkpoints.
 #pragma once
 #include <csignal>
@@ -27,6 +29,9 @@ namespace grantraj::gen {
 struct RunOptions {
   std::string output = "-";  //!< the finished document: a path, or "-" for stdout
   bool resume = false;       //!< continue from OUT.ckpt (from step 0 if there is none)
+  //! Continue the finished run OUT (its end state) to the scene's longer production; with
+  //! resume too, an interrupted extension continues from OUT.ckpt where there is one.
+  bool extend = false;
   std::string source;        //!< the scene's file name, for messages and provenance
   //! Set (to the signal number) by a SIGINT/SIGTERM handler: the run finishes the current
   //! step, writes a checkpoint (file outputs) and returns with stopped_by_signal set.
@@ -51,6 +56,7 @@ struct RunReport {
   int64_t checkpoints = 0;  //!< written by this invocation
   PackingReport packing;
   bool resumed = false;
+  bool extended = false;  //!< continued a finished run from first_step
   int stopped_by_signal = 0;  //!< nonzero: interrupted; a checkpoint was written (file outputs)
   std::string part_path, checkpoint_path;
 };
