@@ -14,8 +14,10 @@
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/analysis_input.hpp"
 #include "grantraj/io/h5md.hpp"
+#include "grantraj/io/run_length.hpp"
 #include "grantraj/msd.hpp"
 #include "grantraj/progress.hpp"
+#include "accuracy_option.hpp"
 #include "frame_options.hpp"
 #include "region_option.hpp"
 #include "tool.hpp"
@@ -48,6 +50,11 @@ Particles are read in blocks under --memory, so trajectories larger than RAM wor
 Error bars: the run is cut into --blocks B independent time blocks; D (and its
 eigenvalues and anisotropy) are fitted in each, error = std/sqrt(B). Not a bootstrap
 over grains: grains in a dense flow move collectively and are not independent.
+How long to run: the error of a mean over independent blocks falls as 1/sqrt(length),
+so each D_ij +- s from this run (length S) reaches a relative error e at S (s/(e|D|))^2
+(strain, or time unsheared; --for 2% ..., default 1 2 5 10 %): written to
+/analysis/diffusion/run_length and printed by `show`, with the fall's exponent measured
+across the blocks (1/2 if they are independent; a warning below 0.2).
 Anisotropy = sqrt(((D1-D2)^2+(D2-D3)^2+(D3-D1)^2) / (2 (D1^2+D2^2+D3^2))), D_k eigenvalues.
 --diameter-bins K adds /analysis/diffusion_by_diameter/{bin_edges, count, D, D_error}
 for K equal-width bins of grain diameter (same window, same blocks).
@@ -71,6 +78,7 @@ Example:
     app.add_option("--fit-time", fit_time_, "diffusive window in lag time: LO,HI (for unsheared runs)")
         ->delimiter(',')
         ->expected(2);
+    add_accuracy_option(app, for_, "/analysis/diffusion");
     app.add_option("--log-lags", log_lags_, "write about K log-spaced lags instead of all")->check(CLI::Range(2, 1000000));
     app.add_flag("--direct", direct_, "O(T^2) direct sum instead of FFT (for checking)");
     app.add_option("--diameter-bins", diameter_bins_, "also D per bin of K equal-width diameter bins")
@@ -82,6 +90,7 @@ Example:
         ->capture_default_str();
   }
   void run() override {
+    accuracies_ = io::parse_accuracies(for_);
     const size_t budget = parse_bytes(memory_);
     auto in = io::InputDocument::open(input_);
     io::TrajectoryReader tr(in.file(), in.name());
@@ -201,6 +210,7 @@ Example:
     h5::write_scalar<double>(d, "anisotropy_error", fit.anisotropy_error, "1");
     h5::write_scalar<int64_t>(d, "blocks", static_cast<int64_t>(fit.blocks));
     h5::write_attr(d, "error_method", std::string("block averaging over independent time blocks: std/sqrt(B)"));
+    if (fit.blocks > 1) io::write_run_length(d, run_lengths(fit, static_cast<double>(t - 1) * dt, rate, tu));
     if (diameter_bins_ > 0)
       write_by_diameter(out.file(), tr, read, opt, t, dt, {lo, hi}, dunit);
     finish_output(out, in.identity());
@@ -240,6 +250,21 @@ Example:
     h5::write_dataset(gb, "D", Db, {nbins, 3, 3}, dunit);
     h5::write_dataset(gb, "D_error", Eb, {nbins, 3, 3}, dunit);
   }
+  //! Each component's predicted run length (in strain, or time unsheared) for --for.
+  io::RunLengthTable run_lengths(const diffusion::Fit& fit, double span, double rate, const std::string& tu) const {
+    io::RunLengthTable t;
+    t.length = rate > 0 ? span * rate : span;
+    t.unit = rate > 0 ? "1" : tu;
+    t.blocks = fit.blocks;
+    t.accuracy = accuracies_;
+    static const char* ax = "xyz";
+    for (const auto& [a, b] : msd::kPairs) {
+        std::vector<double> blocks;
+      for (const auto& m : fit.block_D) blocks.push_back(m(a, b));
+      io::add_result(t, std::string("D_") + ax[a] + ax[b], fit.D(a, b), fit.D_error(a, b), blocks);
+    }
+    return t;
+  }
   static void report(const diffusion::Fit& fit, const std::string& dunit, std::array<double, 2> strain) {
     std::fprintf(stderr, "msd-tensor: D [%s] from lag strain %.3g..%.3g, %zu blocks\n", dunit.c_str(), strain[0],
                  strain[1], fit.blocks);
@@ -253,6 +278,8 @@ Example:
   std::string input_ = "-", field_ = "nonaffine_displacement", memory_ = "512M";
   size_t blocks_ = 8, log_lags_ = 0, diameter_bins_ = 0;
   std::vector<double> fit_strain_, fit_time_;
+  std::vector<std::string> for_;
+  std::vector<double> accuracies_;
   bool direct_ = false;
   FrameOptions frames_;
   RegionOption region_;

@@ -6,6 +6,7 @@
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/layout.hpp"
 #include "grantraj/io/regime.hpp"
+#include "grantraj/io/run_length.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/io/links.hpp"
 #include "grantraj/io/steady_state.hpp"
@@ -99,6 +100,7 @@ void print_observables(hid_t f) {
     const auto ev = values(f, g + "eigenvalues", 3), ee = values(f, g + "eigenvalues_error", 3);
     std::printf("  eigenvalues %.5g +- %.2g, %.5g +- %.2g, %.5g +- %.2g; anisotropy %.4g +- %.2g\n", ev[0], ee[0],
                 ev[1], ee[1], ev[2], ee[2], scalar(f, g + "anisotropy"), scalar(f, g + "anisotropy_error"));
+    std::fputs(io::describe_run_length(f, g.substr(0, g.size() - 1)).c_str(), stdout);
   }
   if (h5::exists(f, res("msd") + "alpha")) {
     const auto s = h5::read_dataset<double>(f, res("msd") + "lag_strain");
@@ -130,6 +132,7 @@ void print_observables(hid_t f) {
       std::printf("  %c  variance %10.4g +- %.2g (%.4g (gdot d)^2)  excess kurtosis %6.3f +- %.2g  tail slope %.3f +- %.2g\n",
                   ax[d], v[d], ve[d], vs[d], k[d], ke[d], ts[d], te[d]);
     std::printf("  granular temperature T = %.5g +- %.2g\n", scalar(f, g + "T"), scalar(f, g + "T_error"));
+    std::fputs(io::describe_run_length(f, g.substr(0, g.size() - 1)).c_str(), stdout);
   }
   if (h5::exists(f, res("kinetic_theory") + "xi")) {
     const std::string g = res("kinetic_theory");
@@ -150,6 +153,7 @@ void print_observables(hid_t f) {
     for (size_t i = 0; i < k.size(); ++i)
       if (tr[i] != 0) std::printf("  %.3g: %.3g", k[i], e[i]);
     std::printf("\n");
+    std::fputs(io::describe_run_length(f, g.substr(0, g.size() - 1)).c_str(), stdout);
   }
   if (h5::exists(f, res("integral_length") + "longitudinal")) {
     const std::string g = res("integral_length");

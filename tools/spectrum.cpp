@@ -5,8 +5,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "accuracy_option.hpp"
 #include "field_input.hpp"
 #include "grantraj/error.hpp"
+#include "grantraj/io/run_length.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -60,7 +62,10 @@ floor(L/(2d)) trusted shells (10 at L = 20 d, 4 for the shipped 8 d demo).
 Default grid: cells of about --cell = d/2 along each axis, N_i = round(L_i/(d/2));
 any N (not only powers of two). The grid must fit in memory (checked first).
 Errors: the frames (--frames, --every) are cut into --blocks contiguous blocks;
-error = standard deviation of the block means / sqrt(blocks).
+error = standard deviation of the block means / sqrt(blocks). How long to run: E(k)
++- s of each trusted shell reaches a relative error e at S (s/(e E))^2, S this run's
+length in strain (--for 2% ..., default 1 2 5 10 %): /analysis/spectrum/run_length,
+printed by `show` (as msd-tensor's).
 
 Output: the input document plus /analysis/spectrum/{k, k_mean, n_modes, E, E_error,
 E_component [3][K], E_component_error [3][K], E_normalised, E_normalised_error, E_raw,
@@ -74,6 +79,7 @@ Example:
   }
   void configure(CLI::App& app) override {
     io_.add(app, "d/2");
+    add_accuracy_option(app, for_, "/analysis/spectrum");
     app.add_flag("!--no-deconvolve", opt_.field.deconvolve, "do not divide by the kernel's window");
     app.add_flag("!--keep-shot-noise", opt_.field.subtract_shot_noise,
                  "keep the white self term of the grains");
@@ -85,6 +91,7 @@ Example:
         ->capture_default_str();
   }
   void run() override {
+    accuracies_ = io::parse_accuracies(for_);
     opt_.shells = shells_ == "mode-mean" ? ShellNorm::mode_mean : ShellNorm::sum;
     fi::FieldRun run(io_, 0.5, opt_.blocks);
     const double d = run.d;
@@ -101,6 +108,19 @@ Example:
   }
 
  private:
+  //! E(k) of each trusted shell: its predicted run length for --for.
+  io::RunLengthTable run_lengths(const fi::FieldRun& run, const SpectrumResult& r) const {
+    io::RunLengthTable t;
+    io::set_span(t, run.in.reader(), run.use.front(), run.use.back(), run.in.time_unit());
+    t.blocks = r.blocks;
+    t.accuracy = accuracies_;
+    for (size_t s = 0; s < r.k.size() && r.trusted[s]; ++s) {
+      const auto b = r.E_blocks.begin() + static_cast<std::ptrdiff_t>(s * r.blocks);
+      io::add_result(t, "E(k" + std::to_string(s + 1) + ")", r.E[s], r.E_error[s],
+                     std::vector<double>(b, b + static_cast<std::ptrdiff_t>(r.blocks)));
+    }
+    return t;
+  }
   void write(const fi::FieldRun& run, const SpectrumResult& r) const {
     const auto& grid = run.grid;
     auto out = derive_output(run.in.document(), {"analysis/spectrum"});
@@ -148,12 +168,15 @@ Example:
     h5::write_scalar<double>(g, "mean_diameter", run.d, L);
     h5::write_scalar<int64_t>(g, "n_frames", static_cast<int64_t>(run.use.size()), "1");
     h5::write_scalar<int64_t>(g, "blocks", static_cast<int64_t>(r.blocks), "1");
+    if (r.blocks > 1 && !run.use.empty()) io::write_run_length(g, run_lengths(run, r));
     finish_output(out, run.in.document().identity());
   }
 
   fi::GridOptions io_;
   SpectrumOptions opt_;
   std::string shells_ = "sum";
+  std::vector<std::string> for_;
+  std::vector<double> accuracies_;
 };
 
 }  // namespace

@@ -1,9 +1,11 @@
 // grantraj vpdf: per-component PDFs and moments of the fluctuation velocity.
 #include <cmath>
 
+#include "accuracy_option.hpp"
 #include "frame_options.hpp"
 #include "region_option.hpp"
 #include "grantraj/io/analysis_input.hpp"
+#include "grantraj/io/run_length.hpp"
 #include "grantraj/progress.hpp"
 #include "grantraj/velocity_stats.hpp"
 #include "tool.hpp"
@@ -43,7 +45,10 @@ variance and T are in (d/tau)^2; PDF axes and tail slopes are in units of each
 component's sigma_i = sqrt(variance_i).
 Errors: the frames are cut into --blocks contiguous blocks; error = standard
 deviation of the block values / sqrt(blocks). Frames, not particles, because the
-particles of one frame are correlated.
+particles of one frame are correlated. How long to run: T, each variance and excess
+kurtosis x +- s from this run (length S, in strain) reaches a relative error e at
+S (s/(e|x|))^2 (--for 2% ..., default 1 2 5 10 %), in /analysis/velocity/run_length,
+printed by `show` (grantraj/run_length.hpp; as msd-tensor's).
 
 PDFs of x = (dv_i - mean_i)/sigma_i over [-range, range] (units of sigma, samples
 beyond are counted in n_outside), normalised to unit integral over the bins:
@@ -78,8 +83,10 @@ Example:
     frames_.add_skip_strain(app);
     frames_.add_frames(app);
     region_.add(app, "in each frame (a bulk away from walls)");
+    add_accuracy_option(app, for_, "/analysis/velocity");
   }
   void run() override {
+    accuracies_ = io::parse_accuracies(for_);
     io::AnalysisInput in(input_);
     const io::SelectedFrames frames = frames_.select(in);
     const std::vector<size_t>& use = frames.index;
@@ -117,6 +124,22 @@ Example:
   }
 
  private:
+  //! T, the variances and the excess kurtoses: their predicted run lengths for --for.
+  io::RunLengthTable run_lengths(const io::AnalysisInput& in, const std::vector<size_t>& use,
+                                 const VelocityMomentsResult& mr) const {
+    io::RunLengthTable t;
+    io::set_span(t, in.reader(), use.front(), use.back(), in.time_unit());
+    t.blocks = mr.blocks;
+    t.accuracy = accuracies_;
+    io::add_result(t, "T", mr.temperature, mr.temperature_error, mr.temperature_blocks);
+    static const char* ax = "xyz";
+    for (int c = 0; c < 3; ++c)
+      io::add_result(t, std::string("var_") + ax[c], mr.variance[c], mr.variance_error[c], mr.variance_blocks[c]);
+    for (int c = 0; c < 3; ++c)
+      io::add_result(t, std::string("G2_") + ax[c], mr.excess_kurtosis[c], mr.excess_kurtosis_error[c],
+                     mr.excess_kurtosis_blocks[c]);
+    return t;
+  }
   void write(const io::AnalysisInput& in, const io::SelectedFrames& frames, const VelocityMomentsResult& mr,
              const VelocityDistributionResult& dr) const {
     // The shear scale: the nominal rate, else the mean rate of the frames used.
@@ -158,6 +181,7 @@ Example:
     h5::write_scalar<int64_t>(g, "n_samples", static_cast<int64_t>(mr.n_samples), "1");
     h5::write_scalar<int64_t>(g, "n_frames", static_cast<int64_t>(mr.frames), "1");
     h5::write_scalar<double>(g, "shear_rate", rate, "1/" + in.time_unit());
+    if (mr.blocks > 1 && !use.empty()) io::write_run_length(g, run_lengths(in, use, mr));
     h5::write_scalar<double>(g, "mean_diameter", d, len_unit);
     write_pdf(out.file(), "/analysis/velocity/pdf", dr.linear);
     write_pdf(out.file(), "/analysis/velocity/pdf_log", dr.log);
@@ -175,6 +199,8 @@ Example:
   std::string input_ = "-";
   DistributionOptions opt_;
   size_t blocks_ = 10;
+  std::vector<std::string> for_;
+  std::vector<double> accuracies_;
   FrameOptions frames_;
   RegionOption region_;
 };

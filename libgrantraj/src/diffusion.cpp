@@ -220,6 +220,7 @@ Fit fit(const msd::Result& r, double dt, size_t lo, size_t hi) {
   }
   f.anisotropy_error = sem([&](size_t b) { return an[b]; });
   f.blocks = nb;
+  f.block_D = std::move(Ds);
   return f;
 }
 

@@ -684,6 +684,7 @@ SpectrumResult SpectrumEstimator::result() const {
     }
     for (size_t b = 0; b < nb; ++b) x[b] = eb[b][s];
     r.E_error[s] = block_stats(x).second;
+    r.E_blocks.insert(r.E_blocks.end(), x.begin(), x.begin() + static_cast<std::ptrdiff_t>(nb));
     r.trusted[s] = s < n_trusted ? 1 : 0;
     r.energy_spectrum += r.E[s] * dk_;
     r.energy_raw += r.E_raw[s] * dk_;

@@ -210,6 +210,9 @@ VelocityMomentsResult VelocityMoments::result() const {
     lost[c] = std::isfinite(r.excess_kurtosis[c]) && !std::isfinite(r.excess_kurtosis_error[c]);
   }
   r.temperature_error = block_error(t_b);
+  r.variance_blocks = var_b;
+  r.excess_kurtosis_blocks = kurt_b;
+  r.temperature_blocks = t_b;
   if (any(lost))
     warn("excess kurtosis error of " + list(lost) +
          " undefined (NaN): a block has fewer than 4 samples or zero variance");

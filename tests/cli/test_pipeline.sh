@@ -72,6 +72,25 @@ check(0.3 < xi < 10, "xi = D_yy/D_KT of order one (paper: 1..3)")
 prov = [f[f"parameters/provenance/{i}"].attrs["tool"] for i in range(len(f["parameters/provenance"]))]
 check(prov == ["import-lammps", "unshear", "vpdf", "msd-tensor", "ktcompare"], f"provenance chain {prov}")
 check(sys.argv[2] == "1", "the same analysis twice gives the same bytes (OpenMP sums in a fixed order)")
+# How long to run for 2 % on D_yy: the law needed = S (s / (0.02 D))^2 with S the
+# imported run's strain (20 less a frame), recomputed here; the exponent is measured.
+rl = f["analysis/diffusion/run_length"]
+names = [n.decode() if isinstance(n, bytes) else n for n in rl.attrs["results"]]
+acc = list(rl["accuracy"][()])
+yy, two = names.index("D_yy"), acc.index(0.02)
+S = rl["length"][()]
+want = S * (E[1, 1] / (0.02 * D[1, 1])) ** 2
+print(f"D_yy for 2 %: strain {rl['needed'][yy, two]:.4g} (this run {S:.4g}, exponent {rl['exponent'][yy]:.2f})",
+      file=sys.stderr)
+u = rl["length"].attrs["unit"]
+check(19 < S <= 20 and (u.decode() if isinstance(u, bytes) else u) == "1", f"run length in strain: {S}")
+check(abs(rl["needed"][yy, two] / want - 1) < 1e-12, "needed = S (s / (0.02 D_yy))^2")
+check(np.isfinite(rl["exponent"][yy]), "the error's fall measured across the blocks")
 print(f"{passed} passed, {len(failed)} failed")
 sys.exit(1 if failed else 0)
 PY
+rc=$?
+# show prints it, for the imported dump's chain.
+if "$G" show "$T/out.h5" | grep -qE '^    D_yy +now +[0-9.]+%, needs( +[0-9.e+]+){4}   a = '; then echo "1 passed, 0 failed"; else
+  echo "FAIL: show prints no run length for D_yy"; rc=1; fi
+exit $rc

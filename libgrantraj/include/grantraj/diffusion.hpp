@@ -48,6 +48,7 @@ struct Fit {
   Eigen::Matrix3d eigenvectors = Eigen::Matrix3d::Identity();  //!< columns, matching eigenvalues
   double anisotropy = 0, anisotropy_error = std::nan("");
   size_t blocks = 0;
+  std::vector<Eigen::Matrix3d> block_D;  //!< D of each block (the errors' source)
 };
 
 //! The frame interval of evenly spaced times (at least 2): (t_last - t_first)/(T - 1).

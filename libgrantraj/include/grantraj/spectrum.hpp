@@ -178,6 +178,7 @@ struct SpectrumResult {
   std::vector<double> k_mean;                            //!< [K] mean |k| of the shell's modes
   std::vector<double> n_modes;                           //!< [K] modes per shell, mean over frames
   std::vector<double> E, E_error;                        //!< [K] energy per grain per unit k
+  std::vector<double> E_blocks;                          //!< [K][B] E of each block (E_error's source)
   std::vector<double> E_component, E_component_error;    //!< [3][K]
   std::vector<double> E_normalised, E_normalised_error;  //!< [K] E / E(k = dk)
   std::vector<double> E_raw;                             //!< [K] without any correction (Parseval)

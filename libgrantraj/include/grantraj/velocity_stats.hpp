@@ -38,6 +38,9 @@ struct VelocityMomentsResult {
   std::array<double, 3> excess_kurtosis_error{};  //!< block error of G2
   double temperature = 0;                         //!< T, velocity unit squared
   double temperature_error = 0;                   //!< block error of T
+  //! Each block's values, the errors' source (empty without errors).
+  std::array<std::vector<double>, 3> variance_blocks, excess_kurtosis_blocks;
+  std::vector<double> temperature_blocks;
   std::array<double, 3> sigma() const;            //!< sqrt(variance)
 };
 
