@@ -33,7 +33,7 @@ add_library(grantraj
   src/unshear.cpp
   src/msd.cpp
   src/diffusion.cpp
-  src/run_length.cpp src/io/run_length.cpp
+  src/run_length.cpp src/io/run_length.cpp src/convergence.cpp
   src/spectrum.cpp src/integral_length.cpp src/pair_correlation.cpp
   src/cell_list.cpp src/steinhardt.cpp
   src/equilibration.cpp src/io/steady_state.cpp

@@ -14,7 +14,7 @@ add_executable(grantraj_cli
   ktcompare.cpp
   spectrum.cpp integral_length.cpp
   q6.cpp
-  generate.cpp lammps_deck.cpp
+  generate.cpp converge.cpp lammps_deck.cpp
   script_tool.cpp
 )
 set_target_properties(grantraj_cli PROPERTIES OUTPUT_NAME grantraj)

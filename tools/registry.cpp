@@ -5,6 +5,7 @@ namespace grantraj::cli {
 std::vector<std::unique_ptr<Tool>> all_tools() {
   std::vector<std::unique_ptr<Tool>> tools;
   tools.push_back(make_generate());
+  tools.push_back(make_converge());
   tools.push_back(make_import_lammps());
   tools.push_back(make_unshear());
   tools.push_back(make_msd_tensor());

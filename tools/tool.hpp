@@ -68,6 +68,7 @@ std::unique_ptr<Tool> make_spectrum();
 std::unique_ptr<Tool> make_integral_length();
 std::unique_ptr<Tool> make_q6();
 std::unique_ptr<Tool> make_generate();
+std::unique_ptr<Tool> make_converge();
 std::unique_ptr<Tool> make_lammps_deck();
 std::unique_ptr<Tool> make_plot();    //!< tools/plot/plot.py, run by Debian's python3
 std::unique_ptr<Tool> make_report();  //!< tools/plot/report.py

@@ -54,6 +54,25 @@ void write_run_length(hid_t loc, const RunLengthTable& t) {
   h5::write_scalar<int64_t>(g, "blocks", static_cast<int64_t>(t.blocks), "1");
 }
 
+RunLengthTable read_run_length(hid_t file, const std::string& group, const std::string& where) {
+  const std::string g = group + "/run_length";
+  if (!h5::exists(file, g + "/needed")) throw DataError("no " + g, where);
+  RunLengthTable t;
+  h5::Handle grp = h5::open_group(file, g);
+  t.names = h5::read_attr_strings(grp, "results");
+  t.accuracy = h5::read_dataset<double>(file, g + "/accuracy");
+  t.value = h5::read_dataset<double>(file, g + "/value");
+  t.error = h5::read_dataset<double>(file, g + "/error");
+  t.exponent = h5::read_dataset<double>(file, g + "/exponent");
+  t.length = h5::read_dataset<double>(file, g + "/length").at(0);
+  t.blocks = static_cast<size_t>(h5::read_dataset<int64_t>(file, g + "/blocks").at(0));
+  h5::Handle nd = h5::open_dataset(file, g + "/length");
+  t.unit = h5::read_unit(nd);
+  if (t.value.size() != t.names.size() || t.error.size() != t.names.size())
+    throw DataError(g + ": results, value and error differ in length", where);
+  return t;
+}
+
 std::vector<double> parse_accuracies(const std::vector<std::string>& args) {
   if (args.empty()) return run_length::kDefaultAccuracies;
   std::vector<double> out;

@@ -34,6 +34,10 @@ void add_result(RunLengthTable& t, const std::string& name, double value, double
 //! where a result's error falls markedly slower than 1/sqrt(length) across its blocks.
 void write_run_length(hid_t loc, const RunLengthTable& t);
 
+//! Reads back what write_run_length wrote under `group` (e.g. /analysis/diffusion);
+//! DataError naming `where` if there is none.
+RunLengthTable read_run_length(hid_t file, const std::string& group, const std::string& where);
+
 //! Parses --for values: "2%" or "0.02" (relative, > 0 and < 1); UsageError otherwise.
 std::vector<double> parse_accuracies(const std::vector<std::string>& args);
 

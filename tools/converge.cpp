@@ -1,0 +1,243 @@
+// grantraj converge: runs a scene until every stated accuracy holds (or a budget ends),
+// extending the run with `generate --extend` and checking it with the analysis tools
+// themselves (run as child processes of this binary, so the estimators and their
+// options are the tools' own), by the rule of grantraj/convergence.hpp.
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "grantraj/convergence.hpp"
+#include "grantraj/error.hpp"
+#include "grantraj/hdf5/h5.hpp"
+#include "grantraj/io/document.hpp"
+#include "grantraj/io/run_length.hpp"
+#include "scene_options.hpp"
+#include "tool.hpp"
+
+extern char** environ;
+
+namespace grantraj::cli {
+namespace {
+namespace fs = std::filesystem;
+namespace cv = grantraj::convergence;
+
+double children_cpu() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+//! Runs this binary with `args` (args[0] the tool); DataError naming `where` unless it exits 0.
+void run_self(const std::vector<std::string>& args, const std::string& where) {
+  const std::string exe = fs::read_symlink("/proc/self/exe").string();
+  std::vector<char*> argv{const_cast<char*>(exe.c_str())};
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
+    throw DataError("cannot start grantraj " + args[0], where);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status)) {  // an interrupted extension: its checkpoint stays for a rerun
+    std::signal(WTERMSIG(status), SIG_DFL);
+    std::raise(WTERMSIG(status));
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw DataError("grantraj " + args[0] + " failed (exit " + std::to_string(WEXITSTATUS(status)) + ")", where);
+}
+
+//! A length rounded up to two significant digits (a run length a person reads).
+double round_up(double s) {
+  const double p = std::pow(10.0, std::floor(std::log10(s)) - 1);
+  return std::ceil(s / p - 1e-9) * p;
+}
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+class Converge final : public Tool {
+ public:
+  std::string name() const override { return "converge"; }
+  bool carries_input() const override { return false; }
+  std::string summary() const override { return "run a scene until stated accuracies hold (D_yy=2% ...)"; }
+  std::string description() const override {
+    return R"(
+Generates the scene (as `generate`, --set KEY=VALUE too) to the starting production
+strain, analyses it with the tools that own each result (unshear + msd-tensor for D_ij,
+vpdf for T, var_i, G2_i, spectrum for E(kN)), and from each result's block error
+predicts the production strain each --target needs (the error of a mean over
+independent blocks falls as 1/sqrt(strain): docs/physics.md e). It then extends the
+run (`generate --extend`) and checks again, until every target holds at two successive
+checks, or --max-strain is reached: then it says which target was not met and what it
+would cost, and exits 1. The rule (docs/tradeoffs.md): the next strain is the largest
+predicted need times --margin, at least 1.25 and at most 4 times the last; the errors
+come from the tools' fixed block counts (8 for D, 10 for the velocity moments).
+
+--target NAME=P% is relative, NAME=VALUE absolute (the result's unit); NAME is D_xx,
+D_yy, D_zz, D_xy, D_xz, D_yz, T, var_x|y|z, G2_x|y|z or E(kN), the N-th trusted shell.
+The finished OUTPUT is a plain `generate` run of the last strain (the same bytes as
+`generate SCENE --set run.prod_strain=S -o OUTPUT`); OUTPUT.converge/ keeps the last
+analyses and checks.tsv (one row per check and target). Interrupted (Ctrl-C), it
+continues where it stopped when run again.
+
+Example:
+  grantraj converge datasets/scenes/demo.toml -o run.h5 --target D_yy=2% --target T=1% --max-strain 200)";
+  }
+  void configure(CLI::App& app) override {
+    scene_.add(app);
+    app.add_option("--target", targets_, "NAME=P% or NAME=VALUE, e.g. D_yy=2% (repeatable)")
+        ->required()
+        ->expected(1)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    app.add_option("--max-strain", budget_, "the budget: the longest production strain to run")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    app.add_option("--start-strain", start_, "the first production strain (default: the scene's)")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--margin", rule_.margin, "the next strain is the largest predicted need times this")
+        ->check(CLI::Range(1.0, 10.0))
+        ->capture_default_str();
+  }
+  void run() override;
+
+ private:
+  std::vector<std::string> generate_args(double strain) const;
+  std::map<std::string, io::RunLengthTable> analyse() const;
+  bool report(int k, double strain, const std::map<std::string, io::RunLengthTable>& tables,
+              std::vector<double>& needed, std::vector<bool>& holds);
+
+  SceneOptions scene_;
+  std::vector<std::string> targets_;
+  std::vector<cv::Target> parsed_;
+  double budget_ = 200, start_ = 0;
+  cv::Rule rule_;
+  std::string work_;
+  FILE* tsv_ = nullptr;
+};
+
+std::vector<std::string> Converge::generate_args(double strain) const {
+  std::vector<std::string> a{"generate", scene_.path};
+  for (const std::string& s : scene_.sets)
+    if (s.rfind("run.prod_strain=", 0) != 0) a.insert(a.end(), {"--set", s});
+  a.insert(a.end(), {"--set", "run.prod_strain=" + number(strain), "-o", common_.output, "-q"});
+  return a;
+}
+
+std::map<std::string, io::RunLengthTable> Converge::analyse() const {
+  std::map<std::string, io::RunLengthTable> tables;
+  for (const cv::Target& t : parsed_) tables[cv::table_of(t.name)];
+  const std::string& run = common_.output;
+  for (auto& [table, out] : tables) {
+    const std::string file = work_ + "/" + table + ".h5";
+    if (table == "diffusion") {
+      run_self({"unshear", run, "-o", work_ + "/unsheared.h5", "-q"}, run);
+      run_self({"msd-tensor", work_ + "/unsheared.h5", "-o", file, "-q"}, run);
+    } else {
+      run_self({table == "velocity" ? "vpdf" : "spectrum", run, "-o", file, "-q"}, run);
+    }
+    auto in = io::InputDocument::open(file);
+    out = io::read_run_length(in.file(), "/analysis/" + table, file);
+  }
+  return tables;
+}
+
+bool Converge::report(int k, double strain, const std::map<std::string, io::RunLengthTable>& tables,
+                      std::vector<double>& needed, std::vector<bool>& holds) {
+  bool all = true;
+  needed.clear();
+  holds.clear();
+  std::fprintf(stderr, "converge: check %d at strain %s:", k, number(strain).c_str());
+  for (const cv::Target& t : parsed_) {
+    const io::RunLengthTable& tab = tables.at(cv::table_of(t.name));
+    size_t r = 0;
+    while (r < tab.names.size() && tab.names[r] != t.name) ++r;
+    if (r == tab.names.size()) throw DataError("no result " + t.name + " (a shell beyond the trusted ones?)", work_);
+    const cv::Check c = cv::check(t, strain, tab.value[r], tab.error[r]);
+    all = all && c.holds;
+    needed.push_back(c.needed);
+    holds.push_back(c.holds);
+    std::fprintf(stderr, " %s %.5g +- %.2g%s (%s %s, needs %s)", t.name.c_str(), c.value, t.relative ? 100 * c.achieved : c.achieved,
+                 t.relative ? "%" : "", c.holds ? "holds" : "short of", t.text.c_str(), number(c.needed).c_str());
+    std::fprintf(tsv_, "%d\t%.10g\t%s\t%.10g\t%.10g\t%.10g\t%d\t%.10g\t%zu\n", k, strain, t.text.c_str(), c.value,
+                 c.error, c.achieved, c.holds ? 1 : 0, c.needed, tab.blocks);
+  }
+  std::fprintf(stderr, "\n");
+  std::fflush(tsv_);
+  return all;
+}
+
+void Converge::run() {
+  if (common_.output == "-") throw UsageError("converge needs -o FILE: the run is extended in place");
+  for (const std::string& t : targets_) parsed_.push_back(cv::parse_target(t));
+  const gen::Scene scene = scene_.load();  // a bad scene fails here, before any work
+  const std::string& out = common_.output;
+  work_ = out + ".converge";
+  fs::create_directories(work_);
+  const bool fresh = !fs::exists(work_ + "/checks.tsv");
+  tsv_ = std::fopen((work_ + "/checks.tsv").c_str(), fresh ? "w" : "a");
+  if (!tsv_) throw DataError("cannot write checks.tsv", work_);
+  if (fresh) std::fprintf(tsv_, "check\tstrain\ttarget\tvalue\terror\tachieved\tholds\tneeded\tblocks\n");
+  double strain = start_ > 0 ? start_ : scene.prod_strain;
+  double cpu_run = 0;
+  const auto generate = [&](double s, bool extend) {
+    std::vector<std::string> a = generate_args(s);
+    if (extend) a.push_back("--extend");
+    if (fs::exists(out + ".ckpt")) a.push_back("--resume");  // an interrupted run or extension
+    const double before = children_cpu();
+    run_self(a, out);
+    cpu_run += children_cpu() - before;
+  };
+  if (fs::exists(out) && !fs::exists(out + ".ckpt")) {  // a converge run again: go on from its run
+    auto in = io::InputDocument::open(out);
+    strain = h5::read_dataset<double>(in.file(), "/parameters/scene/run/prod_strain").at(0);
+  } else {
+    generate(strain, fs::exists(out));
+  }
+  int streak = 0;
+  std::vector<double> needed;
+  std::vector<bool> holds;
+  for (int k = 1;; ++k) {
+    const double before = children_cpu();
+    const auto tables = analyse();
+    const double cpu_analysis = children_cpu() - before;
+    streak = report(k, strain, tables, needed, holds) ? streak + 1 : 0;
+    if (streak >= rule_.successive) {
+      std::fprintf(stderr, "converge: every target held at %d successive checks: %s is a run of strain %s (CPU %.0f s "
+                   "generating, the last analysis %.0f s)\n", rule_.successive, out.c_str(), number(strain).c_str(),
+                   cpu_run, cpu_analysis);
+      break;
+    }
+    const double next = round_up(cv::next_length(rule_, strain, needed, budget_));
+    if (!(next > strain * 1.0001)) {
+      std::string failed;
+      for (size_t i = 0; i < parsed_.size(); ++i)
+        if (!holds[i]) failed += " " + parsed_[i].text + " needs strain " + number(needed[i]) + " (about " +
+                  number(cpu_run / strain * std::max(0.0, needed[i] - strain)) + " CPU-s more at this run's rate);";
+      throw DataError("not every target held within --max-strain " + number(budget_) + ":" + failed +
+                          " the run of strain " + number(strain) + " is kept",
+                      out);
+    }
+    std::fprintf(stderr, "converge: extending to strain %s\n", number(next).c_str());
+    generate(next, true);
+    strain = next;
+  }
+  std::fclose(tsv_);
+}
+
+}  // namespace
+
+std::unique_ptr<Tool> make_converge() { return std::make_unique<Converge>(); }
+
+}  // namespace grantraj::cli
