@@ -203,6 +203,10 @@ def report(tw, docs):
     plot(cost, os.path.join(docs, "tradeoffs.png"))
     lines.append("\n![error against cost](tradeoffs.png)\n\n`docs/tradeoffs.png`: |D_yy/D_yy,ref − 1| against "
                  "CPU seconds for each run (error bars: σ/D_yy of the run).\n")
+    # converge's rule and its validation: written by hand beside the script that measures it.
+    converge = os.path.join(os.path.dirname(os.path.abspath(__file__)), "validation", "converge.md")
+    if os.path.exists(converge):
+        lines.append("\n" + open(converge).read())
     with open(os.path.join(docs, "tradeoffs.md"), "w") as f:
         f.write("".join(lines))
 

@@ -227,6 +227,26 @@ mkdir -p "$T/ext_t2"
   OMP_NUM_THREADS=2 "$G" generate -q ../big.toml -o run.h5 --extend)
 if cmp -s "$T/t1/run.h5" "$T/ext_t2/run.h5"; then ok; else bad "2 threads: 0.03 extended to 0.06 differs from a 1-thread run of 0.06"; fi
 
+# --- converge: to a stated accuracy, by extensions; the result is a plain run ---
+# var_y's block error is 8 % at strain 1 (tests/data/scene_generate.toml): 10 % holds
+# at the first check and at the second (strain 1.3 = 1.25 x 1, rounded up), so converge
+# stops there, with the bytes of `generate --set run.prod_strain=1.3` (the same command
+# line in another directory). T to 1 % is not reached within strain 2: exit 1, saying
+# what it would cost.
+mkdir -p "$T/cv" "$T/cv_plain" "$T/cv_budget"
+expect 2 'grantraj converge: --target D_qq=2%: not a result' "converge: bad target" -- \
+  "$G" converge "$S" -o "$T/cv/x.h5" --target D_qq=2%
+expect 2 'grantraj converge: converge needs -o FILE' "converge to stdout" -- "$G" converge "$S" --target T=2%
+if (cd "$T/cv" && "$G" converge "$S" -o run.h5 --target var_y=10% --start-strain 1 2>err); then ok; else
+  bad "converge: $(cat "$T/cv/err")"; fi
+if grep -q 'every target held at 2 successive checks: run.h5 is a run of strain 1.3' "$T/cv/err" &&
+  [[ $(grep -c $'\tvar_y=10%\t.*\t1\t' "$T/cv/run.h5.converge/checks.tsv") -eq 2 ]]; then ok; else
+  bad "converge's checks: $(cat "$T/cv/err")"; fi
+(cd "$T/cv_plain" && "$G" generate "$S" --set run.prod_strain=1.3 -o run.h5 -q)
+if cmp -s "$T/cv/run.h5" "$T/cv_plain/run.h5"; then ok; else bad "converge's run differs from a plain one of its strain"; fi
+expect 1 'not every target held within --max-strain 2: T=1% needs strain [0-9.]+ \(about [0-9.e+]+ CPU-s more.*: run.h5' \
+  "converge: the budget" -- bash -c "cd '$T/cv_budget' && '$G' converge '$S' -o run.h5 --target T=1% --start-strain 1 --max-strain 2"
+
 # --- bad scenes: exit 1 naming the key, before any work, no output ---
 bad_scene() {
   local desc=$1 pat=$2 from=$3 to=$4
