@@ -28,7 +28,11 @@ Target parse_target(const std::string& text) {
   }
   if (used != v.size() || !(t.accuracy > 0) || !std::isfinite(t.accuracy)) throw bad();
   if (t.relative) t.accuracy /= 100;
-  table_of(t.name);  // a known result
+  try {
+    table_of(t.name);  // a known result
+  } catch (const UsageError& e) {
+    throw UsageError("--target " + text + ": " + e.what());
+  }
   return t;
 }
 
@@ -40,8 +44,7 @@ std::string table_of(const std::string& name) {
       name == "G2_z")
     return "velocity";
   if (name.rfind("E(k", 0) == 0 && name.back() == ')') return "spectrum";
-  throw UsageError("--target " + name +
-                   ": not a result; one of D_ij (D_xx, D_yy, D_xz, ...), T, var_x/y/z, G2_x/y/z, E(kN) (shell N)");
+  throw UsageError(name + " is not a result; one of D_ij (D_xx, D_yy, D_xz, ...), T, var_x/y/z, G2_x/y/z, E(kN) (shell N)");
 }
 
 Check check(const Target& t, double length, double x, double s) {

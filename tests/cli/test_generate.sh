@@ -234,7 +234,7 @@ if cmp -s "$T/t1/run.h5" "$T/ext_t2/run.h5"; then ok; else bad "2 threads: 0.03 
 # line in another directory). T to 1 % is not reached within strain 2: exit 1, saying
 # what it would cost.
 mkdir -p "$T/cv" "$T/cv_plain" "$T/cv_budget"
-expect 2 'grantraj converge: --target D_qq=2%: not a result' "converge: bad target" -- \
+expect 2 'grantraj converge: --target D_qq=2%: D_qq is not a result' "converge: bad target" -- \
   "$G" converge "$S" -o "$T/cv/x.h5" --target D_qq=2%
 expect 2 'grantraj converge: converge needs -o FILE' "converge to stdout" -- "$G" converge "$S" --target T=2%
 if (cd "$T/cv" && "$G" converge "$S" -o run.h5 --target var_y=10% --start-strain 1 2>err); then ok; else
