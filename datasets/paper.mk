@@ -26,6 +26,16 @@ PHIS := 0.49 0.52 0.55 0.57 0.586
 ENS := 0.5 0.7 0.9
 SCENES := $(foreach p,$(PHIS),$(foreach e,$(ENS),phi$(p)_en$(e)))
 SETTING := strain$(STRAIN)_every$(EVERY)
+# ACCURACY="D_yy=2% D_xx=5%": each scene runs only as long as its targets need
+# (`grantraj converge` from strain STRAIN, budget MAX_STRAIN; docs/tradeoffs.md) instead of
+# the fixed STRAIN, with the same window and blocks; its results get a setting of their own.
+ACCURACY ?=
+MAX_STRAIN ?= 200
+empty :=
+space := $(empty) $(empty)
+ifneq ($(strip $(ACCURACY)),)
+SETTING := accuracy_$(subst =,-,$(subst %,pc,$(subst $(space),_,$(strip $(ACCURACY)))))_every$(EVERY)
+endif
 RUNS := $(PAPER_WORK)/$(SETTING)
 PAPER_DIR := paper
 
@@ -37,8 +47,16 @@ define generate
 	$(timed) $(4) $(G) generate $(1) -q --threads $(THREADS) $(3) -o $(2) $$(test -e $(2).ckpt && echo --resume)
 endef
 
+# converge SCENE_FILE OUTPUT: to the ACCURACY targets (continues an interrupted one).
+define converge
+	mkdir -p $(dir $(2))
+	$(timed) $(G) converge $(1) --threads $(THREADS) --set run.snapshot_every=$(EVERY) --set run.prep_strain=$(PREP) \
+	  --start-strain $(STRAIN) --max-strain $(MAX_STRAIN) --fit-strain $(FIT) --msd-blocks $(BLOCKS) \
+	  $(foreach t,$(ACCURACY),--target $(t)) -o $(2)
+endef
+
 $(RUNS)/%/run.h5: scenes/%.toml | $(G)
-	$(call generate,$<,$@,--set run.prod_strain=$(STRAIN) --set run.snapshot_every=$(EVERY) --set run.prep_strain=$(PREP))
+	$(if $(strip $(ACCURACY)),$(call converge,$<,$@),$(call generate,$<,$@,--set run.prod_strain=$(STRAIN) --set run.snapshot_every=$(EVERY) --set run.prep_strain=$(PREP)))
 
 .PHONY: paper-runs
 paper-runs: $(foreach s,$(SCENES),$(RUNS)/$(s)/run.h5)

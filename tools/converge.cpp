@@ -84,12 +84,13 @@ checks, or --max-strain is reached: then it says which target was not met and wh
 would cost, and exits 1. The rule (docs/tradeoffs.md): the next strain is the largest
 predicted need times --margin, at least 1.25 and at most 4 times the last; the errors
 come from the tools' fixed block counts (8 for D, 10 for the velocity moments).
+--fit-strain and --msd-blocks are passed to msd-tensor, --threads to generate.
 
 --target NAME=P% is relative, NAME=VALUE absolute (the result's unit); NAME is D_xx,
 D_yy, D_zz, D_xy, D_xz, D_yz, T, var_x|y|z, G2_x|y|z or E(kN), the N-th trusted shell.
 The finished OUTPUT is a plain `generate` run of the last strain (the same bytes as
 `generate SCENE --set run.prod_strain=S -o OUTPUT`); OUTPUT.converge/ keeps the last
-analyses and checks.tsv (one row per check and target). Interrupted (Ctrl-C), it
+analyses' results and checks.tsv (one row per check and target). Interrupted (Ctrl-C), it
 continues where it stopped when run again.
 
 Example:
@@ -106,6 +107,8 @@ Example:
         ->capture_default_str();
     app.add_option("--start-strain", start_, "the first production strain (default: the scene's)")
         ->check(CLI::PositiveNumber);
+    app.add_option("--fit-strain", fit_strain_, "msd-tensor's --fit-strain LO,HI for the D targets");
+    app.add_option("--msd-blocks", msd_blocks_, "msd-tensor's --blocks for the D targets")->check(CLI::Range(2, 1000));
     app.add_option("--margin", rule_.margin, "the next strain is the largest predicted need times this")
         ->check(CLI::Range(1.0, 10.0))
         ->capture_default_str();
@@ -122,6 +125,8 @@ Example:
   std::vector<std::string> targets_;
   std::vector<cv::Target> parsed_;
   double budget_ = 200, start_ = 0;
+  std::string fit_strain_;
+  size_t msd_blocks_ = 0;
   cv::Rule rule_;
   std::string work_;
   FILE* tsv_ = nullptr;
@@ -132,6 +137,7 @@ std::vector<std::string> Converge::generate_args(double strain) const {
   for (const std::string& s : scene_.sets)
     if (s.rfind("run.prod_strain=", 0) != 0) a.insert(a.end(), {"--set", s});
   a.insert(a.end(), {"--set", "run.prod_strain=" + number(strain), "-o", common_.output, "-q"});
+  if (common_.threads > 0) a.insert(a.end(), {"--threads", std::to_string(common_.threads)});
   return a;
 }
 
@@ -143,7 +149,10 @@ std::map<std::string, io::RunLengthTable> Converge::analyse() const {
     const std::string file = work_ + "/" + table + ".h5";
     if (table == "diffusion") {
       run_self({"unshear", run, "-o", work_ + "/unsheared.h5", "-q"}, run);
-      run_self({"msd-tensor", work_ + "/unsheared.h5", "-o", file, "-q"}, run);
+      std::vector<std::string> a{"msd-tensor", work_ + "/unsheared.h5", "-o", file, "-q"};
+      if (!fit_strain_.empty()) a.insert(a.end(), {"--fit-strain", fit_strain_});
+      if (msd_blocks_ > 0) a.insert(a.end(), {"--blocks", std::to_string(msd_blocks_)});
+      run_self(a, run);
     } else {
       run_self({table == "velocity" ? "vpdf" : "spectrum", run, "-o", file, "-q"}, run);
     }
@@ -217,10 +226,12 @@ void Converge::run() {
       std::fprintf(stderr, "converge: every target held at %d successive checks: %s is a run of strain %s (CPU %.0f s "
                    "generating, the last analysis %.0f s)\n", rule_.successive, out.c_str(), number(strain).c_str(),
                    cpu_run, cpu_analysis);
+      fs::remove(work_ + "/unsheared.h5");  // as large as the run; the results keep their numbers
       break;
     }
     const double next = round_up(cv::next_length(rule_, strain, needed, budget_));
     if (!(next > strain * 1.0001)) {
+      fs::remove(work_ + "/unsheared.h5");
       std::string failed;
       for (size_t i = 0; i < parsed_.size(); ++i)
         if (!holds[i]) failed += " " + parsed_[i].text + " needs strain " + number(needed[i]) + " (about " +
