@@ -208,11 +208,19 @@ void Converge::run() {
     run_self(a, out);
     cpu_run += children_cpu() - before;
   };
-  if (fs::exists(out) && !fs::exists(out + ".ckpt")) {  // a converge run again: go on from its run
+  // Run again: an interrupted extension goes on to the strain it was for (OUTPUT.converge/
+  // next); a finished run is checked as it is.
+  const std::string next_file = work_ + "/next";
+  if (fs::exists(out + ".ckpt") && fs::exists(out) && fs::exists(next_file)) {
+    std::FILE* f = std::fopen(next_file.c_str(), "r");
+    if (!f || std::fscanf(f, "%lf", &strain) != 1) throw DataError("unreadable", next_file);
+    std::fclose(f);
+    generate(strain, true);
+  } else if (fs::exists(out) && !fs::exists(out + ".ckpt")) {
     auto in = io::InputDocument::open(out);
     strain = h5::read_dataset<double>(in.file(), "/parameters/scene/run/prod_strain").at(0);
   } else {
-    generate(strain, fs::exists(out));
+    generate(strain, false);
   }
   int streak = 0;
   std::vector<double> needed;
@@ -241,6 +249,10 @@ void Converge::run() {
                       out);
     }
     std::fprintf(stderr, "converge: extending to strain %s\n", number(next).c_str());
+    if (std::FILE* f = std::fopen(next_file.c_str(), "w")) {
+      std::fprintf(f, "%.17g\n", next);
+      std::fclose(f);
+    }
     generate(next, true);
     strain = next;
   }
