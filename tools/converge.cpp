@@ -84,7 +84,11 @@ checks, or --max-strain is reached: then it says which target was not met and wh
 would cost, and exits 1. The rule (docs/tradeoffs.md): the next strain is the largest
 predicted need times --margin, at least 1.25 and at most 4 times the last; the errors
 come from the tools' fixed block counts (8 for D, 10 for the velocity moments).
---fit-strain and --msd-blocks are passed to msd-tensor, --threads to generate.
+--fit-strain (default 1,2, the paper's window) and --msd-blocks are passed to msd-tensor,
+--threads to generate. The window must stay fixed: with msd-tensor's default (lag strain
+1 to half a block) it grows with the blocks, and a block's relative error then does not
+fall with its length, so the law would not hold. The first strain must give blocks
+longer than the window's end (8 blocks, window 1,2: strain 16 at least).
 
 --target NAME=P% is relative, NAME=VALUE absolute (the result's unit); NAME is D_xx,
 D_yy, D_zz, D_xy, D_xz, D_yz, T, var_x|y|z, G2_x|y|z or E(kN), the N-th trusted shell.
@@ -107,7 +111,9 @@ Example:
         ->capture_default_str();
     app.add_option("--start-strain", start_, "the first production strain (default: the scene's)")
         ->check(CLI::PositiveNumber);
-    app.add_option("--fit-strain", fit_strain_, "msd-tensor's --fit-strain LO,HI for the D targets");
+    app.add_option("--fit-strain", fit_strain_,
+                   "msd-tensor's --fit-strain LO,HI for the D targets: fixed as the run grows")
+        ->capture_default_str();
     app.add_option("--msd-blocks", msd_blocks_, "msd-tensor's --blocks for the D targets")->check(CLI::Range(2, 1000));
     app.add_option("--margin", rule_.margin, "the next strain is the largest predicted need times this")
         ->check(CLI::Range(1.0, 10.0))
@@ -125,7 +131,7 @@ Example:
   std::vector<std::string> targets_;
   std::vector<cv::Target> parsed_;
   double budget_ = 200, start_ = 0;
-  std::string fit_strain_;
+  std::string fit_strain_ = "1,2";
   size_t msd_blocks_ = 0;
   cv::Rule rule_;
   std::string work_;

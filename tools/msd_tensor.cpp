@@ -210,6 +210,7 @@ Example:
     h5::write_scalar<double>(d, "anisotropy_error", fit.anisotropy_error, "1");
     h5::write_scalar<int64_t>(d, "blocks", static_cast<int64_t>(fit.blocks));
     h5::write_attr(d, "error_method", std::string("block averaging over independent time blocks: std/sqrt(B)"));
+    window_ = rate > 0 ? ends.strain : ends.time;
     if (fit.blocks > 1) io::write_run_length(d, run_lengths(fit, static_cast<double>(t - 1) * dt, rate, tu));
     if (diameter_bins_ > 0)
       write_by_diameter(out.file(), tr, read, opt, t, dt, {lo, hi}, dunit);
@@ -257,6 +258,13 @@ Example:
     t.unit = rate > 0 ? "1" : tu;
     t.blocks = fit.blocks;
     t.accuracy = accuracies_;
+    char w[64];
+    std::snprintf(w, sizeof w, "%.6g,%.6g", window_[0], window_[1]);
+    t.condition = std::string("for the longer run analysed with the same window, --fit-") +
+                  (rate > 0 ? "strain " : "time ") + w +
+                  (fit_strain_.empty() && fit_time_.empty()
+                       ? ": the default window grows with the blocks, and the error then does not fall as the law says"
+                       : "");
     static const char* ax = "xyz";
     for (const auto& [a, b] : msd::kPairs) {
         std::vector<double> blocks;
@@ -280,6 +288,7 @@ Example:
   std::vector<double> fit_strain_, fit_time_;
   std::vector<std::string> for_;
   std::vector<double> accuracies_;
+  std::vector<double> window_;  // the fit window used, in lag strain (time unsheared)
   bool direct_ = false;
   FrameOptions frames_;
   RegionOption region_;

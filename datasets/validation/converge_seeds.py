@@ -22,6 +22,7 @@ import sys
 
 import h5py
 
+FIT = "1,2"  # D's window in lag strain, fixed for every length (converge's default)
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 
@@ -46,10 +47,12 @@ def converge_seed(g, a, seed):
     out = os.path.join(d, "run.h5")
     done = os.path.join(d, "done")
     if not os.path.exists(done):
-        cmd = [g, "converge"] + scene_args(a.phi, seed) + ["-o", out, "--target", a.target,
+        cmd = [g, "converge"] + scene_args(a.phi, seed) + ["-o", out, "--target", a.target, "--fit-strain", FIT,
                                                            "--start-strain", str(a.start), "--max-strain", str(a.max_strain)]
-        subprocess.run(["nice", "-n", "19"] + cmd, stdout=open(os.path.join(d, "log"), "a"),
-                       stderr=subprocess.STDOUT)  # exit 1 at the budget is a result too
+        rc = subprocess.run(["nice", "-n", "19"] + cmd, stdout=open(os.path.join(d, "log"), "a"),
+                            stderr=subprocess.STDOUT).returncode
+        if rc not in (0, 1):  # 1: the budget reached, a result too; else interrupted: run again
+            sys.exit(f"converge_seeds.py: seed {seed}: converge exited {rc}; run the same command again")
         open(done, "w").close()
     rows = [l.rstrip("\n").split("\t") for l in open(out + ".converge/checks.tsv")][1:]
     last = rows[-1]
@@ -68,7 +71,7 @@ def reference(g, a, name):
             run([g, "generate", "-q"] + scene_args(a.phi, 1000) + ["--set", f"run.prod_strain={a.ref_strain}",
                                                                   "-o", out] + resume, log)
         run([g, "unshear", "-q", out, "-o", u], log)
-        run([g, "msd-tensor", "-q", u, "-o", m], log)
+        run([g, "msd-tensor", "-q", "--fit-strain", FIT, u, "-o", m], log)
     f = h5py.File(m, "r")["/analysis/diffusion"]
     i, j = ("xyz".index(name[2]), "xyz".index(name[3]))
     return f["D"][i, j], f["D_error"][i, j]

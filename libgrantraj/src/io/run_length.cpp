@@ -39,6 +39,7 @@ void write_run_length(hid_t loc, const RunLengthTable& t) {
   }
   h5::Handle g = h5::create_group(loc, "run_length");
   h5::write_attr(g, "results", t.names);
+  if (!t.condition.empty()) h5::write_attr(g, "condition", t.condition);
   h5::write_attr(g, "law",
                  std::string("needed = length (error / (accuracy |value|))^2: the error of a mean over "
                              "independent blocks falls as 1/sqrt(length); exponent: the fall measured across "
@@ -117,6 +118,7 @@ std::string describe_run_length(hid_t file, const std::string& group) {
                 what.c_str(), length, static_cast<long long>(blocks),
                 100 * run_length::needed_relative_uncertainty(static_cast<size_t>(blocks)));
   out += buf;
+  if (h5::has_attr(grp, "condition")) out += "    (" + h5::read_attr_string(grp, "condition") + ")\n";
   for (size_t r = 0; r < names.size() && r < rel.size(); ++r) {
     std::snprintf(buf, sizeof buf, "    %-8s now %5.2g%%, needs", names[r].c_str(), 100 * rel[r]);
     out += buf;

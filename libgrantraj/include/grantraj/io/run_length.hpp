@@ -18,6 +18,7 @@ struct RunLengthTable {
   std::vector<double> accuracy;  //!< relative accuracies asked for
   std::vector<std::string> names;                  //!< each result, e.g. "D_yy"
   std::vector<double> value, error, exponent;      //!< per result; exponent from the blocks
+  std::string condition;  //!< what the longer run's analysis must keep for the law ("" none)
 };
 
 //! The span of frames [first, last] of `r` for the law: in strain where the trajectory
