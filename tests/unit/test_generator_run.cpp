@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "grantraj/error.hpp"
+#include "grantraj/generator/plan.hpp"
 #include "grantraj/generator/run.hpp"
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/h5md.hpp"
@@ -84,6 +85,30 @@ void expect_blow_up(const std::string& tag, int64_t at, const std::function<void
 }
 
 }  // namespace
+
+// What makes --extend exact (plan.hpp): a shorter production's plan is the longer one's
+// up to its end, and its last segment spans, as its box schedule, the longer plan's
+// segment it ends in (rate 1e-3, dt 0.02: flips at strain 0.5, 1.5, 2.5, 3.5).
+TEST(GeneratorRun, ShorterPlanIsThePrefixOfTheLonger) {
+  Scene sc = small_scene();
+  sc.prep_strain = 0.05;
+  sc.prod_strain = 4;
+  const Plan longer = make_plan(sc);
+  for (double strain : {0.3, 1.0, 1.7, 2.5}) {
+    sc.prod_strain = strain;
+    const Plan p = make_plan(sc);
+    ASSERT_GT(longer.segments.size(), p.segments.size() - 1);
+    for (size_t i = 0; i < p.segments.size(); ++i) {
+      const Segment &a = p.segments[i], &b = longer.segments[i];
+      EXPECT_EQ(a.begin, b.begin) << strain << " segment " << i;
+      EXPECT_EQ(a.span, b.span) << strain << " segment " << i;
+      if (i + 1 < p.segments.size()) EXPECT_EQ(a.steps, a.span);
+    }
+    const Segment& last = p.segments.back();
+    EXPECT_EQ(last.begin + last.steps, p.total());
+    EXPECT_GT(last.span, last.steps) << strain;  // none of these ends on a cut
+  }
+}
 
 TEST(GeneratorRun, BlowUpOnNaN) {
   // Corrupted after step 333; the next check is the frame at step 350 (frames 0..300 good).
