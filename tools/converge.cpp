@@ -6,6 +6,7 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -243,7 +244,7 @@ void Converge::run() {
       fs::remove(work_ + "/unsheared.h5");  // as large as the run; the results keep their numbers
       break;
     }
-    const double next = round_up(cv::next_length(rule_, strain, needed, budget_));
+    const double next = std::min(round_up(cv::next_length(rule_, strain, needed, budget_)), budget_);
     if (!(next > strain * 1.0001)) {
       fs::remove(work_ + "/unsheared.h5");
       std::string failed;
