@@ -123,6 +123,13 @@ Example:
   void run() override;
 
  private:
+  void open_checks();
+  void generate(double strain, bool extend);
+  //! The first run, or where a converge run again stands; returns its strain.
+  double start(double strain);
+  [[noreturn]] void out_of_budget(double strain, const std::vector<double>& needed,
+                                  const std::vector<bool>& holds) const;
+  std::string next_file() const { return work_ + "/next"; }
   std::vector<std::string> generate_args(double strain) const;
   std::map<std::string, io::RunLengthTable> analyse() const;
   bool report(int k, double strain, const std::map<std::string, io::RunLengthTable>& tables,
@@ -137,6 +144,7 @@ Example:
   cv::Rule rule_;
   std::string work_;
   FILE* tsv_ = nullptr;
+  double cpu_run_ = 0;  // CPU seconds of the generate children
 };
 
 std::vector<std::string> Converge::generate_args(double strain) const {
@@ -194,33 +202,30 @@ bool Converge::report(int k, double strain, const std::map<std::string, io::RunL
   return all;
 }
 
-void Converge::run() {
-  if (common_.output == "-") throw UsageError("converge needs -o FILE: the run is extended in place");
-  for (const std::string& t : targets_) parsed_.push_back(cv::parse_target(t));
-  const gen::Scene scene = scene_.load();  // a bad scene fails here, before any work
-  const std::string& out = common_.output;
-  work_ = out + ".converge";
+void Converge::open_checks() {
   fs::create_directories(work_);
   const bool fresh = !fs::exists(work_ + "/checks.tsv");
   tsv_ = std::fopen((work_ + "/checks.tsv").c_str(), fresh ? "w" : "a");
   if (!tsv_) throw DataError("cannot write checks.tsv", work_);
   if (fresh) std::fprintf(tsv_, "check\tstrain\ttarget\tvalue\terror\tachieved\tholds\tneeded\tblocks\n");
-  double strain = start_ > 0 ? start_ : scene.prod_strain;
-  double cpu_run = 0;
-  const auto generate = [&](double s, bool extend) {
-    std::vector<std::string> a = generate_args(s);
-    if (extend) a.push_back("--extend");
-    if (fs::exists(out + ".ckpt")) a.push_back("--resume");  // an interrupted run or extension
-    const double before = children_cpu();
-    run_self(a, out);
-    cpu_run += children_cpu() - before;
-  };
+}
+
+void Converge::generate(double strain, bool extend) {
+  std::vector<std::string> a = generate_args(strain);
+  if (extend) a.push_back("--extend");
+  if (fs::exists(common_.output + ".ckpt")) a.push_back("--resume");  // an interrupted run or extension
+  const double before = children_cpu();
+  run_self(a, common_.output);
+  cpu_run_ += children_cpu() - before;
+}
+
+double Converge::start(double strain) {
   // Run again: an interrupted extension goes on to the strain it was for (OUTPUT.converge/
   // next); a finished run is checked as it is.
-  const std::string next_file = work_ + "/next";
-  if (fs::exists(out + ".ckpt") && fs::exists(out) && fs::exists(next_file)) {
-    std::FILE* f = std::fopen(next_file.c_str(), "r");
-    if (!f || std::fscanf(f, "%lf", &strain) != 1) throw DataError("unreadable", next_file);
+  const std::string& out = common_.output;
+  if (fs::exists(out + ".ckpt") && fs::exists(out) && fs::exists(next_file())) {
+    std::FILE* f = std::fopen(next_file().c_str(), "r");
+    if (!f || std::fscanf(f, "%lf", &strain) != 1) throw DataError("unreadable", next_file());
     std::fclose(f);
     generate(strain, true);
   } else if (fs::exists(out) && !fs::exists(out + ".ckpt")) {
@@ -229,6 +234,27 @@ void Converge::run() {
   } else {
     generate(strain, false);
   }
+  return strain;
+}
+
+void Converge::out_of_budget(double strain, const std::vector<double>& needed, const std::vector<bool>& holds) const {
+  std::string failed;
+  for (size_t i = 0; i < parsed_.size(); ++i)
+    if (!holds[i])
+      failed += " " + parsed_[i].text + " needs strain " + number(needed[i]) + " (about " +
+                number(cpu_run_ / strain * std::max(0.0, needed[i] - strain)) + " CPU-s more at this run's rate);";
+  throw DataError("not every target held within --max-strain " + number(budget_) + ":" + failed +
+                      " the run of strain " + number(strain) + " is kept",
+                  common_.output);
+}
+
+void Converge::run() {
+  if (common_.output == "-") throw UsageError("converge needs -o FILE: the run is extended in place");
+  for (const std::string& t : targets_) parsed_.push_back(cv::parse_target(t));
+  const gen::Scene scene = scene_.load();  // a bad scene fails here, before any work
+  work_ = common_.output + ".converge";
+  open_checks();
+  double strain = start(start_ > 0 ? start_ : scene.prod_strain);
   int streak = 0;
   std::vector<double> needed;
   std::vector<bool> holds;
@@ -237,26 +263,18 @@ void Converge::run() {
     const auto tables = analyse();
     const double cpu_analysis = children_cpu() - before;
     streak = report(k, strain, tables, needed, holds) ? streak + 1 : 0;
+    const double next = std::min(round_up(cv::next_length(rule_, strain, needed, budget_)), budget_);
+    if (streak >= rule_.successive || !(next > strain * 1.0001))
+      fs::remove(work_ + "/unsheared.h5");  // as large as the run; the results keep their numbers
     if (streak >= rule_.successive) {
       std::fprintf(stderr, "converge: every target held at %d successive checks: %s is a run of strain %s (CPU %.0f s "
-                   "generating, the last analysis %.0f s)\n", rule_.successive, out.c_str(), number(strain).c_str(),
-                   cpu_run, cpu_analysis);
-      fs::remove(work_ + "/unsheared.h5");  // as large as the run; the results keep their numbers
+                   "generating, the last analysis %.0f s)\n", rule_.successive, common_.output.c_str(),
+                   number(strain).c_str(), cpu_run_, cpu_analysis);
       break;
     }
-    const double next = std::min(round_up(cv::next_length(rule_, strain, needed, budget_)), budget_);
-    if (!(next > strain * 1.0001)) {
-      fs::remove(work_ + "/unsheared.h5");
-      std::string failed;
-      for (size_t i = 0; i < parsed_.size(); ++i)
-        if (!holds[i]) failed += " " + parsed_[i].text + " needs strain " + number(needed[i]) + " (about " +
-                  number(cpu_run / strain * std::max(0.0, needed[i] - strain)) + " CPU-s more at this run's rate);";
-      throw DataError("not every target held within --max-strain " + number(budget_) + ":" + failed +
-                          " the run of strain " + number(strain) + " is kept",
-                      out);
-    }
+    if (!(next > strain * 1.0001)) out_of_budget(strain, needed, holds);
     std::fprintf(stderr, "converge: extending to strain %s\n", number(next).c_str());
-    if (std::FILE* f = std::fopen(next_file.c_str(), "w")) {
+    if (std::FILE* f = std::fopen(next_file().c_str(), "w")) {
       std::fprintf(f, "%.17g\n", next);
       std::fclose(f);
     }
