@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The energy balance of the sheared box at the slow extreme (docs/physics.md j.9).
 
-Runs the phi = 0.57, e_n = 0.7 scene on an L = 10 box at five shear rates (short
+Runs the phi = 0.57, e_n = 0.7 scene on an L = 10 box at the sweep's seven shear rates (short
 preparations and productions: about 4e5 steps in all, a few CPU minutes) with
 record.energy_balance = true and writes, per rate, the production window's relative
 residual r = (dE - (dW - dD)) / dW, the same with the Verlet term taken off E, and each
@@ -19,7 +19,7 @@ import h5py
 
 SCENE = os.path.join(os.path.dirname(__file__), "..", "scenes", "phi0.57_en0.7.toml")
 # rate, preparation strain, production strain
-RUNS = [(5e-3, 0.5, 0.5), (1e-3, 0.2, 0.2), (1e-4, 0.02, 0.05), (1e-5, 0.002, 0.01), (1e-6, 0.0005, 0.005)]
+RUNS = [(5e-3, 0.5, 0.5), (2e-3, 0.4, 0.4), (1e-3, 0.2, 0.2), (3e-4, 0.06, 0.1), (1e-4, 0.02, 0.05), (1e-5, 0.002, 0.01), (1e-6, 0.0005, 0.005)]
 TERMS = ["dissipation_damping", "dissipation_sliding", "dissipation_projection", "dissipation_contact_ends"]
 
 
@@ -30,7 +30,6 @@ def run(grantraj, rate, prep, prod, out):
     cmd = [grantraj, "generate", SCENE, "-q", "-o", out]
     for k, v in sets.items():
         cmd += ["--set", f"{k}={v}"]
-    t0 = time.process_time()
     start = os.times()
     subprocess.run(cmd, check=True)
     end = os.times()
