@@ -30,6 +30,32 @@ def spectrum_peak(g):
     return float(k[i]), float(e[i])
 
 
+# The per-frame series whose steady state the campaign checks (docs/physics.md m).
+STEADY_SERIES = (("p", "pressure"), ("KE", "kinetic_energy"), ("Z", "coordination"))
+
+
+def steady_state(f, strain):
+    """Per series, the production strain from which it is steady (Chodera's t0, through the
+    module: the rule `show` prints) and its effective sample count."""
+    import grantraj  # the installed module (cmake/install-python.sh)
+    out = {}
+    for key, name in STEADY_SERIES:
+        t0, _, n_eff = grantraj.detect_equilibration(np.ascontiguousarray(f[f"observables/{name}/value"][()], dtype=float))
+        out[f"steady_strain_{key}"] = float(strain[t0] - strain[0])
+        out[f"N_eff_{key}"] = float(n_eff)
+    return out
+
+
+def recorded_warnings(f):
+    """Every warning the chain recorded in its provenance (distinct tool and text)."""
+    prov = f.get("parameters/provenance")
+    found = set()
+    for k in (prov if isinstance(prov, h5py.Group) else []):
+        for w in np.ravel(prov[k].attrs.get("warnings", [])):
+            found.add((str(prov[k].attrs.get("tool", "?")), w.decode() if isinstance(w, bytes) else str(w)))
+    return sorted(found)
+
+
 def scene_row(runs, scene):
     d = os.path.join(runs, scene)
     row = {"scene": scene}
@@ -51,6 +77,8 @@ def scene_row(runs, scene):
             path = f"observables/{name}/value"
             row[key] = float(np.mean(f[path][()])) if path in f else math.nan
         row["overlap_max"] = float(np.max(f["observables/max_overlap/value"][()]))
+        row.update(steady_state(f, strain))
+        row["warnings"] = len(recorded_warnings(f))
         D, De = dif["D"][()], dif["D_error"][()]
         Ds, Dse = kt["D_over_shear_scale"][()], kt["D_over_shear_scale_error"][()]
         Dt, Dte = kt["D_over_temperature_scale"][()], kt["D_over_temperature_scale_error"][()]
@@ -159,7 +187,15 @@ def checks(rows):
     zs = [(r["scene"], z(r, "D_xx", "D_zz"), z(r, "D_zz", "D_yy"),
            (r["D_yy"] - abs(r["D_xz"])) / np.hypot(r["D_yy_err"], r["D_xz_err"])) for r in rows]
     held = sum(1 for _, a, b, c in zs if min(a, b, c) > 2)
-    out.append(f"- Hierarchy D_xx > D_zz > D_yy > |D_xz|: by more than 2σ at every step in {held} of {len(rows)} "
+    steady = max((r[f"steady_strain_{k}"], r["scene"], k) for r in rows for k, _ in STEADY_SERIES)
+    n_eff = min((r[f"N_eff_{k}"], r["scene"], k) for r in rows for k, _ in STEADY_SERIES)
+    out.append(f"- Steady state (Chodera's t0 of p, KE and Z, docs/physics.md m): the latest start is strain "
+               f"{steady[0]:.2f} into the production ({steady[1]}, {steady[2]}); the fewest effective samples "
+               f"{n_eff[0]:.0f} ({n_eff[1]}, {n_eff[2]}).")
+    warned = [r["scene"] for r in rows if r["warnings"]]
+    out.append(f"- Warnings recorded by the chain: {len(warned)} of {len(rows)} state points"
+               + (f" ({', '.join(warned)}; `grantraj show kt.h5` lists them)." if warned else "."))
+    out.append(f"- Hierarchy D_xx > D_zz > D_yy > |D_xz| (the paper ends it \"> D_xz\"; D_xz < 0): by more than 2σ at every step in {held} of {len(rows)} "
                "state points; smallest z per point: " + ", ".join(f"{s} {min(a, b, c):.1f}" for s, a, b, c in zs) + ".")
     for key, want in (("alpha_yy_short", 1.8), ("alpha_yy_long", 1.0)):
         v = np.array([r[key] for r in rows])
@@ -256,7 +292,9 @@ def main():
                  ("T/(γ̇d)²", lambda r: f"{r['T'] / (r['shear_rate']) ** 2:.3g}"),
                  ("G2 x/y/z", lambda r: f"{r['kurtosis_x']:.2f} / {r['kurtosis_y']:.2f} / {r['kurtosis_z']:.2f}"),
                  ("ξ", lambda r: pm(r, "xi")), ("trD/3 / 0.05γ̇d²", lambda r: pm(r, "trD/3/(0.05gd2)")),
-                 ("L_iso [d]", lambda r: pm(r, "L_iso")), ("Z", lambda r: f"{r['coordination']:.2f}")]
+                 ("L_iso [d]", lambda r: pm(r, "L_iso")), ("Z", lambda r: f"{r['coordination']:.2f}"),
+                 ("I", lambda r: f"{r['I']:.3g}"), ("p d/k_n", lambda r: f"{r['kappa']:.2g}"),
+                 ("steady from", lambda r: f"{max(r[f'steady_strain_{k}'] for k, _ in STEADY_SERIES):.2f}")]
     with open(os.path.join(out, "results.md"), "w") as f:
         f.write(f"The campaign's main columns ({len(rows)} state points, `make -C datasets paper`; every column "
                 "with its error in results.tsv, definitions in docs/results.md).\n\n")
