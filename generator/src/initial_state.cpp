@@ -83,6 +83,16 @@ void wrap_positions(System& s) {
 
 }  // namespace
 
+void remove_net_momentum(System& s) {
+  double p[3] = {0, 0, 0}, m = 0;
+  for (size_t i = 0; i < s.n; ++i) {
+    m += s.mass[i];
+    for (int k = 0; k < 3; ++k) p[k] += s.mass[i] * s.v[3 * i + k];
+  }
+  for (size_t i = 0; i < s.n; ++i)
+    for (int k = 0; k < 3; ++k) s.v[3 * i + k] -= p[k] / m;
+}
+
 size_t grain_count(const Scene& sc) {
   const double v = sc.L * sc.L * sc.L;
   return static_cast<size_t>(std::llround(sc.phi * v / (std::numbers::pi / 6 * mean_d3(sc))));
@@ -181,14 +191,15 @@ System make_initial_state(const Scene& sc, PackingReport* report) {
     rep.q6 = grantraj::steinhardt(box, s.x.data(), n, grantraj::SteinhardtOptions{}).Q;
   }
 
-  // The imposed stream profile plus noise of the shear scale.
+  // The imposed stream profile plus noise of the shear scale, the noise's net momentum
+  // removed: the forces conserve the momentum along the gradient, and the shear turns it
+  // into a centre-of-mass velocity along the flow growing as -rate V_z t (physics.md j.7).
   s.v.resize(3 * n);
   s.omega.assign(3 * n, 0.0);
   const double sigma = sc.shear_rate * 0.5 * (sc.d_min + sc.d_max);
-  for (size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) s.v[3 * i + k] = sigma * rng.normal();
-    s.v[3 * i] += sc.shear_rate * (s.x[3 * i + 2] - s.cell.lo[2]);
-  }
+  for (size_t i = 0; i < 3 * n; ++i) s.v[i] = sigma * rng.normal();
+  remove_net_momentum(s);
+  for (size_t i = 0; i < n; ++i) s.v[3 * i] += sc.shear_rate * (s.x[3 * i + 2] - s.cell.lo[2]);
   s.f.assign(3 * n, 0.0);
   s.torque.assign(3 * n, 0.0);
   if (report) *report = rep;

@@ -167,6 +167,25 @@ TEST(InitialState, NoOverlapsUpTo061) {
   }
 }
 
+TEST(InitialState, NoNetMomentumAboutTheStreamProfile) {
+  // Before the fix the noise's mean (~ rate d / sqrt(N) per component) stayed: V_z is
+  // conserved, and the shear turned it into V_x = -rate V_z t (0.34 rate d at strain 25,
+  // phi 0.49). The sum of m |dv| bounds the round-off of the mean: 1e-14 of it.
+  Scene sc;
+  sc.L = 8;
+  sc.phi = 0.55;
+  sc.shear_rate = 1e-3;
+  System s = make_initial_state(sc);
+  double p[3] = {0, 0, 0}, scale = 0;
+  for (size_t i = 0; i < s.n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const double dv = s.v[3 * i + k] - (k == 0 ? sc.shear_rate * (s.x[3 * i + 2] - s.cell.lo[2]) : 0.0);
+      p[k] += s.mass[i] * dv;
+      scale += s.mass[i] * std::abs(dv);
+    }
+  for (int k = 0; k < 3; ++k) EXPECT_LT(std::abs(p[k]), 1e-14 * scale) << k;
+}
+
 TEST(ContactLaw, MonodisperseFastPathEqualsTheGeneralOne) {
   // The uniform-size instantiation drops per-pair r_i + r_j and m_eff loads; it must
   // give the same forces, torques and history bit for bit.

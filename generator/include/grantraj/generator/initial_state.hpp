@@ -33,8 +33,11 @@ class Random {
 
 //! Number of grains for the scene: phi L^3 / (pi <d^3> / 6), rounded.
 size_t grain_count(const Scene& scene);
+//! Subtracts the mass-weighted mean velocity from every grain: zero net momentum.
+void remove_net_momentum(System& s);
 //! Positions, radii, masses, and velocities (the stream profile rate (z - zlo) plus
-//! Gaussian noise of rms rate * d_mean per component); omega = 0, images 0, xz = 0.
+//! Gaussian noise of rms rate * d_mean per component, its net momentum removed);
+//! omega = 0, images 0, xz = 0.
 System make_initial_state(const Scene& scene, PackingReport* report = nullptr);
 
 }  // namespace grantraj::gen
