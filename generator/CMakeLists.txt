@@ -8,6 +8,7 @@ add_library(grantraj_generator STATIC
   src/forces_avx512.cpp
   src/engine.cpp
   src/initial_state.cpp
+  src/overlap_relax.cpp
   src/plan.cpp
   src/lammps_deck.cpp
   src/engine_state.cpp

@@ -7,8 +7,8 @@
 
 #include "grantraj/error.hpp"
 #include "grantraj/steinhardt.hpp"
-#include "grantraj/generator/cell_math.hpp"
 #include "grantraj/generator/contacts.hpp"
+#include "grantraj/generator/overlap_relax.hpp"
 
 namespace grantraj::gen {
 
@@ -27,6 +27,10 @@ uint64_t Random::below(uint64_t n) { return next() % n; }
 
 namespace {
 
+// FIRE needs 250-550 iterations from phi 0.3 to 0.61 (tests/unit/test_contact_law.cpp);
+// twenty times that means the state is at or above jamming.
+constexpr int64_t kMaxRelaxIterations = 10000;
+
 // Diameters at the quantiles of the uniform distribution, so <d^3> is that of the
 // distribution and phi comes out as asked.
 std::vector<double> quantile_diameters(const Scene& sc, size_t n) {
@@ -42,43 +46,43 @@ double mean_d3(const Scene& sc) {
   return (b * b * b * b - a * a * a * a) / (4 * (b - a));
 }
 
-// One Jacobi sweep: every overlapping pair is pushed apart by its full overlap, split
-// by the inverse radii; returns the largest relative overlap before the push.
-double push_apart(System& s, const PairList& pl, std::vector<double>& dx) {
-  std::fill(dx.begin(), dx.end(), 0.0);
-  double worst = 0;
-  const Cell& c = s.cell;
-  for (size_t i = 0; i < s.n; ++i)
-    for (uint32_t p = pl.offset[i]; p < pl.offset[i + 1]; ++p) {
-      const uint32_t j = pl.j[p];
-      const int sx = pl.shift[3 * p], sy = pl.shift[3 * p + 1], sz = pl.shift[3 * p + 2];
-      const double d[3] = {s.x[3 * i] - (s.x[3 * j] + sx * c.L[0] + sz * c.xz),
-                           s.x[3 * i + 1] - (s.x[3 * j + 1] + sy * c.L[1]),
-                           s.x[3 * i + 2] - (s.x[3 * j + 2] + sz * c.L[2])};
-      const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-      const double rs = s.radius[i] + s.radius[j];
-      if (r >= rs) continue;
-      worst = std::max(worst, (rs - r) / rs);
-      const double push = 0.55 * (rs - r) / std::max(r, 1e-12);
-      const double wi = s.radius[j] / rs, wj = s.radius[i] / rs;
-      for (int k = 0; k < 3; ++k) {
-        dx[3 * i + k] += wi * push * d[k];
-        dx[3 * j + k] -= wj * push * d[k];
-      }
-    }
-  for (size_t k = 0; k < dx.size(); ++k) s.x[k] += dx[k];
-  return worst;
+// n uniform random centres in the box, numbered bin by bin (z, then y, then x; bins of
+// about a diameter): neighbours are near in memory, which at 10^6 grains decides the
+// speed of every pass over the pairs (the engine's threads also split the grains in z).
+// The diameters, shuffled before, stay uncorrelated with position.
+std::vector<double> random_centres_by_height(const Scene& sc, size_t n, Random& rng) {
+  std::vector<double> raw(3 * n);
+  for (double& x : raw) x = sc.L * rng.uniform();
+  const auto nb = static_cast<size_t>(std::max(1.0, std::floor(sc.L / sc.d_max)));
+  auto bin = [&](double x) { return std::min(nb - 1, static_cast<size_t>(x / sc.L * static_cast<double>(nb))); };
+  std::vector<size_t> start(nb * nb * nb + 1, 0), key(n);
+  for (size_t i = 0; i < n; ++i) {
+    key[i] = (bin(raw[3 * i + 2]) * nb + bin(raw[3 * i + 1])) * nb + bin(raw[3 * i]);
+    ++start[key[i] + 1];
+  }
+  for (size_t b = 0; b + 1 < start.size(); ++b) start[b + 1] += start[b];
+  std::vector<double> x(3 * n);
+  for (size_t i = 0; i < n; ++i) {  // a stable counting sort
+    const size_t to = start[key[i]]++;
+    for (int k = 0; k < 3; ++k) x[3 * to + k] = raw[3 * i + k];
+  }
+  return x;
 }
 
-void wrap_positions(System& s) {
-  const HInv hi(s.cell);
-  for (size_t i = 0; i < s.n; ++i) {
-    double lam[3];
-    hi.to_lamda(s.cell, &s.x[3 * i], lam);
-    for (double& l : lam) l -= std::floor(l);
-    for (double& l : lam) l = std::min(std::max(l, 0.0), std::nextafter(1.0, 0.0));
-    from_lamda(s.cell, lam, &s.x[3 * i]);
+// The smallest gap / (r_i + r_j) over the pairs within 0.1 of contact (1e300 if none).
+double smallest_gap(const System& s) {
+  PairList pairs;
+  build_pairs(s, 0.1, false, PairList{}, pairs);
+  double gap = 1e300;
+  const Cell& c = s.cell;
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    const uint32_t i = pairs.i[p], j = pairs.j[p];
+    const int sx = pairs.shift[3 * p], sy = pairs.shift[3 * p + 1], sz = pairs.shift[3 * p + 2];
+    const double dx = s.x[3 * i] - (s.x[3 * j] + sx * c.L[0] + sz * c.xz), dy = s.x[3 * i + 1] - (s.x[3 * j + 1] + sy * c.L[1]),
+                 dz = s.x[3 * i + 2] - (s.x[3 * j + 2] + sz * c.L[2]);
+    gap = std::min(gap, (std::sqrt(dx * dx + dy * dy + dz * dz) - pairs.radsum[p]) / pairs.radsum[p]);
   }
+  return gap;
 }
 
 }  // namespace
@@ -105,77 +109,24 @@ System make_initial_state(const Scene& sc, PackingReport* report) {
     // As LAMMPS read_data computes rmass for atom_style sphere, so both codes agree.
     s.mass[i] = 4.0 * std::numbers::pi / 3.0 * s.radius[i] * s.radius[i] * s.radius[i] * sc.density;
   }
-  // A random subset of the sites of an m^3 lattice.
-  const size_t m = static_cast<size_t>(std::ceil(std::cbrt(static_cast<double>(n)) - 1e-9));
-  std::vector<size_t> sites(m * m * m);
-  for (size_t k = 0; k < sites.size(); ++k) sites[k] = k;
-  for (size_t k = 0; k < n; ++k) std::swap(sites[k], sites[k + rng.below(sites.size() - k)]);
-  std::sort(sites.begin(), sites.begin() + static_cast<std::ptrdiff_t>(n));
-  const double a = sc.L / static_cast<double>(m);
-  s.x.resize(3 * n);
-  for (size_t i = 0; i < n; ++i) {
-    const size_t site = sites[i];
-    s.x[3 * i] = (static_cast<double>(site % m) + 0.5) * a;
-    s.x[3 * i + 1] = (static_cast<double>((site / m) % m) + 0.5) * a;
-    s.x[3 * i + 2] = (static_cast<double>(site / (m * m)) + 0.5) * a;
-  }
+  // Uniform random centres, then the overlaps relaxed away at radii 2e-4 above the final
+  // ones, to 1e-4 of r_i + r_j: every final gap is then at least ~1e-4 of a diameter.
+  s.x = random_centres_by_height(sc, n, rng);
   s.image.assign(3 * n, 0);
-
-  // Grow from a scale that fits the lattice to slightly above 1, so that the final
-  // radii leave a gap of at least ~1e-4 of a diameter between every pair.
   const std::vector<double> r0 = s.radius;
-  const double target = 1.0 + 2e-4;
-  double lam = std::min(target, 0.98 * a / sc.d_max);
-  double growth = 1.02;
-  const double skin = 0.3 * sc.d_min;
-  PairList pairs, spare;
-  std::vector<double> dx(3 * n), hold;
+  for (double& r : s.radius) r *= 1.0 + 2e-4;
   PackingReport rep;
-  for (;;) {
-    for (size_t i = 0; i < n; ++i) s.radius[i] = lam * r0[i];
-    const double tol = lam >= target ? 1e-5 : 1e-3;
-    bool done = false;
-    for (int it = 0; it < 20000 && !done; ++it) {
-      bool rebuild = pairs.offset.size() != n + 1;
-      for (size_t k = 0; !rebuild && k < 3 * n; k += 3) {
-        const double ddx = s.x[k] - hold[k], ddy = s.x[k + 1] - hold[k + 1], ddz = s.x[k + 2] - hold[k + 2];
-        rebuild = ddx * ddx + ddy * ddy + ddz * ddz > 0.25 * skin * skin;
-      }
-      if (rebuild || it == 0) {
-        wrap_positions(s);
-        build_pairs(s, skin, false, PairList{}, spare);
-        std::swap(pairs, spare);
-        hold = s.x;
-      }
-      const double worst = push_apart(s, pairs, dx);
-      ++rep.iterations;
-      done = worst < tol;
-      if (it > 200) growth = std::max(1.0005, 1 + 0.5 * (growth - 1));
-    }
-    if (!done) throw DataError("could not remove the overlaps of the initial packing at scale " + std::to_string(lam) + " (phi too close to jamming?)", sc.name);
-    ++rep.stages;
-    if (lam >= target) break;
-    lam = std::min(target, lam * growth);
-  }
-  wrap_positions(s);
-  for (size_t i = 0; i < n; ++i) s.radius[i] = r0[i];
+  const RelaxReport relax = relax_overlaps(s, 1e-4, 0.3 * sc.d_min, kMaxRelaxIterations, sc.name);
+  s.radius = r0;
+  rep.stages = 1;
+  rep.iterations = relax.iterations;
 
   double vol = 0;
   for (double r : s.radius) vol += 4.0 / 3 * std::numbers::pi * r * r * r;
   rep.phi = vol / s.cell.volume();
-  build_pairs(s, 0.1, false, PairList{}, pairs);
-  rep.min_gap = 1e300;
-  for (size_t i = 0; i < n; ++i)
-    for (uint32_t p = pairs.offset[i]; p < pairs.offset[i + 1]; ++p) {
-      const uint32_t j = pairs.j[p];
-      const int sx = pairs.shift[3 * p], sy = pairs.shift[3 * p + 1], sz = pairs.shift[3 * p + 2];
-      const double ddx = s.x[3 * i] - (s.x[3 * j] + sx * s.cell.L[0]), ddy = s.x[3 * i + 1] - (s.x[3 * j + 1] + sy * s.cell.L[1]),
-                   ddz = s.x[3 * i + 2] - (s.x[3 * j + 2] + sz * s.cell.L[2]);
-      const double rs = s.radius[i] + s.radius[j];
-      rep.min_gap = std::min(rep.min_gap, (std::sqrt(ddx * ddx + ddy * ddy + ddz * ddz) - rs) / rs);
-    }
+  rep.min_gap = smallest_gap(s);
   if (rep.min_gap <= 0) throw DataError("the initial packing still has overlaps", sc.name);
-  // The lattice start must not leave crystalline order (global Q6 ~ 1.3/sqrt(12 N) if none).
+  // Random centres leave no crystalline order (global Q6 ~ 1.3/sqrt(12 N) if none).
   if (n > 12) {
     const grantraj::Box box = grantraj::Box::from_lammps(0, sc.L, 0, sc.L, 0, sc.L);
     rep.q6 = grantraj::steinhardt(box, s.x.data(), n, grantraj::SteinhardtOptions{}).Q;

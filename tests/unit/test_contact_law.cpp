@@ -162,9 +162,31 @@ TEST(InitialState, NoOverlapsUpTo061) {
     EXPECT_GT(rep.min_gap, 0.0) << phi;
     EXPECT_NEAR(rep.phi, phi, 0.002) << phi;
     EXPECT_EQ(fixtures::count_pairs_brute_force(s, 0, false), 0u) << phi;
-    std::printf("phi %.2f: N %zu, achieved %.5f, min gap %.2e, %d stages, %lld sweeps\n", phi, s.n, rep.phi,
-                rep.min_gap, rep.stages, static_cast<long long>(rep.iterations));
+    // No crystalline order: the ideal-gas level of Q6 is 1.3/sqrt(12 N) (docs/physics.md h);
+    // dense random packings measure 1.5-2.5 times it, an fcc crystallite of a fraction X
+    // of the grains adds 0.57 X, so 4 times the level bounds X below ~15 % at this N.
+    const double q6_level = 1.3 / std::sqrt(12.0 * static_cast<double>(s.n));
+    EXPECT_LT(rep.q6, 4 * q6_level) << phi;
+    std::printf("phi %.2f: N %zu, achieved %.5f, min gap %.2e, %lld FIRE iterations, Q6 %.4f (random %.4f)\n", phi,
+                s.n, rep.phi, rep.min_gap, static_cast<long long>(rep.iterations), rep.q6, q6_level);
   }
+}
+
+TEST(InitialState, IterationsDoNotGrowWithN) {
+  // O(N): FIRE's iteration count is set by phi, not N (measured 258 at L = 40, N = 70918);
+  // eight times the grains may change it by chance, not by a factor.
+  std::vector<int64_t> its;
+  for (double L : {7.0, 14.0}) {
+    Scene sc;
+    sc.L = L;
+    sc.phi = 0.586;
+    PackingReport rep;
+    make_initial_state(sc, &rep);
+    its.push_back(rep.iterations);
+    std::printf("L %.0f: %lld FIRE iterations\n", L, static_cast<long long>(rep.iterations));
+  }
+  EXPECT_LT(its[1], 2 * its[0]);
+  EXPECT_LT(its[1], 1000);
 }
 
 TEST(ContactLaw, MonodisperseFastPathEqualsTheGeneralOne) {

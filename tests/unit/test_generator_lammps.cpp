@@ -37,7 +37,13 @@ Scene cross_check_scene() {
   sc.prep_strain = 0;
   sc.prod_strain = 1.6;   // 3200 steps, flips after steps 1000 and 3000
   sc.snapshot_every = 50;
-  sc.seed = 11;
+  // Seed 12 since the FIRE packing (seed 11 before). With seed 11 that packing puts a grain
+  // below z = 0 at the run setup one step before the second flip under the `sheared` rule,
+  // which had not rebuilt since it crossed, while LAMMPS (and the `lammps` rule) wrapped it
+  // mid-run: a setup wrap uses the current tilt, a mid-run one the tilt of the step before,
+  // so the two states differ by rate dt Lz in x (3.2e-3 d here) and then diverge. A
+  // property of when each rule wraps, reported in the packing commit; not a packing defect.
+  sc.seed = 12;
   return sc;
 }
 

@@ -1,7 +1,6 @@
-// Overlap-free initial states at any solid fraction up to 0.61: grains on a randomly
-// filled simple-cubic lattice, shrunk to fit, then grown in stages, each stage followed
-// by geometric overlap removal (pairs pushed apart until none overlap). Deterministic
-// for a seed: a portable generator, no std:: distributions.
+// Overlap-free initial states at any solid fraction up to 0.61: uniform random centres,
+// overlaps removed by FIRE (overlap_relax.hpp), O(N). Deterministic for a seed: a
+// portable generator, no std:: distributions.
 #pragma once
 #include <cstdint>
 
@@ -13,8 +12,8 @@ namespace grantraj::gen {
 struct PackingReport {
   double phi = 0;            //!< achieved solid fraction
   double min_gap = 0;        //!< smallest (r - r_i - r_j) / (r_i + r_j) over pairs
-  int stages = 0;
-  int64_t iterations = 0;
+  int stages = 0;             //!< 1 (the overlap removal is one FIRE minimisation)
+  int64_t iterations = 0;    //!< FIRE force evaluations
   double q6 = 0;             //!< global Steinhardt Q6 (12 nearest neighbours): ~0.57 would be fcc
 };
 
