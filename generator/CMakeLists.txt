@@ -9,6 +9,7 @@ add_library(grantraj_generator STATIC
   src/engine.cpp
   src/initial_state.cpp
   src/overlap_relax.cpp
+  src/initial_file.cpp
   src/plan.cpp
   src/lammps_deck.cpp
   src/engine_state.cpp

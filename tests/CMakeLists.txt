@@ -43,6 +43,9 @@ add_test(NAME cli_vpdf COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_vpdf.sh
 set_tests_properties(cli_vpdf PROPERTIES LABELS cli)
 add_test(NAME cli_generate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_generate.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_generate PROPERTIES LABELS "cli;generator")
+# generate/lammps-deck --initial: a document frame, a dump and a data file start one run.
+add_test(NAME cli_initial COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_initial.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_initial PROPERTIES LABELS "cli;generator")
 add_test(NAME cli_spectrum COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_spectrum.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_spectrum PROPERTIES LABELS "cli;structure")
 add_test(NAME cli_q6 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_q6.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})

@@ -11,6 +11,7 @@
 #include "grantraj/generator/scene.hpp"
 #include "grantraj/io/regime.hpp"
 #include "grantraj/io/steady_state.hpp"
+#include "initial_options.hpp"
 #include "scene_options.hpp"
 #include "tool.hpp"
 
@@ -144,7 +145,15 @@ With -o FILE the trajectory grows in FILE.part (readable after a crash, every fr
 flushed) and checkpoints go to FILE.ckpt every run.checkpoint_every steps and on
 SIGINT/SIGTERM (the run then stops after writing one; exit status 130/143).
 --resume continues from FILE.ckpt; the finished FILE is identical to that of an
-uninterrupted run. A run that blows up (NaN, an overlap above half a diameter, a
+uninterrupted run.
+
+--initial FILE starts from a state of one's own instead of the scene's packing: one
+frame (--frame K, default the last) of a grantraj document or a LAMMPS dump, or a LAMMPS
+data file (atom_style sphere). The file gives the grains (positions, image flags,
+diameters, masses, velocities and angular velocities where it has them) and the box with
+its xz tilt, which must be cubic with edge box.L; the scene gives the rest. Tangential
+contact history starts at zero (no file format carries it). docs/scenes.md, "Starting
+from a file". A run that blows up (NaN, an overlap above half a diameter, a
 grain faster than 1000 shear_rate L relative to the flow) stops with exit 1 and
 keeps its good frames in FILE.part.
 
@@ -162,6 +171,7 @@ Examples:
   }
   void configure(CLI::App& app) override {
     scene_.add(app);
+    initial_.add(app);
     app.add_flag("--resume", resume_, "continue an interrupted run from OUTPUT.ckpt (needs -o FILE)");
   }
   void run() override {
@@ -174,6 +184,8 @@ Examples:
     opt.resume = resume_;
     opt.source = source;
     opt.stop = &g_stop;
+    const auto initial = initial_.load(scene, [&](const std::string& w) { warn(w); });
+    if (initial) opt.initial = &*initial;
     // The regime and the steady state are read from the finished document, and warned
     // of before its provenance record is written, so that the record keeps them.
     std::string regime;
@@ -210,7 +222,7 @@ Examples:
             "grantraj generate: stopped by %s at step %lld of %lld (strain %.6g), %zu frames: checkpoint "
             "written to %s; continue with: grantraj generate %s -o %s --resume\n",
             sname, static_cast<long long>(rep.last_step), static_cast<long long>(rep.total_steps), strain,
-            rep.frames, rep.checkpoint_path.c_str(), scene_.arguments().c_str(), common_.output.c_str());
+            rep.frames, rep.checkpoint_path.c_str(), (scene_.arguments() + initial_.arguments()).c_str(), common_.output.c_str());
       std::fflush(stderr);
       // Die of the signal (exit status 128 + signal in the shell), so that callers see
       // an interruption, not a failure or a success.
@@ -235,6 +247,7 @@ Examples:
 
  private:
   SceneOptions scene_;
+  InitialOptions initial_;
   bool resume_ = false;
 };
 

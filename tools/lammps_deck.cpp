@@ -8,6 +8,7 @@
 #include "grantraj/generator/initial_state.hpp"
 #include "grantraj/generator/plan.hpp"
 #include "grantraj/generator/scene.hpp"
+#include "initial_options.hpp"
 #include "scene_options.hpp"
 #include "tool.hpp"
 
@@ -29,6 +30,8 @@ erate ... remap v flip yes (docs/scenes.md, docs/physics.md j). The production r
 DIR/dump.lammps (id type radius mass x y z ix iy iz v omega f, %.17g, sorted ids: what
 import-lammps reads losslessly) every run.snapshot_every steps, and
 DIR/observables.lammps (virial pressure tensor, mean coordination).
+--initial FILE [--frame K] writes that state instead (as `generate --initial` reads it),
+so that LAMMPS and the generator start from one state.
 
 The runs are cut into segments that start one step before each box flip: LAMMPS
 2021/2022 loses the remap-v velocity shift of grains a flip wraps across z unless a
@@ -43,6 +46,7 @@ Example:
   bool writes_document() const override { return false; }
   void configure(CLI::App& app) override {
     scene_.add(app);
+    initial_.add(app);
     app.add_option("-o,--output", dir_, "directory to create for the deck")->required();
     app.add_flag("--force", force_,
                  "write into an existing, non-empty directory (replacing the deck's files)");
@@ -62,9 +66,11 @@ Example:
     } else if (!fs::create_directories(dir, ec) || ec) {
       throw DataError("cannot create the directory: " + ec.message(), dir_);
     }
-    const gen::Plan plan = gen::make_plan(scene);
+    const auto initial = initial_.load(scene, [&](const std::string& w) { warn(w); });
     gen::PackingReport packing;
-    const gen::System s = gen::make_initial_state(scene, &packing);
+    const gen::System s = initial ? initial->system : gen::make_initial_state(scene, &packing);
+    if (initial) packing = initial->packing;
+    const gen::Plan plan = gen::make_plan(scene, s.cell.xz);
     gen::write_lammps_deck(scene, s, plan, dir_);
     if (!common_.quiet) {
       std::fprintf(stderr,
@@ -79,6 +85,7 @@ Example:
 
  private:
   SceneOptions scene_;
+  InitialOptions initial_;
   std::string dir_;
   bool force_ = false;
 };

@@ -69,6 +69,8 @@ std::vector<double> random_centres_by_height(const Scene& sc, size_t n, Random& 
   return x;
 }
 
+}  // namespace
+
 // The smallest gap / (r_i + r_j) over the pairs within 0.1 of contact (1e300 if none).
 double smallest_gap(const System& s) {
   PairList pairs;
@@ -85,7 +87,25 @@ double smallest_gap(const System& s) {
   return gap;
 }
 
-}  // namespace
+double packing_q6(const System& s) {
+  if (s.n <= 12) return 0;
+  const Cell& c = s.cell;
+  const grantraj::Box box = grantraj::Box::from_lammps(c.lo[0], c.lo[0] + c.L[0], c.lo[1], c.lo[1] + c.L[1], c.lo[2],
+                                                       c.lo[2] + c.L[2], 0, c.xz, 0);
+  return grantraj::steinhardt(box, s.x.data(), s.n, grantraj::SteinhardtOptions{}).Q;
+}
+
+void draw_velocities(const Scene& sc, System& s, Random& rng) {
+  const size_t n = s.n;
+  // The imposed stream profile plus noise of the shear scale.
+  s.v.resize(3 * n);
+  s.omega.assign(3 * n, 0.0);
+  const double sigma = sc.shear_rate * 0.5 * (sc.d_min + sc.d_max);
+  for (size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) s.v[3 * i + k] = sigma * rng.normal();
+    s.v[3 * i] += sc.shear_rate * (s.x[3 * i + 2] - s.cell.lo[2]);
+  }
+}
 
 size_t grain_count(const Scene& sc) {
   const double v = sc.L * sc.L * sc.L;
@@ -127,19 +147,9 @@ System make_initial_state(const Scene& sc, PackingReport* report) {
   rep.min_gap = smallest_gap(s);
   if (rep.min_gap <= 0) throw DataError("the initial packing still has overlaps", sc.name);
   // Random centres leave no crystalline order (global Q6 ~ 1.3/sqrt(12 N) if none).
-  if (n > 12) {
-    const grantraj::Box box = grantraj::Box::from_lammps(0, sc.L, 0, sc.L, 0, sc.L);
-    rep.q6 = grantraj::steinhardt(box, s.x.data(), n, grantraj::SteinhardtOptions{}).Q;
-  }
+  rep.q6 = packing_q6(s);
 
-  // The imposed stream profile plus noise of the shear scale.
-  s.v.resize(3 * n);
-  s.omega.assign(3 * n, 0.0);
-  const double sigma = sc.shear_rate * 0.5 * (sc.d_min + sc.d_max);
-  for (size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) s.v[3 * i + k] = sigma * rng.normal();
-    s.v[3 * i] += sc.shear_rate * (s.x[3 * i + 2] - s.cell.lo[2]);
-  }
+  draw_velocities(sc, s, rng);
   s.f.assign(3 * n, 0.0);
   s.torque.assign(3 * n, 0.0);
   if (report) *report = rep;

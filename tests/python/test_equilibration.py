@@ -106,9 +106,14 @@ def run(args, cwd, code=0):
 
 
 def generated(tmp):
-    # No preparation: the packing's transient is in the frames. 552 grains, 401 frames.
-    gen = run(["generate", os.path.join(src, "datasets", "scenes", "demo.toml"), "--set", "run.prep_strain=0",
-               "--set", "run.prod_strain=4", "--set", "run.snapshot_every=100", "-o", "run.h5"], tmp)
+    # A transient in the frames: no preparation, from the last frame of a run sheared 4x
+    # faster (the FIRE packing, at rest, reaches the demo's steady state within a frame:
+    # t0 = 0 for every series). 552 grains, 401 frames.
+    scene = os.path.join(src, "datasets", "scenes", "demo.toml")
+    run(["generate", "-q", scene, "--set", "run.prep_strain=0", "--set", "run.prod_strain=0.5", "--set",
+         "run.shear_rate=0.02", "--set", "run.snapshot_every=100", "-o", "hot.h5"], tmp)
+    gen = run(["generate", scene, "--initial", "hot.h5", "--set", "run.prep_strain=0", "--set", "run.prod_strain=4",
+               "--set", "run.snapshot_every=100", "-o", "run.h5"], tmp)
     with h5py.File(os.path.join(tmp, "run.h5"), "r") as f:
         o = f["observables"]
         strain = o["strain/value"][:]
@@ -147,7 +152,7 @@ def generated(tmp):
     undecided = "steadiness undecided: " + decider in gen.stderr
     check(warned == (0.1 * T < latest <= 0.75 * T) and undecided == (latest > 0.75 * T),
           f"generate warns {warned}/{undecided} with t0 {latest} of {T}: {gen.stderr.strip()}")
-    check(latest > 0.1 * T, f"a run without preparation is not steady at once: t0 {latest} of {T}")
+    check(latest > 0.1 * T, f"a run from a faster run's state is not steady at once: t0 {latest} of {T}")
 
 
 def imported(tmp):

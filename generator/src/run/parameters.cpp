@@ -62,8 +62,9 @@ void write_scene_fields(hid_t g, const Scene& sc) {
 void write_packing(hid_t g, const PackingReport& packing) {
   h5::Handle p = h5::create_group(g, "packing");
   h5::write_attr(p, "description",
-                 std::string("the initial state (initial_state.hpp): achieved solid fraction, "
-                             "smallest gap (r - r_i - r_j) / (r_i + r_j), growth stages, global Q6 "
+                 std::string("the initial state (initial_state.hpp; stages 0: read by generate --initial, "
+                             "initial_file.hpp): achieved solid fraction, smallest gap (r - r_i - r_j) / "
+                             "(r_i + r_j), negative where grains overlap, FIRE stages and iterations, global Q6 "
                              "(12 nearest; fcc 0.5745, disorder ~1.3/sqrt(12 N)); the prepared "
                              "state's Q6 is that of frame 0: grantraj q6 --frames 0:1"));
   num(p, "phi", packing.phi, "1");

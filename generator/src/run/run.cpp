@@ -120,7 +120,7 @@ Run::Run(const Scene& sc, const RunOptions& opt, Stage& stage)
 
 RunReport Run::go() {
   check_output();
-  plan_ = make_plan(sc_);
+  plan_ = make_plan(sc_, opt_.initial ? opt_.initial->system.cell.xz : 0.0);
   start();
   progress_.emplace("generate");
   t_loop_ = clock::now();
@@ -163,6 +163,9 @@ void Run::start() {
     facts_.packing = loaded.packing;
     frames_ = loaded.frames;
     last_frame_step_ = loaded.last_frame_step;
+  } else if (opt_.initial) {
+    s_ = opt_.initial->system;
+    facts_.packing = opt_.initial->packing;
   } else {
     s_ = make_initial_state(sc_, &facts_.packing);
   }

@@ -35,5 +35,12 @@ size_t grain_count(const Scene& scene);
 //! Positions, radii, masses, and velocities (the stream profile rate (z - zlo) plus
 //! Gaussian noise of rms rate * d_mean per component); omega = 0, images 0, xz = 0.
 System make_initial_state(const Scene& scene, PackingReport* report = nullptr);
+//! The packing's velocities (as make_initial_state draws them) from rng, for the grains of s.
+void draw_velocities(const Scene& scene, System& s, Random& rng);
+//! Smallest (r - r_i - r_j) / (r_i + r_j) over pairs within 0.1 of contact (1e300: none);
+//! negative where grains overlap. x wrapped into the cell.
+double smallest_gap(const System& s);
+//! Global Steinhardt Q6 of the centres (12 nearest neighbours); 0 for 12 grains or fewer.
+double packing_q6(const System& s);
 
 }  // namespace grantraj::gen

@@ -17,6 +17,7 @@
 #include <functional>
 #include <string>
 
+#include "grantraj/generator/initial_file.hpp"
 #include "grantraj/generator/initial_state.hpp"
 #include "grantraj/generator/scene.hpp"
 #include "grantraj/generator/system.hpp"
@@ -28,6 +29,8 @@ struct RunOptions {
   std::string output = "-";  //!< the finished document: a path, or "-" for stdout
   bool resume = false;       //!< continue from OUT.ckpt (from step 0 if there is none)
   std::string source;        //!< the scene's file name, for messages and provenance
+  //! The state to start from (generate --initial); null: the scene's packing.
+  const InitialState* initial = nullptr;
   //! Set (to the signal number) by a SIGINT/SIGTERM handler: the run finishes the current
   //! step, writes a checkpoint (file outputs) and returns with stopped_by_signal set.
   const volatile std::sig_atomic_t* stop = nullptr;
