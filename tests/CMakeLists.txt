@@ -111,6 +111,14 @@ set_tests_properties(cli_export_lammps PROPERTIES LABELS "cli;lammps")
 add_test(NAME cli_handoff COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_handoff.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_handoff PROPERTIES LABELS "cli;carry")
 
+# The generator against LAMMPS from one sheared state at rate 1e-6, grain by grain, and
+# against itself moved by a box length (datasets/validation/lammps_slow_rate.py).
+if(GRANTRAJ_LMP)
+  add_test(NAME lammps_slow_rate COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/datasets/validation/lammps_slow_rate.py
+    $<TARGET_FILE:grantraj_cli> --lmp ${GRANTRAJ_LMP} --steps 1000 --every 250 --prep-strain 0.05 --check 1e-9)
+  set_tests_properties(lammps_slow_rate PROPERTIES LABELS "lammps;generator")
+endif()
+
 # `cmake --install` + find_package(grantraj) in a separate project.
 add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_consumer PROPERTIES LABELS install)
