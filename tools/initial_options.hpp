@@ -13,11 +13,13 @@ struct InitialOptions {
   gen::InitialSource source;
 
   void add(CLI::App& app) {
-    app.add_option("--initial", source.path,
-                   "start from this state: a grantraj document, a LAMMPS dump or a LAMMPS data file (atom_style "
-                   "sphere); the file gives grains, box and tilt, the scene the rest");
+    CLI::Option* initial = app.add_option(
+        "--initial", source.path,
+        "start from this state: a grantraj document, a LAMMPS dump or a LAMMPS data file (atom_style "
+        "sphere); the file gives grains, box and tilt, the scene the rest");
     app.add_option("--frame", source.frame, "the frame of --initial's dump or document (0-based; -1 = the last)")
-        ->default_val(-1);
+        ->default_val(-1)
+        ->needs(initial);
   }
   bool given() const { return !source.path.empty(); }
   //! The options as a command line takes them (for "continue with: ..."); "" without --initial.

@@ -67,6 +67,7 @@ same_run e.h5 f.h5 "the packing's data file starts a different run" 1e-12
 expect 1 "box is 6 x 6 x 6.*box.L = 7.*--set box.L=6" "box mismatch" -- "$G" generate -q "$SC" --initial a.h5 "${S[@]}" --set box.L=7 -o x.h5
 no_output x.h5 "box mismatch"
 expect 1 "--frame 40: the file has 26 frames: a.h5" "frame out of range" -- "$G" generate -q "$SC" --initial a.h5 --frame 40 "${S[@]}" -o x.h5
+expect 2 "--frame requires --initial" "--frame alone" -- "$G" generate -q "$SC" --frame 3 "${S[@]}" -o x.h5
 expect 1 "cannot open: nothing.data" "missing file" -- "$G" generate -q "$SC" --initial nothing.data "${S[@]}" -o x.h5
 sed 's/# sphere/# atomic/' deck/data.grantraj >atomic.data
 expect 1 "not atom_style sphere.*atomic.data:" "atom_style atomic" -- "$G" lammps-deck -q "$SC" --initial atomic.data -o deck2
