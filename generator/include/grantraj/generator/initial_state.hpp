@@ -1,7 +1,6 @@
-// Overlap-free initial states at any solid fraction up to 0.61: grains on a randomly
-// filled simple-cubic lattice, shrunk to fit, then grown in stages, each stage followed
-// by geometric overlap removal (pairs pushed apart until none overlap). Deterministic
-// for a seed: a portable generator, no std:: distributions.
+// Overlap-free initial states at any solid fraction up to 0.61: uniform random centres,
+// overlaps removed by FIRE (overlap_relax.hpp), O(N). Deterministic for a seed: a
+// portable generator, no std:: distributions.
 #pragma once
 #include <cstdint>
 
@@ -13,8 +12,8 @@ namespace grantraj::gen {
 struct PackingReport {
   double phi = 0;            //!< achieved solid fraction
   double min_gap = 0;        //!< smallest (r - r_i - r_j) / (r_i + r_j) over pairs
-  int stages = 0;
-  int64_t iterations = 0;
+  int stages = 0;             //!< 1 (the overlap removal is one FIRE minimisation)
+  int64_t iterations = 0;    //!< FIRE force evaluations
   double q6 = 0;             //!< global Steinhardt Q6 (12 nearest neighbours): ~0.57 would be fcc
 };
 
@@ -39,5 +38,12 @@ void remove_net_momentum(System& s);
 //! Gaussian noise of rms rate * d_mean per component, its net momentum removed);
 //! omega = 0, images 0, xz = 0.
 System make_initial_state(const Scene& scene, PackingReport* report = nullptr);
+//! The packing's velocities (as make_initial_state draws them) from rng, for the grains of s.
+void draw_velocities(const Scene& scene, System& s, Random& rng);
+//! Smallest (r - r_i - r_j) / (r_i + r_j) over pairs within 0.1 of contact (1e300: none);
+//! negative where grains overlap. x wrapped into the cell.
+double smallest_gap(const System& s);
+//! Global Steinhardt Q6 of the centres (12 nearest neighbours); 0 for 12 grains or fewer.
+double packing_q6(const System& s);
 
 }  // namespace grantraj::gen
