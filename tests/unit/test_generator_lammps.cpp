@@ -37,12 +37,11 @@ Scene cross_check_scene() {
   sc.prep_strain = 0;
   sc.prod_strain = 1.6;   // 3200 steps, flips after steps 1000 and 3000
   sc.snapshot_every = 50;
-  // Seed 12 since the FIRE packing (seed 11 before). With seed 11 that packing puts a grain
-  // below z = 0 at the run setup one step before the second flip under the `sheared` rule,
-  // which had not rebuilt since it crossed, while LAMMPS (and the `lammps` rule) wrapped it
+  // A grain can sit below z = 0 at the second flip's setup under the `sheared` rule, which
+  // had not rebuilt since it crossed, while LAMMPS (and the `lammps` rule) wrapped it
   // mid-run: a setup wrap uses the current tilt, a mid-run one the tilt of the step before,
-  // so the two states differ by rate dt Lz in x (3.2e-3 d here) and then diverge. A
-  // property of when each rule wraps, reported in the packing commit; not a packing defect.
+  // so the states then differ by rate dt Lz in x (3.25e-3 d) and diverge. Whether a grain
+  // does depends on the seed (seed 12 does); SameTrajectoryThroughAFlip checks that shift.
   sc.seed = 12;
   return sc;
 }
@@ -216,11 +215,22 @@ TEST_P(GeneratorLammps, SameTrajectoryThroughAFlip) {
     if (step % 500 == 0)
       std::printf("step %5lld: max |dx_u| %.3e d, max |dv_u| %.3e (of %.3e)\n", static_cast<long long>(step), dx, dv,
                   vscale);
+    ++compared;
+    // The sheared rule's setup wrap at the second flip (see scene()): at its first frame
+    // one grain is off by the tilt lag rate dt Lz, plus what its changed contacts did in the
+    // steps to the frame (1e-4 of the lag measured; 1e-3 allowed), and the runs diverge.
+    const double lag = b.scene.shear_rate * b.scene.dt * b.scene.L;
+    if (GetParam() == RebuildRule::sheared && step >= 3000 && dx > 1e-9) {
+      EXPECT_EQ(step, 3000) << "the sheared rule departs from LAMMPS after the second flip's first frame";
+      EXPECT_NEAR(dx, lag, 1e-3 * lag) << "not the tilt lag of a setup wrap";
+      std::printf("step %5lld: the sheared rule's setup wrap: max |dx_u| %.6e d = rate dt Lz %.6e d; not compared "
+                  "further\n", static_cast<long long>(step), dx, lag);
+      break;
+    }
     EXPECT_LT(dx, 1e-9) << "step " << step;
     EXPECT_LT(dv, 1e-9 * vscale) << "step " << step;
-    ++compared;
   }
-  EXPECT_EQ(compared, 64u);
+  EXPECT_EQ(compared, GetParam() == RebuildRule::sheared && compared < 64u ? 60u : 64u);
 }
 
 TEST_P(GeneratorLammps, SameStressAndCoordination) {
@@ -230,6 +240,7 @@ TEST_P(GeneratorLammps, SameStressAndCoordination) {
   ASSERT_EQ(b.rc, 0);
   ASSERT_EQ(b.our_obs.size(), 64u);
   for (const auto& [step, ours] : b.our_obs) {
+    if (GetParam() == RebuildRule::sheared && step >= 3000) break;  // past its setup wrap (see scene())
     ASSERT_TRUE(b.lmp_obs.count(step)) << "LAMMPS wrote no observables at step " << step;
     const auto& theirs = b.lmp_obs.at(step);
     const double scale = std::fabs(theirs[0]) + std::fabs(theirs[1]) + std::fabs(theirs[2]);
