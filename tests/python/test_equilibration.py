@@ -106,12 +106,12 @@ def run(args, cwd, code=0):
 
 
 def generated(tmp):
-    # A transient in the frames: no preparation, from the last frame of a run sheared 4x
+    # A transient in the frames: no preparation, from the last frame of a run sheared 10x
     # faster (the FIRE packing, at rest, reaches the demo's steady state within a frame:
     # t0 = 0 for every series). 552 grains, 401 frames.
     scene = os.path.join(src, "datasets", "scenes", "demo.toml")
     run(["generate", "-q", scene, "--set", "run.prep_strain=0", "--set", "run.prod_strain=0.5", "--set",
-         "run.shear_rate=0.02", "--set", "run.snapshot_every=100", "-o", "hot.h5"], tmp)
+         "run.shear_rate=0.05", "--set", "run.snapshot_every=100", "-o", "hot.h5"], tmp)
     gen = run(["generate", scene, "--initial", "hot.h5", "--set", "run.prep_strain=0", "--set", "run.prod_strain=4",
                "--set", "run.snapshot_every=100", "-o", "run.h5"], tmp)
     with h5py.File(os.path.join(tmp, "run.h5"), "r") as f:
