@@ -30,7 +30,7 @@ add_library(grantraj
   src/units.cpp
   src/velocity_stats.cpp
   src/kinetic_theory.cpp
-  src/unshear.cpp
+  src/unshear.cpp src/strain_history.cpp src/input_checks.cpp src/image_flags.cpp
   src/msd.cpp
   src/diffusion.cpp
   src/spectrum.cpp src/integral_length.cpp src/pair_correlation.cpp

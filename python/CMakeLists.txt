@@ -5,6 +5,8 @@ pybind11_add_module(grantraj_python MODULE
   src/module.cpp
   src/arrays.cpp
   src/bind_document.cpp
+  src/bind_trajectory.cpp
+  src/memory_trajectory.cpp
   src/bind_unshear.cpp
   src/bind_msd.cpp
   src/bind_velocity.cpp

@@ -43,8 +43,9 @@ all six components, by FFT in double precision (exact against --direct, the O(T^
 Particles are read in blocks under --memory, so trajectories larger than RAM work.
   alpha_ii(lag) = d ln M_ii / d ln lag   (local exponent; ~1.8 ballistic-like, 1 diffusive)
   D_ij = slope of M_ij against lag time / 2, fitted over the diffusive window: by default
-         lag strain from 1 (the crossover reported by the paper) to half a block;
-         or --fit-strain LO,HI.
+         lag strain 1 (the crossover reported by the paper) to 2, the campaign's window
+         (docs/tradeoffs.md), whatever --blocks; or --fit-strain LO,HI. A warning where
+         the mean exponent across the window is far from 1 (not yet diffusive).
 Error bars: the run is cut into --blocks B independent time blocks; D (and its
 eigenvalues and anisotropy) are fitted in each, error = std/sqrt(B). Not a bootstrap
 over grains: grains in a dense flow move collectively and are not independent.
@@ -145,7 +146,7 @@ Example:
     auto pair = [](const std::vector<double>& v) {
       return v.size() == 2 ? std::optional(std::array<double, 2>{v[0], v[1]}) : std::nullopt;
     };
-    const auto window = diffusion::window_time(pair(fit_time_), pair(fit_strain_), rate, r.block_frames, dt);
+    const auto window = diffusion::window_time(pair(fit_time_), pair(fit_strain_), rate);
     std::array<size_t, 2> fit_lags{};
     try {
       fit_lags = diffusion::window_lags(window, dt, r.block_frames, t);

@@ -83,6 +83,10 @@ int check_window(const std::array<double, 3>& exponent, const std::array<bool, 3
       warn("the MSD along " + c.substr(0, 1) + ", a bounded direction (walls), saturates: M_" + c + " grows as lag^" +
            buf + " across the fit window, so D_" + c + " is too low; fit an earlier window (--fit-time)");
       ++raised;
+    } else if (exponent[d] > kDiffusiveExponent[1] || (periodic[d] && exponent[d] < kDiffusiveExponent[0])) {
+      warn("not yet diffusive: M_" + c + " grows as lag^" + buf + " across the fit window (diffusion: 1), so D_" + c +
+           " is biased " + (exponent[d] > 1 ? "high" : "low") + "; fit a later window (--fit-strain, fit_strain=)");
+      ++raised;
     }
   }
   return raised;
@@ -99,19 +103,27 @@ double frame_interval(const std::vector<double>& time) {
 }
 
 std::array<double, 2> window_time(const std::optional<std::array<double, 2>>& time,
-                                  const std::optional<std::array<double, 2>>& strain, double rate,
-                                  size_t block_frames, double dt) {
+                                  const std::optional<std::array<double, 2>>& strain, double rate) {
   if (time) return *time;
   const double r = std::abs(rate);
   if (!(r > 0)) throw std::invalid_argument("an unsheared run (rate 0) needs the diffusive window in lag time");
-  if (strain) return {(*strain)[0] / r, (*strain)[1] / r};
-  return {1.0 / r, static_cast<double>(block_frames / 2) * dt};
+  const std::array<double, 2> s = strain ? *strain : kDefaultFitStrain;
+  return {s[0] / r, s[1] / r};
 }
 
 std::array<size_t, 2> window_lags(const std::array<double, 2>& lag_time, double dt, size_t block_frames,
                                   size_t frames) {
-  const size_t lo = static_cast<size_t>(std::ceil(lag_time[0] / dt - 1e-9));
-  const size_t hi = static_cast<size_t>(std::floor(lag_time[1] / dt + 1e-9));
+  // Ends within 1e-6 of a frame land on it: a rate from a float32 box (MDAnalysis) is
+  // ~1e-7 off, which must not move the window by a frame.
+  const size_t lo = static_cast<size_t>(std::ceil(lag_time[0] / dt - 1e-6));
+  const size_t hi = static_cast<size_t>(std::floor(lag_time[1] / dt + 1e-6));
+  if (lo >= frames) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the diffusive window (lag time %.6g..%.6g) starts %zu frames of %.6g in, beyond "
+                  "the run's %zu frames", lag_time[0], lag_time[1], lo, dt, frames);
+    throw DataError(std::string(buf) + ": is the frame interval the MD time step? It is the time between frames "
+                    "(steps between dumps x time step)");
+  }
   if (lo < 1 || hi <= lo || hi >= (block_frames / 2) * 2 || hi >= frames)
     throw DataError("the diffusive window (lags " + std::to_string(lo) + ".." + std::to_string(hi) +
                     " frames) does not fit in a block of " + std::to_string(block_frames) + " frames");

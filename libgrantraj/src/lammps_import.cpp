@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "grantraj/error.hpp"
+#include "grantraj/strain_history.hpp"
 #include "lammps_frames.hpp"
 
 namespace grantraj {
@@ -134,29 +135,6 @@ class IdIndex {
   std::vector<int64_t> dense_;
 };
 
-// Unwraps one tilt across flips (a tilt jumps by -+period when LAMMPS flips the box).
-struct TiltTrack {
-  std::vector<double> cumulative;
-  std::vector<int64_t> flips;
-  void add(double tilt, double period, std::optional<double> predicted_increment) {
-    if (cumulative.empty()) {
-      cumulative.push_back(tilt);
-      flips.push_back(0);
-      return;
-    }
-    const double prev = cumulative.back();
-    int64_t n;
-    if (predicted_increment) {
-      n = std::llround((prev + *predicted_increment - tilt) / period);
-    } else {
-      const double prev_tilt = prev - static_cast<double>(flips.back()) * period;
-      n = flips.back() + std::llround((prev_tilt - tilt) / period);
-    }
-    flips.push_back(n);
-    cumulative.push_back(tilt + static_cast<double>(n) * period);
-  }
-};
-
 // Integer columns arrive as doubles (exact below 2^53); flags and types must fit int32.
 // The message is built only on failure: this runs for every atom and component.
 template <class Where>
@@ -167,19 +145,6 @@ int32_t to_int32(double v, const char* what, const Where& where) {
 }
 
 double step_span(int64_t a, int64_t b) { return static_cast<double>(a) - static_cast<double>(b); }
-
-double slope(const std::vector<double>& x, const std::vector<double>& y) {
-  const size_t n = x.size();
-  if (n < 2) return std::nan("");
-  const double mx = std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(n);
-  const double my = std::accumulate(y.begin(), y.end(), 0.0) / static_cast<double>(n);
-  double sxx = 0, sxy = 0;
-  for (size_t i = 0; i < n; ++i) {
-    sxx += (x[i] - mx) * (x[i] - mx);
-    sxy += (x[i] - mx) * (y[i] - my);
-  }
-  return sxx > 0 ? sxy / sxx : std::nan("");
-}
 
 // Where each column role sits in a parsed row, and the dump columns parsed, in order.
 struct Slots {
@@ -641,7 +606,7 @@ std::vector<double> Importer::frame_times(const std::vector<double>& step_d, dou
     rep_.dt = *opt_.dt;
     for (size_t k = 0; k < nf; ++k) times[k] = step_d[k] * *opt_.dt;
   } else if (opt_.shear_rate && nf > 1 && sheared_move > 0 && *opt_.shear_rate != 0) {
-    const double per_step = slope(step_d, rep_.shear.strain);
+    const double per_step = least_squares_slope(step_d, rep_.shear.strain);
     rep_.dt = per_step / *opt_.shear_rate;
     if (!(rep_.dt > 0))
       throw ImportError(ImportError::Remedy::shear_rate_sign,
@@ -662,7 +627,7 @@ std::vector<double> Importer::frame_times(const std::vector<double>& step_d, dou
 void Importer::set_shear_rates(const std::vector<double>& times) {
   const size_t nf = rep_.frames;
   ShearHistory& sh = rep_.shear;
-  const double fitted = slope(times, sh.strain);
+  const double fitted = least_squares_slope(times, sh.strain);
   if (opt_.shear_rate) {
     sh.nominal_rate = *opt_.shear_rate;
     if (std::isfinite(fitted) && std::abs(fitted - *opt_.shear_rate) > 1e-3 * std::abs(*opt_.shear_rate) + 1e-300)
@@ -670,11 +635,8 @@ void Importer::set_shear_rates(const std::vector<double>& times) {
   } else {
     sh.nominal_rate = nf > 1 ? fitted : 0.0;
   }
-  sh.rate.assign(nf, sh.nominal_rate);
-  for (size_t k = 0; k < nf && nf > 1; ++k) {
-    const size_t a = k == 0 ? 0 : k - 1, b = k == 0 ? 1 : k;
-    sh.rate[k] = (sh.strain[b] - sh.strain[a]) / (times[b] - times[a]);
-  }
+  sh.rate = frame_rates(times, sh.strain);
+  if (sh.rate.empty()) sh.rate.assign(nf, sh.nominal_rate);
 }
 
 }  // namespace

@@ -1,6 +1,11 @@
 #include "grantraj/unshear.hpp"
 
+#include <cstdio>
 #include <stdexcept>
+#include <string>
+
+#include "grantraj/error.hpp"
+#include "grantraj/input_checks.hpp"
 
 namespace grantraj {
 
@@ -12,6 +17,24 @@ Unshear::Unshear(const ParticleProperties& props, int flow, int grad, double z0,
   z_prev_.resize(n);
   vz_prev_.resize(n);
   integral_.assign(n, 0.0);
+  step_prev_.assign(3 * n, 0.0);
+}
+
+// A non-affine step of more than half the cell between frames is a wrong unwrapping
+// (wrapped positions with image flags that do not follow them), not motion.
+void Unshear::check_step(const Box& box, size_t i, int d, double v) {
+  const double step = v - step_prev_[3 * i + static_cast<size_t>(d)];
+  const double width = cell_width(box, d);
+  if (frames_ > 0 && std::abs(step) > 0.5 * width) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.4g along %c, more than half the cell (%.4g)", std::abs(step), "xyz"[d], width);
+    throw DataError("grain " + std::to_string(i) + " moved " + buf + " between frames " + std::to_string(frames_ - 1) +
+                        " and " + std::to_string(frames_) +
+                        " (non-affinely): the image flags do not unwrap the positions (each frame's own flags, or "
+                        "none with unwrapped positions)",
+                    "frame " + std::to_string(frames_));
+  }
+  step_prev_[3 * i + static_cast<size_t>(d)] = v;
 }
 
 void Unshear::add(const Frame& f, double strain, std::vector<double>& u) {
@@ -39,6 +62,7 @@ void Unshear::add(const Frame& f, double strain, std::vector<double>& u) {
     for (int d = 0; d < 3; ++d) {
       double v = xu[d] - x0_[3 * i + d];
       if (d == flow_) v -= integral_[i];
+      check_step(f.box, i, d, v);
       u[3 * i + d] = v;
       com[d] += mass_[i] * v;
     }

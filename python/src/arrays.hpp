@@ -38,11 +38,12 @@ const char* dtype_name() {
   return "?";
 }
 
-//! A checked input: its data and shape.
+//! A checked input: its data and shape; `keep` holds a converted copy alive.
 template <class T>
 struct In {
   const T* data = nullptr;
   std::vector<py::ssize_t> shape;
+  py::object keep;
   size_t dim(size_t i) const { return static_cast<size_t>(shape[i]); }
   size_t size() const {
     size_t n = 1;
@@ -51,24 +52,22 @@ struct In {
   }
 };
 
+//! The array `obj` as a C-contiguous array of T: in place where it already is one, else
+//! a converted copy (float32 from MDAnalysis, a transposed view, a list); ValueError, in
+//! one line naming `name`, where numpy cannot convert it safely (floats to int32 flags).
+py::array as_array_of(const py::handle& obj, const char* name, const py::dtype& want, const std::string& shape);
+
 //! `shape` entries of -1 match any extent; `finite` refuses NaN and infinities, naming
 //! the first such element.
 template <class T>
 In<T> input(const py::handle& obj, const char* name, std::initializer_list<py::ssize_t> shape, bool finite = true) {
   const std::vector<py::ssize_t> want(shape);
-  const std::string fix = std::string("; pass np.ascontiguousarray(") + name + ", dtype=np." + dtype_name<T>() + ")";
-  require(py::isinstance<py::array>(obj), std::string(name) + ": expected a numpy array of " + dtype_name<T>() +
-                                              " with shape " + shape_text(want) + fix);
-  const auto a = py::reinterpret_borrow<py::array>(obj);
-  require(a.dtype().is(py::dtype::of<T>()),
-          std::string(name) + ": expected dtype " + dtype_name<T>() + ", got " + std::string(py::str(a.dtype())) + fix);
+  const py::array a = as_array_of(obj, name, py::dtype::of<T>(), shape_text(want));
   std::vector<py::ssize_t> got(a.shape(), a.shape() + a.ndim());
   bool match = got.size() == want.size();
   for (size_t i = 0; match && i < want.size(); ++i) match = want[i] < 0 || want[i] == got[i];
   require(match, std::string(name) + ": expected shape " + shape_text(want) + ", got " + shape_text(got));
-  require((a.flags() & py::array::c_style) != 0,
-          std::string(name) + ": the array is not C-contiguous (a slice or a transpose?)" + fix);
-  In<T> in{static_cast<const T*>(a.data()), got};
+  In<T> in{static_cast<const T*>(a.data()), got, a};
   if constexpr (std::is_floating_point_v<T>) {
     if (finite) {
       const size_t n = in.size();
@@ -82,6 +81,13 @@ In<T> input(const py::handle& obj, const char* name, std::initializer_list<py::s
   }
   return in;
 }
+
+//! A rate argument: a number or a [T] array (each frame's), as `shear_rate` everywhere;
+//! ValueError in one line otherwise.
+std::vector<double> rate_series(const py::handle& obj, const char* name, size_t frames);
+//! A number, or ValueError in one line naming `name` (for arguments pybind11 would
+//! otherwise reject with a dump of the array passed).
+double number(const py::handle& obj, const char* name);
 
 //! As input(), None giving an empty In (data == nullptr).
 template <class T>

@@ -1,6 +1,5 @@
 // Documents: any grantraj HDF5 document read as numpy arrays (datasets, attributes,
-// results and observables, through external links as the tools follow them), and
-// trajectories as the analyses see them (frames, boxes, strain, per-frame rates).
+// results and observables, through external links as the tools follow them).
 #include <pybind11/stl.h>
 
 #include <memory>
@@ -10,7 +9,6 @@
 #include "bindings.hpp"
 #include "grantraj/error.hpp"
 #include "grantraj/hdf5/h5.hpp"
-#include "grantraj/io/analysis_input.hpp"
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/layout.hpp"
 #include "grantraj/io/links.hpp"
@@ -133,114 +131,6 @@ class Document {
   io::InputDocument doc_;
 };
 
-//! A trajectory as io::AnalysisInput opens it for every analysis tool.
-class Trajectory {
- public:
-  explicit Trajectory(const std::string& path) : in_(std::make_unique<io::AnalysisInput>(path)) {}
-  const io::TrajectoryReader& reader() const { return in_->reader(); }
-  size_t frames() const { return reader().frames(); }
-  size_t particles() const { return reader().particles(); }
-
-  //! Frames [start, stop) every `step` of a [T][N][3] element.
-  py::array read(const std::string& field, size_t start, std::optional<size_t> stop, size_t step) const {
-    const io::TrajectoryReader& tr = reader();
-    const std::string where = in_->name() + ": /particles/all/" + field;
-    if (!tr.has(field)) throw DataError("no such element", where);
-    const size_t last = std::min(stop.value_or(tr.frames()), tr.frames());
-    require(step >= 1, "step must be >= 1");
-    const size_t count = last > start ? (last - start + step - 1) / step : 0;
-    const size_t n = tr.particles();
-    const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(count), static_cast<py::ssize_t>(n), 3};
-    if (field == "image") {
-      py::array_t<int32_t> a(shape);
-      for (size_t i = 0; i < count; ++i) tr.read_frame(field, start + i * step, a.mutable_data() + i * n * 3);
-      return a;
-    }
-    py::array_t<double> a(shape);
-    if (count > 0) tr.read_particles(field, start, count, step, 0, n, a.mutable_data());
-    return a;
-  }
-
-  py::array edges() const {
-    const auto& boxes = reader().boxes();
-    std::vector<double> v(boxes.size() * 9);
-    for (size_t k = 0; k < boxes.size(); ++k)
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) v[k * 9 + static_cast<size_t>(3 * a + b)] = boxes[k].edges(a, b);
-    return copy(v, {static_cast<py::ssize_t>(boxes.size()), 3, 3});
-  }
-  py::array origin() const {
-    const auto& boxes = reader().boxes();
-    std::vector<double> v(boxes.size() * 3);
-    for (size_t k = 0; k < boxes.size(); ++k)
-      for (int a = 0; a < 3; ++a) v[k * 3 + static_cast<size_t>(a)] = boxes[k].origin[a];
-    return copy(v, {static_cast<py::ssize_t>(boxes.size()), 3});
-  }
-  py::array shear_rate() const {
-    std::vector<double> v(frames());
-    for (size_t k = 0; k < v.size(); ++k) v[k] = in_->shear_rate(k);
-    return copy(v, {static_cast<py::ssize_t>(v.size())});
-  }
-  py::array masses() const {
-    const std::vector<double> m = in_->masses();
-    return copy(m, {static_cast<py::ssize_t>(m.size())});
-  }
-  double mean_diameter() const { return in_->mean_diameter(); }
-  std::string name() const { return in_->name(); }
-
- private:
-  std::unique_ptr<io::AnalysisInput> in_;
-};
-
-template <class Vec>
-py::array series(const Vec& v) {
-  return copy(v, {static_cast<py::ssize_t>(v.size())});
-}
-
-void bind_trajectory(py::module_& m) {
-  py::class_<Trajectory>(m, "Trajectory", R"(An H5MD trajectory as grantraj's analyses read it.
-
-Trajectory(path): a file written by `grantraj generate`, `import-lammps` or `unshear`
-(or any H5MD file with /particles/all/position). Arrays are copies, read on demand.)")
-      .def(py::init<const std::string&>(), py::arg("path"))
-      .def_property_readonly("frames", &Trajectory::frames, "number of frames T")
-      .def_property_readonly("particles", &Trajectory::particles, "number of particles N")
-      .def_property_readonly("name", &Trajectory::name)
-      .def("has", [](const Trajectory& t, const std::string& f) { return t.reader().has(f); }, py::arg("field"),
-           "True if /particles/all/FIELD exists (velocity, nonaffine_displacement, ...)")
-      .def("unit", [](const Trajectory& t, const std::string& f) { return t.reader().unit(f); }, py::arg("field"))
-      .def("read", &Trajectory::read, py::arg("field") = "position", py::arg("start") = 0,
-           py::arg("stop") = py::none(), py::arg("step") = 1,
-           R"(Frames start:stop:step of /particles/all/FIELD as [T][N][3] (float64; int32 for
-"image"), in the element's unit (unit(field)).)")
-      .def_property_readonly("step", [](const Trajectory& t) { return series(t.reader().step()); }, "[T] MD step")
-      .def_property_readonly("time", [](const Trajectory& t) { return series(t.reader().time()); }, "[T] time (tau)")
-      .def_property_readonly("edges", &Trajectory::edges, "[T][3][3] cell edge vectors a, b, c as rows (length)")
-      .def_property_readonly("origin", &Trajectory::origin, "[T][3] cell origin (xlo, ylo, zlo) (length)")
-      .def_property_readonly("strain", [](const Trajectory& t) { return series(t.reader().shear().strain); },
-                             "[T] cumulative box strain, unwrapped across flips (empty if unsheared)")
-      .def_property_readonly("offset", [](const Trajectory& t) { return series(t.reader().shear().offset); },
-                             "[T] cumulative tilt (length)")
-      .def_property_readonly("flips", [](const Trajectory& t) { return series(t.reader().shear().flips); },
-                             "[T] box flips so far")
-      .def_property_readonly("shear_rate", &Trajectory::shear_rate,
-                             "[T] each frame's shear rate as the tools take it: its own, else the nominal one, "
-                             "else 0 (1/tau)")
-      .def_property_readonly("nominal_shear_rate", [](const Trajectory& t) { return t.reader().shear().nominal_rate; },
-                             "the imposed (or fitted) shear rate, NaN if none (1/tau)")
-      .def_property_readonly("flow_axis", [](const Trajectory& t) { return t.reader().shear().flow_axis; })
-      .def_property_readonly("gradient_axis", [](const Trajectory& t) { return t.reader().shear().gradient_axis; })
-      .def_property_readonly("periodic", [](const Trajectory& t) { return t.reader().periodic(); },
-                             "(x, y, z): which directions are periodic (box@boundary; False: walls)")
-      .def_property_readonly("id", [](const Trajectory& t) { return series(t.reader().properties().id); }, "[N]")
-      .def_property_readonly("species", [](const Trajectory& t) { return series(t.reader().properties().species); },
-                             "[N] LAMMPS atom type")
-      .def_property_readonly("diameter", [](const Trajectory& t) { return series(t.reader().properties().diameter); },
-                             "[N] (length)")
-      .def_property_readonly("mass", &Trajectory::masses, "[N] masses, 1 where none are recorded (mass)")
-      .def_property_readonly("mean_diameter", &Trajectory::mean_diameter, "mean grain diameter (length)");
-}
-
 }  // namespace
 
 void bind_document(py::module_& m) {
@@ -261,7 +151,6 @@ scalar strings as str.)")
       .def("observable", &Document::observable, py::arg("name"),
            "the generator's per-frame observable NAME (/observables/NAME/value), e.g. 'coordination'")
       .def("__contains__", &Document::contains, py::arg("path"));
-  bind_trajectory(m);
 }
 
 }  // namespace grantraj::python

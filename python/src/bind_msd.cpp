@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numeric>
 #include <optional>
 
 #include "arrays.hpp"
@@ -48,15 +49,32 @@ struct MsdCompute {
     }
   }
 
-  void compute(const py::handle& u_in, std::optional<double> dt_in, const py::handle& time_in, double shear_rate,
-               Window fit_strain_in, Window fit_time_in, size_t log_lags, std::array<bool, 3> periodic) {
+  //! A (lo, hi) pair, None for none; ValueError in one line otherwise.
+  static Window pair_of(const py::handle& obj, const char* name) {
+    if (obj.is_none()) return std::nullopt;
+    const auto v = input<double>(obj, name, {2});
+    require(v.data[1] > v.data[0], std::string(name) + ": expected (lo, hi) with lo < hi");
+    return std::array<double, 2>{v.data[0], v.data[1]};
+  }
+
+  void compute(const py::handle& u_in, const py::handle& dt_in, const py::handle& time_in, const py::handle& rate_in,
+               const py::handle& fit_strain_obj, const py::handle& fit_time_obj, size_t log_lags,
+               std::array<bool, 3> periodic) {
     const auto u = input<double>(u_in, "u", {-1, -1, 3});
     const size_t t = u.dim(0), n = u.dim(1);
     const auto time = optional_input<double>(time_in, "time", {static_cast<py::ssize_t>(t)});
-    require(dt_in.has_value() != (time.data != nullptr), "give exactly one of dt (the frame interval) and time ([T])");
+    require(dt_in.is_none() != (time.data == nullptr), "give exactly one of dt (the frame interval) and time ([T])");
     require(t >= 4, "need at least 4 frames, got " + std::to_string(t));
-    require(std::isfinite(shear_rate), "shear_rate must be finite");
-    dt = dt_in ? *dt_in : diffusion::frame_interval(std::vector<double>(time.data, time.data + t));
+    const Window fit_strain_in = pair_of(fit_strain_obj, "fit_strain"), fit_time_in = pair_of(fit_time_obj, "fit_time");
+    // shear_rate: a number or each frame's rates (Trajectory.shear_rate); lag strain uses their mean.
+    const std::vector<double> rates = rate_series(rate_in, "shear_rate", t);
+    double shear_rate = rates[0];  // a number keeps its bits; varying rates give their mean
+    if (std::any_of(rates.begin(), rates.end(), [&](double r) { return r != rates[0]; }))
+      shear_rate = std::accumulate(rates.begin(), rates.end(), 0.0) / static_cast<double>(t);
+    require(fit_time_in || std::abs(shear_rate) > 0,
+            "shear_rate is 0: pass shear_rate= (a number or Trajectory.shear_rate) for a sheared run, or fit_time=(lo, hi) "
+            "in lag time for an unsheared one");
+    dt = !dt_in.is_none() ? number(dt_in, "dt") : diffusion::frame_interval(std::vector<double>(time.data, time.data + t));
     require(dt > 0 && std::isfinite(dt), "the frame interval must be positive");
     rate = std::abs(shear_rate);
     frames = t;
@@ -71,8 +89,7 @@ struct MsdCompute {
       r = msd::compute(t, n, read, opt);
     }
     const auto [lo, hi] =
-        diffusion::window_lags(diffusion::window_time(fit_time_in, fit_strain_in, rate, r.block_frames, dt), dt,
-                               r.block_frames, t);
+        diffusion::window_lags(diffusion::window_time(fit_time_in, fit_strain_in, rate), dt, r.block_frames, t);
     fit = diffusion::fit(r, dt, lo, hi);
     diffusion::check_window(diffusion::window_exponent(r.full, lo, hi), periodic);  // msd-tensor's guard
     window = diffusion::lag_axis({lo, hi}, t, dt, rate);
@@ -104,16 +121,21 @@ MSD(blocks=8, method='fft', memory='512M', threads=0)
 compute(u, dt=None, time=None, shear_rate=0.0, fit_strain=None, fit_time=None, log_lags=0,
         periodic=(True, True, True))
   u [T][N][3] non-affine displacements (Unshear.displacement), frames evenly spaced:
-  the frame interval dt, or time [T] (checked to be even, as msd-tensor does).
+  the frame interval dt (the time between frames, not the MD time step), or time [T]
+  (checked to be even, as msd-tensor does). shear_rate: a number or [T] (each frame's,
+  Trajectory.shear_rate; their mean sets the lag strain). Arrays of another dtype
+  (float32) or layout are converted (a copy).
   M_ij(lag) = <(u_i(t+lag) - u_i(t)) (u_j(t+lag) - u_j(t))> over all origins and grains,
   by FFT in double precision ('direct': the O(T^2) sum). D_ij = slope of M_ij against
   lag time / 2 over the diffusive window: fit_time (LO, HI), or fit_strain (LO, HI)
-  over |shear_rate|, or lag strain 1 to half a block. Errors: the run is cut into
+  over |shear_rate|, or by default lag strain 1 to 2 (the campaign's window,
+  docs/tradeoffs.md; msd-tensor's default too, whatever `blocks`). Errors: the run is cut into
   `blocks` time blocks and D fitted in each, error = std/sqrt(blocks)
   (docs/physics.md d, e). log_lags = K keeps about K log-spaced lags in the outputs.
   Warns (GrantrajWarning) as msd-tensor does: M_ii growing faster than lag^1.6 across
   the window (advective: the mean flow left in u), or slower than lag^0.85 along a
-  direction that `periodic` (Trajectory.periodic: box@boundary) marks bounded by walls.)")
+  direction that `periodic` (Trajectory.periodic: box@boundary) marks bounded by walls;
+  else a mean exponent outside 0.75..1.25 (not yet diffusive: a later window).)")
       .def(py::init<size_t, const std::string&, const py::object&, int>(), py::arg("blocks") = 8,
            py::arg("method") = "fft", py::arg("memory") = "512M", py::arg("threads") = 0)
       .def("compute", returns_self(&M::compute), py::arg("u"), py::arg("dt") = py::none(),

@@ -2,12 +2,14 @@
 // frame by frame as `grantraj unshear` computes them.
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "grantraj/input_checks.hpp"
 #include "grantraj/shear_flow.hpp"
 #include "grantraj/unshear.hpp"
 
@@ -50,6 +52,18 @@ struct UnshearCompute {
     return f;
   }
 
+  //! A sheared run's cells must be restricted and its strain the tilts' (input_checks.hpp).
+  void check_cells(const In<double>& edges, const In<double>& origin, const In<double>& strain, size_t t) const {
+    const std::vector<double> s(strain.data, strain.data + t);
+    if (std::all_of(s.begin(), s.end(), [](double x) { return x == 0; })) return;  // unsheared
+    std::vector<Box> boxes(t);
+    for (size_t k = 0; k < t; ++k) {
+      boxes[k] = box_at(edges.data + k * 9, origin.data + k * 3);
+      require_restricted(boxes[k], k);
+    }
+    check_strain_history(boxes, s, flow, gradient);
+  }
+
   void compute(const py::handle& position, const py::handle& image, const py::handle& edges_in,
                const py::handle& origin_in, const py::handle& strain_in, const py::handle& time_in,
                const py::handle& velocity_in, const py::handle& rate_in, const py::handle& mass_in,
@@ -63,11 +77,13 @@ struct UnshearCompute {
     const auto strain = input<double>(strain_in, "strain", {T});
     const auto time = optional_input<double>(time_in, "time", {T});
     const auto v = optional_input<double>(velocity_in, "velocity", {T, N, 3});
-    const auto rate = optional_input<double>(rate_in, "shear_rate", {T});
+    const std::vector<double> rate = rate_series(rate_in, "shear_rate", t);
     const auto mass = optional_input<double>(mass_in, "mass", {N});
     require(quadrature != Quadrature::hermite || v.data, "quadrature='hermite' needs velocity");
     require(!measured || v.data, "mean_flow='measured' needs velocity");
-    require(!v.data || rate.data, "velocity needs shear_rate ([T], each frame's rate) for the fluctuation velocity");
+    require(!v.data || !rate.empty(),
+            "velocity needs shear_rate (a number or [T], each frame's: Trajectory.shear_rate) for the fluctuation velocity");
+    check_cells(edges, origin, strain, t);
     ParticleProperties props;
     props.mass = mass.data ? std::vector<double>(mass.data, mass.data + n) : std::vector<double>(n, 1.0);
     props.id.resize(n);
@@ -87,7 +103,7 @@ struct UnshearCompute {
       un.add(f, strain.data[k], u);
       std::copy(u.begin(), u.end(), displacement.begin() + static_cast<std::ptrdiff_t>(k * n * 3));
       if (!v.data) continue;
-      FluctuationFrame fl = fluctuation_velocity(f, rate.data[k], flow, gradient);
+      FluctuationFrame fl = fluctuation_velocity(f, rate[k], flow, gradient);
       if (measured) remove_slab_means(f, slabs, fl.velocity, gradient);
       std::copy(fl.velocity.begin(), fl.velocity.end(), fluctuation.begin() + static_cast<std::ptrdiff_t>(k * n * 3));
       z0[k] = fl.z0;
@@ -97,7 +113,7 @@ struct UnshearCompute {
     drift = un.drift();
     // unshear's guard: the measured profile against the imposed rate (a GrantrajWarning).
     if (v.data && t > 0)
-      slope_ratio = check_profile_slope(slope, std::vector<double>(rate.data, rate.data + t), flow_rms,
+      slope_ratio = check_profile_slope(slope, rate, flow_rms,
                                         edges.data[4 * static_cast<size_t>(gradient)]);
   }
 };
@@ -114,15 +130,22 @@ Unshear(quadrature='trapezoid', remove_drift=True, mean_flow='imposed', slabs=0,
         flow_axis=0, gradient_axis=2)
 compute(position, image, edges, origin, strain, time=None, velocity=None,
         shear_rate=None, mass=None, z0=None)
-  position [T][N][3] wrapped positions, image [T][N][3] int32 image flags, edges
-  [T][3][3] cell edge rows a, b, c, origin [T][3], strain [T] cumulative box strain
-  (unwrapped across flips), time [T] (hermite only), velocity [T][N][3] and shear_rate
-  [T] for the fluctuation velocity, mass [N] for the centre-of-mass drift (default 1;
+  position [T][N][3] wrapped positions, image [T][N][3] image flags (x + image . edges
+  unwrapped), edges [T][3][3] cell edge rows a, b, c (restricted: LAMMPS's form; from
+  MDAnalysis's dimensions, grantraj.edges_from_dimensions), origin [T][3], strain [T]
+  cumulative box strain (unwrapped across flips: grantraj.strain_history(edges)), time
+  [T] (hermite only), velocity [T][N][3] and shear_rate (a number or [T], each frame's)
+  for the fluctuation velocity, mass [N] for the centre-of-mass drift (default 1;
   the CLI uses the trajectory's masses: pass Trajectory.mass to match it),
   z0 the gradient coordinate where the imposed stream vanishes (default: origin[0]
   along the gradient axis, LAMMPS's zlo).
   u(t) = x_u(t) - x_u(0) - e_flow int rate (z_u - z0) dt', minus the drift; dv = v -
   rate (z - z0') e_flow with z0' making <dv_flow> = 0 per frame (docs/physics.md c).
+  Arrays of another dtype (float32) or layout are converted (a copy). Refused
+  (grantraj.DataError, naming the frame): a sheared cell that is not restricted (edges
+  given as columns), a strain that is not the tilt over L_z modulo L_x/L_z or not
+  unwrapped across flips, a grain whose non-affine step between frames exceeds half
+  the cell (wrapped positions with wrong or zero image flags).
   With velocity it warns (GrantrajWarning) as unshear does: a mean profile slope more
   than 20 % from the imposed rate, or a mean flow larger than the fluctuations across a
   box that imposes none (rate 0: a wall-driven flow).)")

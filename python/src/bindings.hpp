@@ -5,6 +5,7 @@
 namespace grantraj::python {
 
 void bind_document(pybind11::module_& m);
+void bind_trajectory(pybind11::module_& m);
 void bind_unshear(pybind11::module_& m);
 void bind_msd(pybind11::module_& m);
 void bind_velocity(pybind11::module_& m);

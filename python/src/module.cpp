@@ -91,6 +91,7 @@ See docs/python.md.)";
   });
 
   grantraj::python::bind_document(m);
+  grantraj::python::bind_trajectory(m);
   grantraj::python::bind_unshear(m);
   grantraj::python::bind_msd(m);
   grantraj::python::bind_velocity(m);

@@ -35,7 +35,8 @@ std::array<double, 3> window_exponent(const std::vector<double>& msd6, size_t lo
 
 //! The fit window's guard rails, warnings through grantraj::warn: an exponent above 1.6
 //! along any axis (advective, not diffusive: a mean flow left in the displacements); below
-//! 0.85 along an axis that is not periodic (the MSD saturating between walls: D too low).
+//! 0.85 along an axis that is not periodic (the MSD saturating between walls: D too low);
+//! else outside kDiffusiveExponent (above it; below it where periodic): not yet diffusive.
 //! Returns how many it raised.
 int check_window(const std::array<double, 3>& exponent, const std::array<bool, 3>& periodic);
 
@@ -54,15 +55,24 @@ struct Fit {
 //! DataError naming the first uneven interval (more than 1e-6 relative off).
 double frame_interval(const std::vector<double>& time);
 
-//! The diffusive window in lag time: `time` if given; else `strain` over |rate|; else lag
-//! strain 1 (the paper's crossover) to half a block. Without `time` the rate must not be
-//! 0 (std::invalid_argument).
+//! The default diffusive window in lag strain: from 1 (the paper's ballistic-to-diffusive
+//! crossover) to 2, the window of the campaign (docs/tradeoffs.md). Fixed, so D does not
+//! move with the number of blocks.
+inline constexpr std::array<double, 2> kDefaultFitStrain{1.0, 2.0};
+//! The mean local exponent across the window beyond which check_window says "not yet
+//! diffusive" (above the upper end; below the lower end along a periodic direction).
+inline constexpr std::array<double, 2> kDiffusiveExponent{0.75, 1.25};
+
+//! The diffusive window in lag time: `time` if given; else `strain` over |rate|; else
+//! kDefaultFitStrain over |rate|. Without `time` the rate must not be 0
+//! (std::invalid_argument).
 std::array<double, 2> window_time(const std::optional<std::array<double, 2>>& time,
-                                  const std::optional<std::array<double, 2>>& strain, double rate,
-                                  size_t block_frames, double frame_interval);
+                                  const std::optional<std::array<double, 2>>& strain, double rate);
 
 //! A window in lag time [lo, hi] as lags in frames, lo rounded up and hi down. DataError
-//! when it does not fit in a block (lo < 1, hi <= lo, or hi beyond the block or run).
+//! when it does not fit in a block (lo < 1, hi <= lo, or hi beyond the block or run);
+//! where it starts beyond the run, the message asks whether the frame interval given is
+//! the MD time step.
 std::array<size_t, 2> window_lags(const std::array<double, 2>& lag_time, double frame_interval,
                                   size_t block_frames, size_t frames);
 

@@ -23,18 +23,20 @@ class Unshear {
   Unshear(const ParticleProperties& props, int flow_axis, int gradient_axis, double z0, Quadrature q,
           bool remove_drift = true);
   //! Adds the next frame (strain = cumulative box strain, time in the time unit) and
-  //! writes its non-affine displacement u [N][3].
+  //! writes its non-affine displacement u [N][3]. DataError where a grain's non-affine
+  //! step since the previous frame exceeds half the cell's width (wrong image flags).
   void add(const Frame& frame, double strain, std::vector<double>& u);
   const std::vector<double>& drift() const { return drift_; }  //!< removed COM drift [T][3]
 
  private:
+  void check_step(const Box& box, size_t i, int d, double v);
   int flow_, grad_;
   double z0_;
   Quadrature quad_;
   bool remove_drift_;
   std::vector<double> mass_;
   double total_mass_ = 0;
-  std::vector<double> x0_, z_prev_, vz_prev_, integral_;
+  std::vector<double> x0_, z_prev_, vz_prev_, integral_, step_prev_;
   double strain_prev_ = 0, time_prev_ = 0;
   size_t frames_ = 0;
   std::vector<double> drift_;
