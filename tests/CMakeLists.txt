@@ -94,6 +94,16 @@ if(TARGET grantraj_python)
     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_guards.py)
   set_tests_properties(python_guards PROPERTIES LABELS "python;analysis" ENVIRONMENT
     "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>")
+  # Wrong inputs that gave wrong numbers silently now raise or warn (issue 30).
+  add_test(NAME python_input_checks COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
+    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_input_checks.py)
+  set_tests_properties(python_input_checks PROPERTIES LABELS "python;analysis" ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>")
+  # Trajectory.from_mdanalysis against import-lammps on the shipped dump (python3-mdanalysis).
+  add_test(NAME python_mdanalysis COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
+    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_mdanalysis.py)
+  set_tests_properties(python_mdanalysis PROPERTIES LABELS "python;lammps;analysis" ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>;GRANTRAJ=$<TARGET_FILE:grantraj_cli>;GRANTRAJ_SOURCE=${PROJECT_SOURCE_DIR}")
   # Equilibration detection against pymbar 3.1 (python3-pymbar; skipped without it), and show,
   # --skip-strain auto and generate's warning on a generated run.
   grantraj_python_test(python_equilibration test_equilibration.py "python;analysis")

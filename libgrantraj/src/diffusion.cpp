@@ -83,9 +83,9 @@ int check_window(const std::array<double, 3>& exponent, const std::array<bool, 3
       warn("the MSD along " + c.substr(0, 1) + ", a bounded direction (walls), saturates: M_" + c + " grows as lag^" +
            buf + " across the fit window, so D_" + c + " is too low; fit an earlier window (--fit-time)");
       ++raised;
-    } else if (exponent[d] > kDiffusiveExponent[1] || (periodic[d] && exponent[d] < kDiffusiveExponent[0])) {
+    } else if (exponent[d] > kDiffusiveExponent) {
       warn("not yet diffusive: M_" + c + " grows as lag^" + buf + " across the fit window (diffusion: 1), so D_" + c +
-           " is biased " + (exponent[d] > 1 ? "high" : "low") + "; fit a later window (--fit-strain, fit_strain=)");
+           " is biased high; fit a later window (--fit-strain, fit_strain=)");
       ++raised;
     }
   }

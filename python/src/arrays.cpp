@@ -51,6 +51,9 @@ py::array as_array_of(const py::handle& obj, const char* name, const py::dtype& 
 
 std::vector<double> rate_series(const py::handle& obj, const char* name, size_t frames) {
   if (obj.is_none()) return {};
+  require(!py::isinstance<py::str>(obj) && !py::isinstance<py::bytes>(obj),
+          std::string(name) + ": expected a number or an array of shape (" + std::to_string(frames) +
+              ",) (each frame's rate), got str");
   if (PyFloat_Check(obj.ptr()) || PyLong_Check(obj.ptr()) || (py::isinstance<py::array>(obj) && py::array(py::reinterpret_borrow<py::array>(obj)).ndim() == 0)) {
     const double r = number(obj, name);
     return std::vector<double>(frames, r);

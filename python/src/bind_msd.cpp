@@ -135,7 +135,7 @@ compute(u, dt=None, time=None, shear_rate=0.0, fit_strain=None, fit_time=None, l
   Warns (GrantrajWarning) as msd-tensor does: M_ii growing faster than lag^1.6 across
   the window (advective: the mean flow left in u), or slower than lag^0.85 along a
   direction that `periodic` (Trajectory.periodic: box@boundary) marks bounded by walls;
-  else a mean exponent outside 0.75..1.25 (not yet diffusive: a later window).)")
+  else one above 1.25 (not yet diffusive: fit a later window).)")
       .def(py::init<size_t, const std::string&, const py::object&, int>(), py::arg("blocks") = 8,
            py::arg("method") = "fft", py::arg("memory") = "512M", py::arg("threads") = 0)
       .def("compute", returns_self(&M::compute), py::arg("u"), py::arg("dt") = py::none(),

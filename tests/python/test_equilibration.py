@@ -83,13 +83,10 @@ def synthetic():
     c = np.full(200, 2.0)
     check(grantraj.detect_equilibration(c) == (0, 1.0, 1.0), f"constant: {grantraj.detect_equilibration(c)}")
     check(tuple(timeseries.detectEquilibration(c)) == (0, 1, 1), "pymbar's constant series")
-    try:
-        grantraj.detect_equilibration(np.arange(10))
-        check(False, "an int64 array was accepted")
-    except grantraj.DataError:
-        check(False, "an int64 array is a ValueError of the binding, not a DataError")
-    except ValueError as e:
-        check("float64" in str(e), f"int64 array: {e}")
+    # Integers are converted (a copy), as every array argument of the module is.
+    ramp = np.arange(40) % 7
+    check(grantraj.detect_equilibration(ramp) == grantraj.detect_equilibration(ramp.astype(np.float64)),
+          "an int64 series gives the float64 one's result")
     for bad, what in ((np.array([1.0, np.nan, 2.0]), "NaN"), (np.array([1.0]), "one value")):
         try:
             grantraj.detect_equilibration(bad)

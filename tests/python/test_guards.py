@@ -23,8 +23,9 @@ def no_warning(fn):
 
 
 def box_frames(rate_true):
-    """N grains in an orthogonal L^3 box, v_x = rate_true (z - L/2) + unit noise."""
-    x = np.ascontiguousarray(RNG.uniform(0, L, (T, N, 3)))
+    """N grains at rest in an orthogonal L^3 box, v_x = rate_true (z - L/2) + unit noise.
+    (Fixed positions: Unshear refuses grains that jump by half the cell between frames.)"""
+    x = np.ascontiguousarray(np.broadcast_to(RNG.uniform(0, L, (N, 3)), (T, N, 3)))
     v = RNG.normal(0, 1.0, (T, N, 3))
     v[:, :, 0] += rate_true * (x[:, :, 2] - L / 2)
     img = np.zeros((T, N, 3), np.int32)

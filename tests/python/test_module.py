@@ -247,16 +247,26 @@ GOOD = np.zeros((8, 4, 3))
 
 @pytest.mark.parametrize("bad,message", [
     (np.zeros((8, 4, 2)), "expected shape"),
-    (np.zeros((8, 4, 3), dtype=np.float32), "expected dtype float64"),
-    (np.zeros((8, 3, 4)).transpose(0, 2, 1), "not C-contiguous"),
     (np.where(np.arange(96).reshape(8, 4, 3) == 50, np.nan, 0.0), "element 50"),
-    ([[0.0, 0.0, 0.0]], "expected a numpy array"),
+    ([[0.0, 0.0, 0.0]], "expected shape"),
+    ("u", "expected an array of float64"),
 ])
 def test_bad_arrays_raise_value_error(bad, message):
     with pytest.raises(ValueError, match=message):
         grantraj.MSD(blocks=2).compute(bad, dt=1.0, fit_time=(1, 2))
     with pytest.raises(ValueError, match=message):
         grantraj.VelocityStats().compute(bad)
+
+
+def test_other_dtypes_and_layouts_are_converted():
+    # float32 (MDAnalysis's), a transposed view, a list: converted (a copy), same numbers.
+    u = np.cumsum(np.random.default_rng(4).normal(size=(32, 6, 3)), axis=0)
+    ref = grantraj.MSD(blocks=2).compute(u, dt=1.0, fit_time=(2, 8)).D
+    for same_u in (np.asfortranarray(u), u.tolist()):
+        assert np.array_equal(grantraj.MSD(blocks=2).compute(same_u, dt=1.0, fit_time=(2, 8)).D, ref)
+    d32 = grantraj.MSD(blocks=2).compute(u.astype(np.float32), dt=1.0, fit_time=(2, 8)).D
+    assert np.array_equal(d32, grantraj.MSD(blocks=2).compute(u.astype(np.float32).astype(np.float64), dt=1.0,
+                                                               fit_time=(2, 8)).D)
 
 
 def test_bad_arguments_and_data(run):

@@ -401,6 +401,9 @@ TEST(Diffusion, WindowGuards) {
   EXPECT_EQ(diffusion::check_window(e, {true, true, false}), 2);
   EXPECT_EQ(diffusion::check_window(e, {true, true, true}), 1);
   EXPECT_EQ(diffusion::check_window({1.05, 0.98, 0.9}, {true, true, false}), 0);
+  // Between diffusive and advective: "not yet diffusive" above 1.25 (the 1.17 is not).
+  EXPECT_EQ(diffusion::check_window({1.3, 1.17, 1.0}, {true, true, true}), 1);
+  EXPECT_EQ(diffusion::check_window({1.24, 1.17, 0.8}, {true, true, true}), 0);
 }
 
 // The measured-slope guard: off the imposed rate; or a mean flow where the box imposes none.

@@ -36,7 +36,7 @@ std::array<double, 3> window_exponent(const std::vector<double>& msd6, size_t lo
 //! The fit window's guard rails, warnings through grantraj::warn: an exponent above 1.6
 //! along any axis (advective, not diffusive: a mean flow left in the displacements); below
 //! 0.85 along an axis that is not periodic (the MSD saturating between walls: D too low);
-//! else outside kDiffusiveExponent (above it; below it where periodic): not yet diffusive.
+//! else above kDiffusiveExponent: not yet diffusive.
 //! Returns how many it raised.
 int check_window(const std::array<double, 3>& exponent, const std::array<bool, 3>& periodic);
 
@@ -59,9 +59,9 @@ double frame_interval(const std::vector<double>& time);
 //! crossover) to 2, the window of the campaign (docs/tradeoffs.md). Fixed, so D does not
 //! move with the number of blocks.
 inline constexpr std::array<double, 2> kDefaultFitStrain{1.0, 2.0};
-//! The mean local exponent across the window beyond which check_window says "not yet
-//! diffusive" (above the upper end; below the lower end along a periodic direction).
-inline constexpr std::array<double, 2> kDiffusiveExponent{0.75, 1.25};
+//! The mean local exponent across the window above which check_window says "not yet
+//! diffusive" (still on the ballistic-to-diffusive crossover: D biased high).
+inline constexpr double kDiffusiveExponent = 1.25;
 
 //! The diffusive window in lag time: `time` if given; else `strain` over |rate|; else
 //! kDefaultFitStrain over |rate|. Without `time` the rate must not be 0
