@@ -63,10 +63,12 @@ $(RUNS)/%/length_pairs.h5: $(RUNS)/%/u.h5
 $(RUNS)/%/q6.h5: $(RUNS)/%/u.h5
 	$(timed) $(G) q6 -q --threads $(THREADS) --every $(Q6_EVERY) $< -o $@
 # The estimator choices the paper leaves open (docs/results.md): D's window moving with
-# the blocks (msd-tensor's default), the spectrum as the paper computes it and with shells
-# normalised per mode, dv about each frame's measured mean field.
+# the blocks (lag strain 1 to half a block, msd-tensor's default before it became 1-2),
+# the spectrum as the paper computes it and with shells normalised per mode, dv about
+# each frame's measured mean field.
+MOVING_FIT := 1,$(shell awk 'BEGIN { print $(STRAIN) / $(BLOCKS) / 2 }')
 $(RUNS)/%/msd_moving.h5: $(RUNS)/%/v.h5
-	$(timed) $(G) msd-tensor -q --threads $(THREADS) --blocks $(BLOCKS) $< -o $@
+	$(timed) $(G) msd-tensor -q --threads $(THREADS) --fit-strain $(MOVING_FIT) --blocks $(BLOCKS) $< -o $@
 $(RUNS)/%/spectrum_paper.h5: $(RUNS)/%/u.h5
 	$(timed) $(G) spectrum -q --threads $(THREADS) --keep-shot-noise --no-deconvolve $< -o $@
 $(RUNS)/%/u_measured.h5: $(RUNS)/%/run.h5

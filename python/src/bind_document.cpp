@@ -140,7 +140,7 @@ Document(path) opens it read-only, checking that the files it refers to (externa
 links, as a derived document carries its input) exist. Values come as numpy arrays,
 scalar strings as str.)")
       .def(py::init<const std::string&>(), py::arg("path"))
-      .def_property_readonly("name", &Document::name)
+      .def_property_readonly("name", &Document::name, "the file's name (str)")
       .def("read", &Document::read, py::arg("path"), "the dataset at PATH (through links)")
       .def("attrs", &Document::attrs, py::arg("path") = "/", "the attributes of the object at PATH, as a dict")
       .def("unit", &Document::unit, py::arg("path"), "the dataset's `unit` attribute")

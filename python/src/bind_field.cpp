@@ -139,33 +139,32 @@ Spectrum(grid=None, cell=0.5, assignment='cic', deconvolve=True,
            py::arg("k_trusted") = std::numeric_limits<double>::infinity(), py::arg("threads") = 0)
       .def("compute", returns_self(&S::compute), py::arg("edges"), py::arg("origin"), py::arg("position"),
            py::arg("dv"), py::arg("mass") = py::none(), "computes; returns self")
-      .def_property_readonly("grid", [](const S& s) { return s.grid; }, "grid nodes (N1, N2, N3)")
+      .def_property_readonly("grid", [](const S& s) { return s.grid; }, "grid nodes (N1, N2, N3) (1)")
       .def_property_readonly("dk", [](const S& s) { return s.r.dk; }, "shell width (1/length)")
-      .def_property_readonly("k_trusted", [](const S& s) { return s.r.k_trusted; })
+      .def_property_readonly("k_trusted", [](const S& s) { return s.r.k_trusted; }, "the largest trusted |k|, pi/d (1/length)")
       .def_property_readonly("k", [=](py::object o) { return vec(self_of(o).r.k, o, {K(self_of(o))}); }, "[K] shell centres (1/length)")
-      .def_property_readonly("k_mean", [=](py::object o) { return vec(self_of(o).r.k_mean, o, {K(self_of(o))}); })
-      .def_property_readonly("n_modes", [=](py::object o) { return vec(self_of(o).r.n_modes, o, {K(self_of(o))}); })
+      .def_property_readonly("k_mean", [=](py::object o) { return vec(self_of(o).r.k_mean, o, {K(self_of(o))}); }, "[K] mean |k| of each shell's modes (1/length)")
+      .def_property_readonly("n_modes", [=](py::object o) { return vec(self_of(o).r.n_modes, o, {K(self_of(o))}); }, "[K] modes per shell, mean over frames (1)")
       .def_property_readonly("E", [=](py::object o) { return vec(self_of(o).r.E, o, {K(self_of(o))}); },
                              "[K] energy per grain per unit k (mass velocity^2 length)")
-      .def_property_readonly("E_error", [=](py::object o) { return vec(self_of(o).r.E_error, o, {K(self_of(o))}); })
-      .def_property_readonly("E_component", [=](py::object o) { return vec(self_of(o).r.E_component, o, {3, K(self_of(o))}); },
-                             "[3][K] E_x, E_y, E_z")
+      .def_property_readonly("E_error", [=](py::object o) { return vec(self_of(o).r.E_error, o, {K(self_of(o))}); }, "[K] block error of E (mass velocity^2 length)")
+      .def_property_readonly("E_component", [=](py::object o) { return vec(self_of(o).r.E_component, o, {3, K(self_of(o))}); }, "[3][K] E_x, E_y, E_z (mass velocity^2 length)")
       .def_property_readonly("E_component_error",
-                             [=](py::object o) { return vec(self_of(o).r.E_component_error, o, {3, K(self_of(o))}); })
+                             [=](py::object o) { return vec(self_of(o).r.E_component_error, o, {3, K(self_of(o))}); }, "[3][K] their block errors (mass velocity^2 length)")
       .def_property_readonly("E_normalised", [=](py::object o) { return vec(self_of(o).r.E_normalised, o, {K(self_of(o))}); },
                              "[K] E / E(k = dk)")
       .def_property_readonly("E_normalised_error",
-                             [=](py::object o) { return vec(self_of(o).r.E_normalised_error, o, {K(self_of(o))}); })
-      .def_property_readonly("E_raw", [=](py::object o) { return vec(self_of(o).r.E_raw, o, {K(self_of(o))}); })
-      .def_property_readonly("shot_noise", [=](py::object o) { return vec(self_of(o).r.shot_noise, o, {K(self_of(o))}); })
-      .def_property_readonly("trusted", [=](py::object o) { return vec(self_of(o).r.trusted, o, {K(self_of(o))}); })
-      .def_property_readonly("energy_spectrum", [](const S& s) { return s.r.energy_spectrum; }, "sum E dk")
-      .def_property_readonly("energy_raw", [](const S& s) { return s.r.energy_raw; })
-      .def_property_readonly("energy_field", [](const S& s) { return s.r.energy_field; })
-      .def_property_readonly("energy_mean", [](const S& s) { return s.r.energy_mean; })
-      .def_property_readonly("energy_particles", [](const S& s) { return s.r.energy_particles; })
-      .def_property_readonly("empty_cell_fraction", [](const S& s) { return s.r.empty_cell_fraction; })
-      .def_property_readonly("blocks", [](const S& s) { return s.r.blocks; });
+                             [=](py::object o) { return vec(self_of(o).r.E_normalised_error, o, {K(self_of(o))}); }, "[K] block error of E_normalised (1)")
+      .def_property_readonly("E_raw", [=](py::object o) { return vec(self_of(o).r.E_raw, o, {K(self_of(o))}); }, "[K] E without any correction, Parseval's (mass velocity^2 length)")
+      .def_property_readonly("shot_noise", [=](py::object o) { return vec(self_of(o).r.shot_noise, o, {K(self_of(o))}); }, "[K] the white self-term level removed (or kept) (mass velocity^2 length)")
+      .def_property_readonly("trusted", [=](py::object o) { return vec(self_of(o).r.trusted, o, {K(self_of(o))}); }, "[K] 1 for the shells with centre <= k_trusted, else 0 (1)")
+      .def_property_readonly("energy_spectrum", [](const S& s) { return s.r.energy_spectrum; }, "sum E dk (mass velocity^2)")
+      .def_property_readonly("energy_raw", [](const S& s) { return s.r.energy_raw; }, "sum E_raw dk (mass velocity^2)")
+      .def_property_readonly("energy_field", [](const S& s) { return s.r.energy_field; }, "(1/2) mbar <|u|^2> over the grid, mean over frames (mass velocity^2)")
+      .def_property_readonly("energy_mean", [](const S& s) { return s.r.energy_mean; }, "(1/2) mbar |u_hat(0)|^2, the mean flow's share, mean over frames (mass velocity^2)")
+      .def_property_readonly("energy_particles", [](const S& s) { return s.r.energy_particles; }, "(1/2) <m dv^2> over grains, mean over frames (mass velocity^2)")
+      .def_property_readonly("empty_cell_fraction", [](const S& s) { return s.r.empty_cell_fraction; }, "fraction of grid cells without mass, mean over frames (1)")
+      .def_property_readonly("blocks", [](const S& s) { return s.r.blocks; }, "contiguous blocks of frames the errors came from (1)");
 }
 
 void bind_length(py::module_& m) {
@@ -187,25 +186,25 @@ IntegralLength(grid=None, cell=1.0, assignment='cic', deconvolve=False,
            py::arg("subtract_shot_noise") = false, py::arg("blocks") = 10, py::arg("threads") = 0)
       .def("compute", returns_self(&L::compute), py::arg("edges"), py::arg("origin"), py::arg("position"),
            py::arg("dv"), py::arg("mass") = py::none(), "computes; returns self")
-      .def_property_readonly("grid", [](const L& l) { return l.grid; })
+      .def_property_readonly("grid", [](const L& l) { return l.grid; }, "grid nodes (N1, N2, N3) (1)")
       .def_property_readonly("dr", [](const L& l) { return l.r.dr; }, "sample spacing (length)")
       .def_property_readonly("r", [=](py::object o) { return vec(self_of(o).r.r, o, {R(self_of(o))}); }, "[R] (length)")
-      .def_property_readonly("r_max", [](const L& l) { return copy(l.r.r_max, {3}); }, "[3] half box along x, y, z")
+      .def_property_readonly("r_max", [](const L& l) { return copy(l.r.r_max, {3}); }, "[3] half box along x, y, z (length)")
       .def_property_readonly("correlation", [=](py::object o) { return vec(self_of(o).r.correlation, o, {R(self_of(o)), 3, 3}); },
                              "[R][3][3] R_aa(r_j e_i) at [j][i][a] (velocity^2)")
       .def_property_readonly("correlation_error",
-                             [=](py::object o) { return vec(self_of(o).r.correlation_error, o, {R(self_of(o)), 3, 3}); })
+                             [=](py::object o) { return vec(self_of(o).r.correlation_error, o, {R(self_of(o)), 3, 3}); }, "[R][3][3] block error of correlation (velocity^2)")
       .def_property_readonly("coefficient", [=](py::object o) { return vec(self_of(o).r.coefficient, o, {R(self_of(o)), 3, 3}); },
                              "[R][3][3] R / R(0)")
       .def_property_readonly("length", [=](const L& l) { return nine(l.r.length); }, "[3][3] L_ia, i direction, a component (length)")
-      .def_property_readonly("length_error", [=](const L& l) { return nine(l.r.length_error); })
+      .def_property_readonly("length_error", [=](const L& l) { return nine(l.r.length_error); }, "[3][3] block error of L_ia (length)")
       .def_property_readonly("crossing", [=](const L& l) { return nine(l.r.crossing); }, "[3][3] first zero crossing (length)")
       .def_property_readonly("isotropic", [](const L& l) { return l.r.isotropic; }, "(length)")
-      .def_property_readonly("isotropic_error", [](const L& l) { return l.r.isotropic_error; })
+      .def_property_readonly("isotropic_error", [](const L& l) { return l.r.isotropic_error; }, "block error of the isotropic estimate (length)")
       .def_property_readonly("white_noise_length", [=](const L& l) { return nine(l.r.white_noise_length); },
                              "[3][3] what uncorrelated grains give on this grid (length)")
-      .def_property_readonly("white_noise_isotropic", [](const L& l) { return l.r.white_noise_isotropic; })
-      .def_property_readonly("blocks", [](const L& l) { return l.r.blocks; });
+      .def_property_readonly("white_noise_isotropic", [](const L& l) { return l.r.white_noise_isotropic; }, "the isotropic estimate of a white field on this grid, the floor (length)")
+      .def_property_readonly("blocks", [](const L& l) { return l.r.blocks; }, "contiguous blocks of frames the errors came from (1)");
 }
 
 }  // namespace

@@ -84,20 +84,20 @@ compute(D, D_error, T, T_error, shear_rate)
            py::arg("diameter") = 1.0, py::arg("model") = "torquato", py::arg("phi_c") = kt::kRandomClosePacking)
       .def("compute", returns_self(&K::compute), py::arg("D"), py::arg("D_error"), py::arg("T"), py::arg("T_error"),
            py::arg("shear_rate"), "computes; returns self")
-      .def_property_readonly("g0", [](const K& k) { return k.result.g0; })
+      .def_property_readonly("g0", [](const K& k) { return k.result.g0; }, "radial distribution at contact g0(phi) used (1)")
       .def_property_readonly("D_KT", [](const K& k) { return k.result.d_kt.value; }, "(length^2/time)")
-      .def_property_readonly("D_KT_error", [](const K& k) { return k.result.d_kt.error; })
+      .def_property_readonly("D_KT_error", [](const K& k) { return k.result.d_kt.error; }, "error of D_KT from T's (length^2/time)")
       .def_property_readonly("xi", [](const K& k) { return k.result.xi.value; }, "D_yy / D_KT (1)")
-      .def_property_readonly("xi_error", [](const K& k) { return k.result.xi.error; })
+      .def_property_readonly("xi_error", [](const K& k) { return k.result.xi.error; }, "error of xi from D_yy's and T's (1)")
       .def_property_readonly("empirical_ratio", [](const K& k) { return k.result.empirical.value; },
                              "(tr D / 3) / (0.05 |rate| d^2) (1)")
-      .def_property_readonly("empirical_ratio_error", [](const K& k) { return k.result.empirical.error; })
+      .def_property_readonly("empirical_ratio_error", [](const K& k) { return k.result.empirical.error; }, "error of empirical_ratio (1)")
       .def_property_readonly("D_over_shear_scale", [=](const K& k) { return t9(k.result.over_shear.value); }, "[3][3] (1)")
-      .def_property_readonly("D_over_shear_scale_error", [=](const K& k) { return t9(k.result.over_shear.error); })
+      .def_property_readonly("D_over_shear_scale_error", [=](const K& k) { return t9(k.result.over_shear.error); }, "[3][3] error of D_over_shear_scale (1)")
       .def_property_readonly("D_over_temperature_scale", [=](const K& k) { return t9(k.result.over_temperature.value); },
                              "[3][3] (1)")
       .def_property_readonly("D_over_temperature_scale_error",
-                             [=](const K& k) { return t9(k.result.over_temperature.error); });
+                             [=](const K& k) { return t9(k.result.over_temperature.error); }, "[3][3] error of D_over_temperature_scale (1)");
 }
 
 }  // namespace grantraj::python

@@ -142,14 +142,12 @@ compute(u, dt=None, time=None, shear_rate=0.0, fit_strain=None, fit_time=None, l
            py::arg("time") = py::none(), py::arg("shear_rate") = 0.0, py::arg("fit_strain") = py::none(),
            py::arg("fit_time") = py::none(), py::arg("log_lags") = 0,
            py::arg("periodic") = std::array<bool, 3>{true, true, true}, "computes; returns self")
-      .def_property_readonly("lag", [=](py::object self) { return view(self_of(self).lag, {L(self_of(self))}, self); },
-                             "[L] lags in frames")
+      .def_property_readonly("lag", [=](py::object self) { return view(self_of(self).lag, {L(self_of(self))}, self); }, "[L] lags in frames (1)")
       .def_property_readonly("lag_time", [=](py::object self) { return view(self_of(self).axis.time, {L(self_of(self))}, self); },
                              "[L] lag time (time)")
       .def_property_readonly("lag_strain", [=](py::object self) { return view(self_of(self).axis.strain, {L(self_of(self))}, self); },
                              "[L] lag strain |rate| lag time (1)")
-      .def_property_readonly("n_origins", [=](py::object self) { return view(self_of(self).axis.origins, {L(self_of(self))}, self); },
-                             "[L] time origins averaged over")
+      .def_property_readonly("n_origins", [=](py::object self) { return view(self_of(self).axis.origins, {L(self_of(self))}, self); }, "[L] time origins averaged over (1)")
       .def_property_readonly("msd", [=](py::object self) { return view(self_of(self).value, {L(self_of(self)), 3, 3}, self); },
                              "[L][3][3] the MSD tensor (length^2)")
       .def_property_readonly("alpha", [=](py::object self) { return view(self_of(self).alpha, {L(self_of(self)), 3}, self); },
@@ -168,19 +166,16 @@ compute(u, dt=None, time=None, shear_rate=0.0, fit_strain=None, fit_time=None, l
       }, "[3] eigenvalues of D, descending (length^2/time)")
       .def_property_readonly("eigenvalues_error", [](const M& c) {
         return copy(std::vector<double>(c.fit.eigenvalues_error.data(), c.fit.eigenvalues_error.data() + 3), {3});
-      }, "[3] their block errors")
-      .def_property_readonly("eigenvectors", [](const M& c) { return copy(diffusion::row_major(c.fit.eigenvectors), {3, 3}); },
-                             "[3][3] eigenvectors as columns, matching eigenvalues")
+      }, "[3] block errors of the eigenvalues (length^2/time)")
+      .def_property_readonly("eigenvectors", [](const M& c) { return copy(diffusion::row_major(c.fit.eigenvectors), {3, 3}); }, "[3][3] eigenvectors as columns, matching eigenvalues (1)")
       .def_property_readonly("anisotropy", [](const M& c) { return c.fit.anisotropy; }, "anisotropy of D (1)")
-      .def_property_readonly("anisotropy_error", [](const M& c) { return c.fit.anisotropy_error; })
+      .def_property_readonly("anisotropy_error", [](const M& c) { return c.fit.anisotropy_error; }, "block error of the anisotropy (1)")
       .def_property_readonly("fit_lags", [](const M& c) { return std::make_pair(c.fit.lag_lo, c.fit.lag_hi); },
                              "(lo, hi) the window in frames, inclusive")
-      .def_property_readonly("fit_time", [=](py::object self) { return view(self_of(self).window.time, {2}, self); },
-                             "[2] the window in lag time")
-      .def_property_readonly("fit_strain", [=](py::object self) { return view(self_of(self).window.strain, {2}, self); },
-                             "[2] the window in lag strain")
+      .def_property_readonly("fit_time", [=](py::object self) { return view(self_of(self).window.time, {2}, self); }, "[2] the window in lag time (time)")
+      .def_property_readonly("fit_strain", [=](py::object self) { return view(self_of(self).window.strain, {2}, self); }, "[2] the window in lag strain (1)")
       .def_readonly("frame_interval", &M::dt, "dt (time)")
-      .def_property_readonly("blocks", [](const M& c) { return c.fit.blocks; }, "time blocks the errors came from");
+      .def_property_readonly("blocks", [](const M& c) { return c.fit.blocks; }, "time blocks the errors came from (1)");
 }
 
 }  // namespace grantraj::python

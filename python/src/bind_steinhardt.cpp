@@ -72,13 +72,12 @@ compute(edges, origin, position)
         const auto l1 = static_cast<py::ssize_t>(s.r.l + 1);
         return view(s.r.qlm, {static_cast<py::ssize_t>(s.r.qlm.size()) / l1, l1}, o);
       }, "[N][l+1] q_lm(i), m = 0..l (complex; with keep_qlm)")
-      .def_property_readonly("Q", [](const S& s) { return s.r.Q; }, "global Q_l")
-      .def_property_readonly("Q_random", [](const S& s) { return s.r.Q_random; },
-                             "Q_l of random bond directions over these neighbour lists")
-      .def_property_readonly("q_mean", [](const S& s) { return s.r.q_mean; })
-      .def_property_readonly("q_std", [](const S& s) { return s.r.q_std; })
-      .def_property_readonly("bonds_mean", [](const S& s) { return s.r.bonds_mean; })
-      .def_property_readonly("counted", [](const S& s) { return s.r.counted; }, "particles with a neighbour")
+      .def_property_readonly("Q", [](const S& s) { return s.r.Q; }, "global Q_l (1)")
+      .def_property_readonly("Q_random", [](const S& s) { return s.r.Q_random; }, "Q_l of random bond directions over these neighbour lists (1)")
+      .def_property_readonly("q_mean", [](const S& s) { return s.r.q_mean; }, "mean of the per-particle q_l over counted particles (1)")
+      .def_property_readonly("q_std", [](const S& s) { return s.r.q_std; }, "standard deviation of the per-particle q_l (1)")
+      .def_property_readonly("bonds_mean", [](const S& s) { return s.r.bonds_mean; }, "mean neighbours per counted particle (1)")
+      .def_property_readonly("counted", [](const S& s) { return s.r.counted; }, "particles with a neighbour (1)")
       .def_property_readonly("isolated", [](const S& s) { return s.r.isolated; }, "particles without (cutoff only)");
 }
 

@@ -132,9 +132,10 @@ import-lammps builds its file, for every class to take as a grantraj file:
   strain [T]; default: grantraj.strain_history(edges), the tilt unwrapped across flips
   over L_gradient; a given one is checked against the tilts (modulo L_flow) and for
   flips left in it.
-  shear_rate: a number (the imposed rate; also counts flips between distant frames) or
-  [T]; default: each frame's from the strain's differences, nominal the least-squares
-  slope of strain on time (import-lammps's).
+  shear_rate: a number, the imposed rate (nominal_shear_rate; it also counts the flips
+  between distant frames), or [T], each frame's; default: nominal the least-squares
+  slope of strain on time. Each frame's rate is otherwise from the strain's differences
+  (as import-lammps, with or without --shear-rate).
   mass [N] (default 1), diameter [N] (length), id [N] (default 0..N-1).
 DataError (naming the frame) for a cell that is not restricted (edges as columns), a
 strain that contradicts the tilts or holds flips, an image rebuild that cannot tell.)";
@@ -176,8 +177,8 @@ memory from numpy arrays or an MDAnalysis Universe (see their docstrings).)")
                   py::arg("universe"), py::arg("dt") = py::none(), py::arg("mass") = py::none(),
                   py::arg("diameter") = py::none(), py::arg("shear_rate") = py::none(), py::arg("flow_axis") = 0,
                   py::arg("gradient_axis") = 2, kFromMdanalysis)
-      .def_property_readonly("frames", &T::frames, "number of frames T")
-      .def_property_readonly("particles", &T::particles, "number of particles N")
+      .def_property_readonly("frames", &T::frames, "number of frames T (1)")
+      .def_property_readonly("particles", &T::particles, "number of particles N (1)")
       .def_property_readonly("name", &T::name, "the file's name (or where the arrays came from)")
       .def("has", &T::has, py::arg("field"), "True if /particles/all/FIELD exists (velocity, nonaffine_displacement, ...)")
       .def("unit", &T::unit, py::arg("field"), "FIELD's unit attribute ('' for arrays)")

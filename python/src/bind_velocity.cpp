@@ -81,22 +81,21 @@ compute(dv, shear_rate=None, diameter=None)
            py::arg("diameter") = py::none(), "computes; returns self")
       .def_property_readonly("mean", [=](const V& v) { return three(v.moments.mean); }, "[3] (velocity)")
       .def_property_readonly("variance", [=](const V& v) { return three(v.moments.variance); }, "[3] (velocity^2)")
-      .def_property_readonly("variance_error", [=](const V& v) { return three(v.moments.variance_error); })
+      .def_property_readonly("variance_error", [=](const V& v) { return three(v.moments.variance_error); }, "[3] block error of variance (velocity^2)")
       .def_property_readonly("excess_kurtosis", [=](const V& v) { return three(v.moments.excess_kurtosis); },
                              "[3] G2 (1)")
-      .def_property_readonly("excess_kurtosis_error", [=](const V& v) { return three(v.moments.excess_kurtosis_error); })
+      .def_property_readonly("excess_kurtosis_error", [=](const V& v) { return three(v.moments.excess_kurtosis_error); }, "[3] block error of excess_kurtosis (1)")
       .def_property_readonly("T", [](const V& v) { return v.moments.temperature; }, "granular temperature (velocity^2)")
-      .def_property_readonly("T_error", [](const V& v) { return v.moments.temperature_error; })
-      .def_property_readonly("n_samples", [](const V& v) { return v.moments.n_samples; }, "samples per component")
-      .def_property_readonly("n_frames", [](const V& v) { return v.moments.frames; })
+      .def_property_readonly("T_error", [](const V& v) { return v.moments.temperature_error; }, "block error of T (velocity^2)")
+      .def_property_readonly("n_samples", [](const V& v) { return v.moments.n_samples; }, "samples per component (1)")
+      .def_property_readonly("n_frames", [](const V& v) { return v.moments.frames; }, "frames the statistics are over (1)")
       .def_property_readonly("variance_over_shear_scale", [=](const V& v) { return three(v.scaled); },
                              "[3] variance / (shear_rate diameter)^2 (NaN unless both were given)")
       .def_property_readonly("tail_slope", [=](const V& v) { return three(v.distribution.tail_slope); },
                              "[3] beta (1/sigma)")
-      .def_property_readonly("tail_slope_error", [=](const V& v) { return three(v.distribution.tail_slope_error); })
-      .def_property_readonly("n_tail", [](const V& v) { return copy(v.distribution.n_tail, {3}); })
-      .def_property_readonly("n_outside", [](const V& v) { return copy(v.distribution.linear.outside, {3}); },
-                             "[3] samples beyond +-range")
+      .def_property_readonly("tail_slope_error", [=](const V& v) { return three(v.distribution.tail_slope_error); }, "[3] error of tail_slope (1/velocity)")
+      .def_property_readonly("n_tail", [](const V& v) { return copy(v.distribution.n_tail, {3}); }, "[3] samples in the exponential-tail fit (1)")
+      .def_property_readonly("n_outside", [](const V& v) { return copy(v.distribution.linear.outside, {3}); }, "[3] samples beyond +-range of the linear pdf (1)")
       .def_property_readonly("pdf", [](const V& v) { return pdf(v.distribution.linear); },
                              "dict of the linear PDF (bin_center, bin_lower, bin_upper [K] in sigma; density, count [K][3])")
       .def_property_readonly("pdf_log", [](const V& v) { return pdf(v.distribution.log); },

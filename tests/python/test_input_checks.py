@@ -166,3 +166,9 @@ def test_default_window_is_lag_strain_1_to_2_whatever_the_blocks():
     ds = [grantraj.MSD(blocks=b).compute(u, dt=1.0, shear_rate=0.01) for b in (2, 3)]
     assert all(m.fit_lags == (100, 200) for m in ds)
     assert np.array_equal(ds[0].D, ds[1].D)
+
+
+def test_every_public_property_has_a_docstring_with_its_unit():
+    missing = [f"{c.__name__}.{a}" for c in vars(grantraj).values() if isinstance(c, type)
+               for a, p in vars(c).items() if isinstance(p, property) and "(" not in (p.__doc__ or "")]
+    assert not missing, missing

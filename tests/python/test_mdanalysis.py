@@ -107,8 +107,14 @@ def cli_route(d, dump, name):
     cli("vpdf", "-q", h["u"], "-o", h["v"])
     cli("msd-tensor", "-q", h["v"], "--blocks", "2", "-o", h["m"])
     with h5py.File(h["m"]) as f:
-        return {k: f["analysis/diffusion/" + k][()] for k in ["D", "D_error"]} | {
+        return h, {k: f["analysis/diffusion/" + k][()] for k in ["D", "D_error"]} | {
             k: f["analysis/velocity/" + k][()] for k in ["T", "T_error", "variance", "variance_error"]}
+
+
+@pytest.fixture(scope="module")
+def exact(dumps):
+    """The import-lammps route on the float32-exact dump: its files and numbers."""
+    return cli_route(dumps["dir"], dumps["exact"], "exact")
 
 
 def module_route(traj):
@@ -125,14 +131,13 @@ def relative(a, b):
     return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
 
 
-def test_mdanalysis_route_gives_the_import_lammps_numbers(dumps):
-    ref = cli_route(dumps["dir"], dumps["exact"], "exact")
+def test_mdanalysis_route_gives_the_import_lammps_numbers(dumps, exact):
+    ref = exact[1]
     traj = grantraj.Trajectory.from_mdanalysis(universe(dumps["exact"]), dt=DT, mass=dumps["mass"],
                                                diameter=dumps["diameter"])
     assert traj.frames == 101 and traj.particles == 362
     assert traj.flips[-1] != 0  # the box flipped: the strain was unwrapped
     got = module_route(traj)
-    print({k: relative(got[k], ref[k]) for k in ref})
     for k in ["D", "T", "variance"]:
         assert relative(got[k], ref[k]) < REL, f"{k}: {got[k]} against {ref[k]}"
     # The errors are differences of block values, so their relative rounding is larger.
@@ -144,7 +149,7 @@ def test_float32_box_moves_d_little(dumps):
     # The dump as LAMMPS wrote it (%.17g) through MDAnalysis's float32 cell: the strain
     # is off by ~2e-7 a frame, so D and T move by about that relatively. The fit
     # window is the same in frames (20..40) when the rate is the one imposed.
-    ref = cli_route(dumps["dir"], dumps["plain"], "plain")
+    ref = cli_route(dumps["dir"], dumps["plain"], "plain")[1]
     traj = grantraj.Trajectory.from_mdanalysis(universe(dumps["plain"]), dt=DT, mass=dumps["mass"],
                                                shear_rate=1e-3)
     got = module_route(traj)
@@ -158,6 +163,17 @@ def test_msd_takes_the_trajectory_rates_and_the_default_window_is_fixed(dumps):
                                    mass=traj.mass).displacement
     m = grantraj.MSD(blocks=2).compute(u, time=traj.time, shear_rate=traj.shear_rate)  # a [T] array
     assert m.fit_strain[0] == pytest.approx(1.0, abs=0.05) and m.fit_strain[1] == pytest.approx(2.0, abs=0.05)
-    # The window is lag strain 1..2 whatever the blocks, so D is the same bits.
-    assert np.array_equal(grantraj.MSD(blocks=2).compute(u, time=traj.time, shear_rate=traj.shear_rate).D, m.D)
-    assert grantraj.MSD(blocks=2).compute(u, time=traj.time, shear_rate=1e-3).fit_lags == m.fit_lags
+    # A rate from MDAnalysis's float32 cell is ~1e-7 off the imposed one: the same window.
+    assert grantraj.MSD(blocks=2).compute(u, time=traj.time, shear_rate=1e-3).fit_lags == m.fit_lags == (20, 40)
+
+
+def test_default_window_is_the_clis(exact):
+    # msd-tensor's default window (no --fit-strain) against MSD's on the same u: the same bits.
+    h = exact[0]
+    traj = grantraj.Trajectory(h["u"])
+    m = grantraj.MSD(blocks=2).compute(traj.read("nonaffine_displacement"), time=traj.time,
+                                       shear_rate=traj.nominal_shear_rate)
+    with h5py.File(h["m"]) as f:
+        assert np.array_equal(m.D, f["analysis/diffusion/D"][()])
+        assert np.array_equal(m.fit_strain, f["analysis/diffusion/fit_strain"][()])
+    assert m.fit_strain[0] == pytest.approx(1.0, rel=1e-9) and m.fit_strain[1] == pytest.approx(2.0, rel=1e-9)
