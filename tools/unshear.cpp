@@ -1,7 +1,9 @@
 // grantraj unshear: non-affine displacements and fluctuation velocities of a sheared trajectory.
+#include <algorithm>
 #include <cmath>
 
 #include "grantraj/error.hpp"
+#include "grantraj/input_checks.hpp"
 #include "grantraj/io/analysis_input.hpp"
 #include "grantraj/mean_profile.hpp"
 #include "grantraj/progress.hpp"
@@ -100,6 +102,12 @@ Example:
     const ShearHistory& sh = tr.shear();
     if (!in.has_strain_history())
       throw DataError("the trajectory has no shear history (/particles/all/lees_edwards)", in.name());
+    // The strain against the cells, the check the Python module runs on arrays.
+    if (std::any_of(sh.strain.begin(), sh.strain.end(), [](double s) { return s != 0; })) try {
+        check_strain_history(tr.boxes(), sh.strain, sh.flow_axis, sh.gradient_axis);
+      } catch (const DataError& e) {
+        throw DataError(e.what(), in.name() + ": " + e.where());
+      }
     if (mean_flow_ == "profile") {
       if (q == Quadrature::hermite) throw UsageError("--quadrature hermite needs the imposed profile");
       return run_profile(in);

@@ -2,6 +2,9 @@
 
 #include <omp.h>
 
+#include <algorithm>
+#include <numeric>
+
 namespace grantraj::python {
 
 Box box_at(const double* edges, const double* origin) {
@@ -54,7 +57,9 @@ std::vector<double> rate_series(const py::handle& obj, const char* name, size_t 
   require(!py::isinstance<py::str>(obj) && !py::isinstance<py::bytes>(obj),
           std::string(name) + ": expected a number or an array of shape (" + std::to_string(frames) +
               ",) (each frame's rate), got str");
-  if (PyFloat_Check(obj.ptr()) || PyLong_Check(obj.ptr()) || (py::isinstance<py::array>(obj) && py::array(py::reinterpret_borrow<py::array>(obj)).ndim() == 0)) {
+  const py::array probe = py::array::ensure(obj);
+  if (!probe) PyErr_Clear();
+  if (PyFloat_Check(obj.ptr()) || PyLong_Check(obj.ptr()) || (probe && probe.ndim() == 0)) {  // numpy scalars too
     const double r = number(obj, name);
     return std::vector<double>(frames, r);
   }
@@ -68,6 +73,17 @@ std::vector<double> rate_series(const py::handle& obj, const char* name, size_t 
   for (size_t k = 0; k < frames; ++k)
     require(std::isfinite(v[k]), std::string(name) + ": element " + std::to_string(k) + " is not a finite number");
   return v;
+}
+
+double rate_value(const py::handle& obj, const char* name) {
+  const py::array probe = py::array::ensure(obj);
+  if (!probe) PyErr_Clear();
+  if (!probe || probe.ndim() == 0 || py::isinstance<py::str>(obj)) return number(obj, name);
+  const py::array a = as_array_of(obj, name, py::dtype::of<double>(), "(T,)");
+  require(a.ndim() <= 1 && a.size() >= 1, std::string(name) + ": expected a number or an array of shape (T,)");
+  const std::vector<double> v = rate_series(obj, name, static_cast<size_t>(a.size()));
+  if (std::all_of(v.begin(), v.end(), [&](double r) { return r == v[0]; })) return v[0];
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 
 double number(const py::handle& obj, const char* name) {

@@ -85,6 +85,9 @@ In<T> input(const py::handle& obj, const char* name, std::initializer_list<py::s
 //! A rate argument: a number or a [T] array (each frame's), as `shear_rate` everywhere;
 //! ValueError in one line otherwise.
 std::vector<double> rate_series(const py::handle& obj, const char* name, size_t frames);
+//! One rate from a number or an array of each frame's (their mean; the value itself
+//! where all are equal, so a constant rate keeps its bits).
+double rate_value(const py::handle& obj, const char* name);
 //! A number, or ValueError in one line naming `name` (for arguments pybind11 would
 //! otherwise reject with a dump of the array passed).
 double number(const py::handle& obj, const char* name);

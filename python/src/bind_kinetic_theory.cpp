@@ -39,7 +39,8 @@ struct KineticTheory {
   KineticTheory(double phi, double restitution, double diameter, const std::string& model, double phi_c)
       : state{phi, restitution, diameter, contact(model, phi_c)} {}
 
-  void compute(const py::handle& D, const py::handle& D_error, double T, double T_error, double shear_rate) {
+  void compute(const py::handle& D, const py::handle& D_error, double T, double T_error, const py::handle& rate_in) {
+    const double shear_rate = rate_value(rate_in, "shear_rate");  // a number or each frame's
     kt::TensorEstimate d;
     d.value = tensor9(D, "D");
     d.error = tensor9(D_error, "D_error");
@@ -76,6 +77,7 @@ or 'chialvo-sundaresan'; singular at phi_c (default 0.64, random close packing).
 
 KineticTheory(phi, restitution, diameter=1.0, model='torquato', phi_c=0.64)
 compute(D, D_error, T, T_error, shear_rate)
+  shear_rate: a number or [T] (each frame's: their mean).
   D, D_error [3][3] (MSD.D, MSD.D_error), T, T_error (VelocityStats.T, T_error).
   D_KT = sqrt(pi)/(8(1+e)) d/(phi g0) sqrt(T); xi = D_yy/D_KT with first-order errors;
   D/(|rate| d^2), D/(d sqrt(T)) and (tr D/3)/(0.05 |rate| d^2) (docs/physics.md g).

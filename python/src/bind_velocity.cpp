@@ -32,10 +32,12 @@ struct VelocityCompute {
     scaled.fill(std::numeric_limits<double>::quiet_NaN());
   }
 
-  void compute(const py::handle& dv_in, std::optional<double> rate, std::optional<double> diameter) {
+  void compute(const py::handle& dv_in, const py::handle& rate_in, std::optional<double> diameter) {
     const auto dv = input<double>(dv_in, "dv", {-1, -1, 3});
     const size_t t = dv.dim(0), n = dv.dim(1);
     require(t >= 1, "need at least one frame");
+    std::optional<double> rate;  // a number or each frame's rates
+    if (!rate_in.is_none()) rate = rate_value(rate_in, "shear_rate");
     py::gil_scoped_release release;
     VelocityMoments mom(blocks);
     for (size_t k = 0; k < t; ++k) mom.add(dv.data + k * n * 3, n);
@@ -69,6 +71,7 @@ void bind_velocity(py::module_& m) {
 
 VelocityStats(blocks=10, bins=101, range=8.0, tail_threshold=2.0)
 compute(dv, shear_rate=None, diameter=None)
+  shear_rate: a number or [T] (each frame's: their mean).
   dv [T][N][3] (Unshear.fluctuation_velocity), each component pooling all grains of all
   frames. variance (ddof 1), excess kurtosis G2 (scipy.stats.kurtosis(bias=False)),
   T = mean variance; errors by `blocks` contiguous blocks of frames, std/sqrt(B). PDFs

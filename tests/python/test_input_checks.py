@@ -172,3 +172,15 @@ def test_every_public_property_has_a_docstring_with_its_unit():
     missing = [f"{c.__name__}.{a}" for c in vars(grantraj).values() if isinstance(c, type)
                for a, p in vars(c).items() if isinstance(p, property) and "(" not in (p.__doc__ or "")]
     assert not missing, missing
+
+
+def test_shear_rate_is_a_number_or_an_array_everywhere():
+    dv = RNG.normal(0, 1e-3, (T, N, 3))
+    rates = np.full(T, RUN["rate"])
+    a = grantraj.VelocityStats().compute(dv, shear_rate=rates, diameter=1.0)
+    b = grantraj.VelocityStats().compute(dv, shear_rate=RUN["rate"], diameter=1.0)
+    assert np.array_equal(a.variance_over_shear_scale, b.variance_over_shear_scale)
+    kt = [grantraj.KineticTheory(phi=0.55, restitution=0.7).compute(np.eye(3) * 5e-4, np.zeros((3, 3)), 1e-5, 0.0, r)
+          for r in (rates, RUN["rate"], np.float32(RUN["rate"]))]
+    assert kt[0].empirical_ratio == kt[1].empirical_ratio
+    assert kt[2].empirical_ratio == pytest.approx(kt[1].empirical_ratio, rel=1e-7)  # float32's rounding

@@ -176,4 +176,5 @@ def test_default_window_is_the_clis(exact):
     with h5py.File(h["m"]) as f:
         assert np.array_equal(m.D, f["analysis/diffusion/D"][()])
         assert np.array_equal(m.fit_strain, f["analysis/diffusion/fit_strain"][()])
-    assert m.fit_strain[0] == pytest.approx(1.0, rel=1e-9) and m.fit_strain[1] == pytest.approx(2.0, rel=1e-9)
+    # Lag strain 1..2 at the rate fitted to the float32 cell (~1e-8 off the imposed 1e-3).
+    assert m.fit_strain[0] == pytest.approx(1.0, rel=1e-6) and m.fit_strain[1] == pytest.approx(2.0, rel=1e-6)
