@@ -58,8 +58,10 @@ The analyses of the `grantraj` command-line tools on numpy arrays, computed by t
 library code (so the numbers are the CLI's): documents (Document, Trajectory), Unshear,
 MSD, VelocityStats, kinetic theory (g0, kt_diffusivity, KineticTheory), Spectrum,
 IntegralLength, Steinhardt and equilibration detection
-(detect_equilibration, statistical_inefficiency). Arrays in are numpy arrays of float64 (image flags
-int32), C-contiguous, never copied or converted; arrays out are read-only views.
+(detect_equilibration, statistical_inefficiency); Trajectory.from_arrays and
+Trajectory.from_mdanalysis for arrays from elsewhere. Arrays in: C-contiguous float64
+(image flags int32) is read in place, other numeric dtypes (float32) and layouts are
+converted (a copy); arrays out are read-only views. shear_rate is a number or [T].
 Units are those of the inputs: reduced units d (length), tau (time), m (mass) for
 grantraj's generator. Errors in the data raise grantraj.DataError (a ValueError) with
 `.what` and `.where`; a bad array or argument raises ValueError. The CLI's guard
