@@ -8,8 +8,10 @@ routes on the same numbers, the dump is rewritten with exactly those float32 val
 (and the box they give), so both routes read the same input and any difference is the
 adapter's: image flags rebuilt by minimum image (MDAnalysis drops the dump's), the
 strain unwrapped from the tilts, times from steps x dt. Then D, T and the variances
-agree to 1e-8 relative (they do to ~1e-13: rounding of different but equal sums). On
-the dump as LAMMPS wrote it, the float32 box alone moves D by ~1e-7 relative.
+agree to 1e-8 relative: T and the variances to 2e-16, D to 1.1e-9 (the rebuilt flags
+differ from the dump's by frame 0's lattice vector, so coordinates of other sizes are
+rounded). On the dump as LAMMPS wrote it, MDAnalysis's float32 cell alone moves D, T
+and the variances by 2e-8 to 6e-8 relative (the strain is off by ~2e-7 a frame).
 
 Run by CTest with PYTHONPATH at the build's python/, GRANTRAJ the CLI and
 GRANTRAJ_SOURCE the source tree; skipped where MDAnalysis is missing. Seconds.
@@ -147,14 +149,15 @@ def test_mdanalysis_route_gives_the_import_lammps_numbers(dumps, exact):
 
 def test_float32_box_moves_d_little(dumps):
     # The dump as LAMMPS wrote it (%.17g) through MDAnalysis's float32 cell: the strain
-    # is off by ~2e-7 a frame, so D and T move by about that relatively. The fit
-    # window is the same in frames (20..40) when the rate is the one imposed.
+    # is off by ~2e-7 a frame, which moves D, T and the variances by 2e-8..6e-8
+    # relative (measured); 1e-6 leaves room. The fit window is the same in frames
+    # (20..40) when the rate is the one imposed.
     ref = cli_route(dumps["dir"], dumps["plain"], "plain")[1]
     traj = grantraj.Trajectory.from_mdanalysis(universe(dumps["plain"]), dt=DT, mass=dumps["mass"],
                                                shear_rate=1e-3)
     got = module_route(traj)
     for k in ["D", "T", "variance"]:
-        assert relative(got[k], ref[k]) < 1e-5, k
+        assert relative(got[k], ref[k]) < 1e-6, k
 
 
 def test_msd_takes_the_trajectory_rates_and_the_default_window_is_fixed(dumps):
