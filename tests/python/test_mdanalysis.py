@@ -140,6 +140,7 @@ def test_mdanalysis_route_gives_the_import_lammps_numbers(dumps, exact):
     assert traj.frames == 101 and traj.particles == 362
     assert traj.flips[-1] != 0  # the box flipped: the strain was unwrapped
     got = module_route(traj)
+    print("float32-exact dump, relative differences:", {k: f"{relative(got[k], ref[k]):.2g}" for k in ref})
     for k in ["D", "T", "variance"]:
         assert relative(got[k], ref[k]) < REL, f"{k}: {got[k]} against {ref[k]}"
     # The errors are differences of block values, so their relative rounding is larger.
@@ -156,6 +157,7 @@ def test_float32_box_moves_d_little(dumps):
     traj = grantraj.Trajectory.from_mdanalysis(universe(dumps["plain"]), dt=DT, mass=dumps["mass"],
                                                shear_rate=1e-3)
     got = module_route(traj)
+    print("dump as written, relative differences:", {k: f"{relative(got[k], ref[k]):.2g}" for k in ref})
     for k in ["D", "T", "variance"]:
         assert relative(got[k], ref[k]) < 1e-6, k
 
