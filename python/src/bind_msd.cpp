@@ -12,6 +12,7 @@
 #include "bindings.hpp"
 #include "grantraj/byte_size.hpp"
 #include "grantraj/diffusion.hpp"
+#include "grantraj/error.hpp"
 #include "grantraj/msd.hpp"
 
 namespace grantraj::python {
@@ -88,8 +89,13 @@ struct MsdCompute {
       };
       r = msd::compute(t, n, read, opt);
     }
-    const auto [lo, hi] =
-        diffusion::window_lags(diffusion::window_time(fit_time_in, fit_strain_in, rate), dt, r.block_frames, t);
+    std::array<size_t, 2> ends{};
+    try {
+      ends = diffusion::window_lags(diffusion::window_time(fit_time_in, fit_strain_in, rate), dt, r.block_frames, t);
+    } catch (const DataError& e) {  // msd-tensor's hint, in the module's words
+      throw DataError(std::string(e.what()) + ": use a longer run, fewer blocks, or fit_strain=/fit_time=", e.where());
+    }
+    const auto [lo, hi] = ends;
     fit = diffusion::fit(r, dt, lo, hi);
     diffusion::check_window(diffusion::window_exponent(r.full, lo, hi), periodic);  // msd-tensor's guard
     window = diffusion::lag_axis({lo, hi}, t, dt, rate);

@@ -160,12 +160,16 @@ def test_frame_interval_given_as_the_md_time_step_says_so():
 
 
 def test_default_window_is_lag_strain_1_to_2_whatever_the_blocks():
-    # A walk of 700 frames at lag strain 0.01 a frame: the window 1..2 is frames 100..200,
-    # inside blocks of 350 and 233 frames.
-    u = np.cumsum(RNG.normal(0, 1.0, (700, 50, 3)), axis=0)
-    ds = [grantraj.MSD(blocks=b).compute(u, dt=1.0, shear_rate=0.01) for b in (2, 3)]
+    # A walk of 1700 frames at lag strain 0.01 a frame: the window 1..2 is frames 100..200,
+    # inside blocks of 850, 566 and 212 frames; the rate as a [T] array, as Trajectory gives it.
+    u = np.cumsum(RNG.normal(0, 1.0, (1700, 30, 3)), axis=0)
+    rates = np.full(1700, 0.01)
+    ds = [grantraj.MSD(blocks=b).compute(u, dt=1.0, shear_rate=rates) for b in (2, 3)]
+    ds.append(grantraj.MSD().compute(u, dt=1.0, shear_rate=rates))  # the default blocks, 8
     assert all(m.fit_lags == (100, 200) for m in ds)
-    assert np.array_equal(ds[0].D, ds[1].D)
+    assert np.array_equal(ds[0].D, ds[1].D) and np.array_equal(ds[0].D, ds[2].D)
+    with pytest.raises(grantraj.DataError, match="fewer blocks"):
+        grantraj.MSD(blocks=16).compute(u, dt=1.0, shear_rate=rates)  # blocks of 106 frames
 
 
 def test_every_public_property_has_a_docstring_with_its_unit():
