@@ -39,7 +39,8 @@ struct KineticTheory {
   KineticTheory(double phi, double restitution, double diameter, const std::string& model, double phi_c)
       : state{phi, restitution, diameter, contact(model, phi_c)} {}
 
-  void compute(const py::handle& D, const py::handle& D_error, double T, double T_error, double shear_rate) {
+  void compute(const py::handle& D, const py::handle& D_error, double T, double T_error, const py::handle& rate_in) {
+    const double shear_rate = rate_value(rate_in, "shear_rate");  // a number or each frame's
     kt::TensorEstimate d;
     d.value = tensor9(D, "D");
     d.error = tensor9(D_error, "D_error");
@@ -76,6 +77,7 @@ or 'chialvo-sundaresan'; singular at phi_c (default 0.64, random close packing).
 
 KineticTheory(phi, restitution, diameter=1.0, model='torquato', phi_c=0.64)
 compute(D, D_error, T, T_error, shear_rate)
+  shear_rate: a number or [T] (each frame's: their mean).
   D, D_error [3][3] (MSD.D, MSD.D_error), T, T_error (VelocityStats.T, T_error).
   D_KT = sqrt(pi)/(8(1+e)) d/(phi g0) sqrt(T); xi = D_yy/D_KT with first-order errors;
   D/(|rate| d^2), D/(d sqrt(T)) and (tr D/3)/(0.05 |rate| d^2) (docs/physics.md g).
@@ -84,20 +86,20 @@ compute(D, D_error, T, T_error, shear_rate)
            py::arg("diameter") = 1.0, py::arg("model") = "torquato", py::arg("phi_c") = kt::kRandomClosePacking)
       .def("compute", returns_self(&K::compute), py::arg("D"), py::arg("D_error"), py::arg("T"), py::arg("T_error"),
            py::arg("shear_rate"), "computes; returns self")
-      .def_property_readonly("g0", [](const K& k) { return k.result.g0; })
+      .def_property_readonly("g0", [](const K& k) { return k.result.g0; }, "radial distribution at contact g0(phi) used (1)")
       .def_property_readonly("D_KT", [](const K& k) { return k.result.d_kt.value; }, "(length^2/time)")
-      .def_property_readonly("D_KT_error", [](const K& k) { return k.result.d_kt.error; })
+      .def_property_readonly("D_KT_error", [](const K& k) { return k.result.d_kt.error; }, "error of D_KT from T's (length^2/time)")
       .def_property_readonly("xi", [](const K& k) { return k.result.xi.value; }, "D_yy / D_KT (1)")
-      .def_property_readonly("xi_error", [](const K& k) { return k.result.xi.error; })
+      .def_property_readonly("xi_error", [](const K& k) { return k.result.xi.error; }, "error of xi from D_yy's and T's (1)")
       .def_property_readonly("empirical_ratio", [](const K& k) { return k.result.empirical.value; },
                              "(tr D / 3) / (0.05 |rate| d^2) (1)")
-      .def_property_readonly("empirical_ratio_error", [](const K& k) { return k.result.empirical.error; })
+      .def_property_readonly("empirical_ratio_error", [](const K& k) { return k.result.empirical.error; }, "error of empirical_ratio (1)")
       .def_property_readonly("D_over_shear_scale", [=](const K& k) { return t9(k.result.over_shear.value); }, "[3][3] (1)")
-      .def_property_readonly("D_over_shear_scale_error", [=](const K& k) { return t9(k.result.over_shear.error); })
+      .def_property_readonly("D_over_shear_scale_error", [=](const K& k) { return t9(k.result.over_shear.error); }, "[3][3] error of D_over_shear_scale (1)")
       .def_property_readonly("D_over_temperature_scale", [=](const K& k) { return t9(k.result.over_temperature.value); },
                              "[3][3] (1)")
       .def_property_readonly("D_over_temperature_scale_error",
-                             [=](const K& k) { return t9(k.result.over_temperature.error); });
+                             [=](const K& k) { return t9(k.result.over_temperature.error); }, "[3][3] error of D_over_temperature_scale (1)");
 }
 
 }  // namespace grantraj::python
