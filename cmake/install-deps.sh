@@ -5,7 +5,7 @@ set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config git ca-certificates
       libeigen3-dev libfftw3-dev libhdf5-dev hdf5-tools libboost-dev libcli11-dev
       libtomlplusplus-dev zlib1g-dev libgtest-dev
-      lammps lammps-examples openmpi-bin gzip time python3 python3-numpy python3-h5py python3-matplotlib python3-gsd python3-mdanalysis
+      lammps lammps-examples openmpi-bin libopenmpi-dev gzip time python3 python3-numpy python3-h5py python3-matplotlib python3-gsd python3-mdanalysis
       pybind11-dev python3-dev python3-pytest python3-pymbar chromium liggghts "$@")
 missing=()
 for p in "${pkgs[@]}"; do

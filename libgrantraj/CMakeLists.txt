@@ -36,6 +36,7 @@ add_library(grantraj
   src/spectrum.cpp src/integral_length.cpp src/pair_correlation.cpp
   src/cell_list.cpp src/steinhardt.cpp
   src/equilibration.cpp src/io/steady_state.cpp
+  src/parallel/comm.cpp src/parallel/velocity_stats.cpp
 )
 add_library(grantraj::grantraj ALIAS grantraj)
 target_include_directories(grantraj PUBLIC
@@ -51,6 +52,10 @@ target_compile_features(grantraj PUBLIC cxx_std_20)
 # Lets gcc vectorise sqrt and friends in hot loops (without it sqrt must set errno, which keeps it scalar).
 target_compile_options(grantraj PRIVATE -fno-math-errno)
 add_dependencies(grantraj grantraj_revision)
+if(GRANTRAJ_MPI)
+  target_link_libraries(grantraj PRIVATE MPI::MPI_C)
+  set_property(SOURCE src/parallel/comm.cpp APPEND PROPERTY COMPILE_DEFINITIONS GRANTRAJ_HAVE_MPI)
+endif()
 set_target_properties(grantraj PROPERTIES EXPORT_NAME grantraj POSITION_INDEPENDENT_CODE ON)
 
 install(TARGETS grantraj grantraj_warnings EXPORT grantrajTargets

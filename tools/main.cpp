@@ -5,6 +5,7 @@
 #include <string>
 
 #include "grantraj/hdf5/h5.hpp"
+#include "grantraj/parallel/comm.hpp"
 #include "grantraj/version.hpp"
 #include "tool.hpp"
 
@@ -28,6 +29,7 @@ void usage(FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const grantraj::parallel::Session mpi(argc, argv);  // one rank unless started by mpirun
   grantraj::h5::prepare_program();
   // Past RLIMIT_FSIZE a write then fails with EFBIG, reported like a full disk, instead of
   // the signal killing the process and leaving its temporary file.

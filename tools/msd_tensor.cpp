@@ -15,6 +15,7 @@
 #include "grantraj/io/analysis_input.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/msd.hpp"
+#include "grantraj/parallel/comm.hpp"
 #include "grantraj/progress.hpp"
 #include "frame_options.hpp"
 #include "region_option.hpp"
@@ -34,6 +35,10 @@ size_t parse_bytes(const std::string& s) {
 class MsdTensor final : public Tool {
  public:
   std::string name() const override { return "msd-tensor"; }
+  const char* ranks_note() const override {
+    return "particle blocks (--memory) dealt out to the ranks in turn; per-thread partials folded on rank 0 in "
+           "block order: bitwise equal to one process with the same --threads and --memory";
+  }
   std::string summary() const override { return "MSD tensor over all time origins (FFT) and D_ij with block error bars"; }
   std::string description() const override {
     return R"(
@@ -126,6 +131,7 @@ Example:
     opt.memory_bytes = budget;
     opt.particle_grain = tr.particle_chunk(field_);
     opt.threads = common_.threads;
+    opt.comm = &parallel::world();  // under mpirun: the particle blocks dealt out to the ranks
     Progress progress("msd-tensor");
     const auto read = [&](size_t p0, size_t p1, double* o) { tr.read_particles(field_, first, t, every, p0, p1, o); };
     const auto on_progress = [&](double f) { progress.update(f, "particles"); };

@@ -9,6 +9,7 @@
 #include "grantraj/io/carry.hpp"
 #include "grantraj/io/links.hpp"
 #include "grantraj/io/temp_names.hpp"
+#include "grantraj/parallel/comm.hpp"
 #include "grantraj/version.hpp"
 
 namespace grantraj::cli {
@@ -29,14 +30,23 @@ DataError with_remedy(const DataError& e) {
 }  // namespace
 
 ProvenanceRecord Tool::provenance(const std::string& input) const {
-  return {name(), kVersion, kGitRevision, command_line_, input, {}, {}};
+  ProvenanceRecord rec{name(), kVersion, kGitRevision, command_line_, input, {}, {}, 1, {}};
+  rec.ranks = parallel::world().size();
+  if (rec.ranks > 1 && ranks_note()) rec.parallel = ranks_note();
+  return rec;
 }
 
 io::OutputDocument Tool::derive_output(const io::InputDocument& in, const std::vector<std::string>& skip) const {
+  // Only rank 0 writes: the others make theirs (links only) in the spool directory and
+  // never commit it, so every rank runs the same code to the end.
+  if (!parallel::world().root())
+    return io::derive_document(in, io::spool_directory() + "/grantraj-rank" + std::to_string(parallel::world().rank()) + ".h5",
+                               io::Carry::reference, skip);
   return io::derive_document(in, common_.output, io::parse_carry(common_.carry), skip);
 }
 
 void Tool::finish_output(io::OutputDocument& out, const std::string& input) const {
+  if (!parallel::world().root()) return;  // discarded by out's destructor
   if (common_.provenance) {
     ProvenanceRecord rec = provenance(input);
     rec.references = io::referenced_files(out.file(), out.directory());
@@ -44,6 +54,18 @@ void Tool::finish_output(io::OutputDocument& out, const std::string& input) cons
     append_provenance(out.file(), rec);
   }
   out.commit();
+}
+
+void Tool::check_ranks(const CLI::App& app) const {
+  const parallel::Comm& comm = parallel::world();
+  if (comm.size() == 1) return;
+  if (!ranks_note())
+    throw UsageError("runs as one process: start it without mpirun (msd-tensor, vpdf, spectrum, integral-length "
+                     "and q6 share their work over MPI ranks)");
+  const CLI::Option* input = app.get_option_no_throw("INPUT");
+  if (input && (input->count() == 0 || input->as<std::string>() == "-"))  // "-" is every tool's default
+    throw UsageError("reads a pipe (INPUT -), but under mpirun stdin reaches rank 0 only (OpenMPI forwards it to "
+                     "rank 0; the others read /dev/null): write the document to a file and give its path");
 }
 
 int Tool::main(int argc, const char* const* argv) {
@@ -77,30 +99,37 @@ int Tool::main(int argc, const char* const* argv) {
                  name().c_str());
     return 2;
   }
-  set_quiet(common_.quiet);
+  const parallel::Comm& comm = parallel::world();
+  // Ranks other than 0 are quiet: their progress and warnings would repeat rank 0's.
+  set_quiet(common_.quiet || !comm.root());
+  const std::string who = comm.root() ? prog : prog + " (rank " + std::to_string(comm.rank()) + ")";
   if (common_.threads > 0) omp_set_num_threads(common_.threads);
   int rc = 0;
   try {
+    check_ranks(app);
     if (writes_document()) io::spool_inputs_beside(common_.output);
     io::temp_names::remove_on_signal();
     run();
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "%s: %s\n", prog.c_str(), with_remedy(e).c_str());
+    // From the command line and the input's metadata, so every rank refuses alike.
+    if (comm.root()) std::fprintf(stderr, "%s: %s\n", prog.c_str(), with_remedy(e).c_str());
     rc = 2;
   } catch (const DataError& thrown) {
     // A write the system refused (a full disk): one line with its reason, naming the output.
     const std::string output = common_.output == "-" ? "stdout" : common_.output;
     const DataError e = writes_document() ? h5::as_write_error(with_remedy(thrown), output) : with_remedy(thrown);
-    if (e.where().empty()) std::fprintf(stderr, "%s: %s\n", prog.c_str(), e.what());
-    else std::fprintf(stderr, "%s: %s: %s\n", prog.c_str(), e.what(), e.where().c_str());
+    if (e.where().empty()) std::fprintf(stderr, "%s: %s\n", who.c_str(), e.what());
+    else std::fprintf(stderr, "%s: %s: %s\n", who.c_str(), e.what(), e.where().c_str());
     rc = 1;
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "%s: out of memory\n", prog.c_str());
+    std::fprintf(stderr, "%s: out of memory\n", who.c_str());
     rc = 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: internal error: %s (please report)\n", prog.c_str(), e.what());
+    std::fprintf(stderr, "%s: internal error: %s (please report)\n", who.c_str(), e.what());
     rc = 1;
   }
+  // A data error may be one rank's alone, while the others wait in a collective.
+  if (rc == 1) comm.abort(rc);
   if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
     std::fprintf(stderr, "%s: cannot write to stdout\n", prog.c_str());
     rc = rc ? rc : 1;

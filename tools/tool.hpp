@@ -30,6 +30,9 @@ class Tool {
   //! Derives its output from an input document (adds --carry); false for the writers
   //! of new trajectories.
   virtual bool carries_input() const { return writes_document(); }
+  //! Under `mpirun -np K` (K > 1): how the tool shares its work and how its results
+  //! compare with one process's, for the provenance record; nullptr: one process only.
+  virtual const char* ranks_note() const { return nullptr; }
   virtual void configure(CLI::App& app) = 0;
   virtual void run() = 0;
 
@@ -49,6 +52,8 @@ class Tool {
   CommonOptions common_;
 
  private:
+  //! Under mpirun: refuses a tool that runs as one process, and stdin (exit 2).
+  void check_ranks(const CLI::App& app) const;
   std::string command_line_;
 };
 

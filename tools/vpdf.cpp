@@ -4,6 +4,7 @@
 #include "frame_options.hpp"
 #include "region_option.hpp"
 #include "grantraj/io/analysis_input.hpp"
+#include "grantraj/parallel/comm.hpp"
 #include "grantraj/progress.hpp"
 #include "grantraj/velocity_stats.hpp"
 #include "tool.hpp"
@@ -17,6 +18,9 @@ std::vector<double> vec(const std::array<double, 3>& a) { return {a[0], a[1], a[
 class Vpdf final : public Tool {
  public:
   std::string name() const override { return "vpdf"; }
+  const char* ranks_note() const override {
+    return "frames shared out in contiguous shares; per-frame sums gathered in frame order: bitwise equal to one process";
+  }
   std::string summary() const override {
     return "velocity PDFs, variance, excess kurtosis, granular temperature, exponential-tail slope";
   }
@@ -86,7 +90,7 @@ Example:
     in.open_fluctuation();
     const size_t n = in.particles();
     Progress progress("vpdf");
-    const double total = 2.0 * static_cast<double>(use.size());
+    const double total = 2.0 * static_cast<double>(parallel::world().share(use.size()).size());
     const std::optional<Region> region = region_.get(io::region_axis(in.document().file(), in.reader().periodic()));
     std::vector<double> inside;
     // Frame k's dv, or its rows inside the region.
@@ -99,19 +103,29 @@ Example:
       const size_t m = rows_inside(*region, in.position(), in.fluctuation(), n, inside);
       return {inside.data(), m};
     };
+    // Under mpirun each rank takes a contiguous share of the frames; rank 0's first frame
+    // sets the moments' reference for all, and the per-frame sums are gathered in order.
+    const parallel::Comm& comm = parallel::world();
+    const parallel::Share mine = comm.share(use.size());
     VelocityMoments moments(blocks_);
-    for (size_t i = 0; i < use.size(); ++i) {
+    const auto add_moments = [&](size_t i) {
       const auto [dv, m] = load(use[i]);
       moments.add(dv, m);
-      progress.update(static_cast<double>(i + 1) / total, "moments, frame " + std::to_string(use[i]));
-    }
+      progress.update(static_cast<double>(i + 1 - mine.begin) / total, "moments, frame " + std::to_string(use[i]));
+    };
+    size_t i = mine.begin;
+    if (comm.root() && i < mine.end) add_moments(i++);
+    moments.share_reference(comm);
+    for (; i < mine.end; ++i) add_moments(i);
+    moments.gather(comm);
     const VelocityMomentsResult mr = moments.result();
     VelocityDistribution dist(mr, opt_);
-    for (size_t i = 0; i < use.size(); ++i) {
+    for (i = mine.begin; i < mine.end; ++i) {
       const auto [dv, m] = load(use[i]);
       dist.add(dv, m);
-      progress.update((static_cast<double>(use.size() + i) + 1) / total, "PDFs, frame " + std::to_string(use[i]));
+      progress.update((static_cast<double>(mine.size() + i - mine.begin) + 1) / total, "PDFs, frame " + std::to_string(use[i]));
     }
+    dist.gather(comm);
     progress.finish();
     write(in, frames, mr, dist.result());
   }

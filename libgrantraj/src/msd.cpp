@@ -1,5 +1,7 @@
 #include "grantraj/msd.hpp"
 
+#include "grantraj/parallel/comm.hpp"
+
 #include <omp.h>
 #include <sys/mman.h>
 
@@ -241,6 +243,58 @@ std::vector<Partial> analyse_block(const double* buf, size_t np, size_t p0, size
   return partial;
 }
 
+
+// Summed in thread order, not in the order threads finish: the same bytes every run.
+void fold(std::vector<Result>& res, const std::vector<Partial>& partial, size_t nb) {
+  for (const Partial& th : partial) {
+    for (size_t g = 0; g < res.size() && !th.full.empty(); ++g) {
+      for (size_t j = 0; j < th.full[g].size(); ++j) res[g].full[j] += th.full[g][j];
+      for (size_t b = 0; b < nb; ++b)
+        for (size_t j = 0; j < th.blocks[g][b].size(); ++j) res[g].blocks[b][j] += th.blocks[g][b][j];
+    }
+  }
+}
+
+//! One round of blocks, one per rank: each rank's partials (a count, then each partial's
+//! sums) are gathered to rank 0 and folded there in rank order, which is block order.
+void fold_round(const parallel::Comm& comm, std::vector<Result>& res, const std::vector<Partial>& partial, size_t nb) {
+  std::vector<double> mine{0.0};
+  for (const Partial& th : partial) {
+    if (th.full.empty()) continue;
+    mine[0] += 1;
+    for (size_t g = 0; g < res.size(); ++g) {
+      mine.insert(mine.end(), th.full[g].begin(), th.full[g].end());
+      for (size_t b = 0; b < nb; ++b) mine.insert(mine.end(), th.blocks[g][b].begin(), th.blocks[g][b].end());
+    }
+  }
+  const std::vector<double> all = comm.gather(mine);
+  for (size_t at = 0; at < all.size();) {
+    const auto count = static_cast<size_t>(all[at++]);
+    for (size_t c = 0; c < count; ++c)
+      for (size_t g = 0; g < res.size(); ++g) {
+        for (double& v : res[g].full) v += all[at++];
+        for (size_t b = 0; b < nb; ++b)
+          for (double& v : res[g].blocks[b]) v += all[at++];
+      }
+  }
+}
+
+//! Rank 0's sums on every rank.
+void share_results(const parallel::Comm& comm, std::vector<Result>& res) {
+  std::vector<double> flat;
+  for (const Result& r : res) {
+    flat.insert(flat.end(), r.full.begin(), r.full.end());
+    for (const auto& b : r.blocks) flat.insert(flat.end(), b.begin(), b.end());
+  }
+  comm.broadcast(flat);
+  size_t at = 0;
+  for (Result& r : res) {
+    for (double& v : r.full) v = flat[at++];
+    for (auto& b : r.blocks)
+      for (double& v : b) v = flat[at++];
+  }
+}
+
 }  // namespace
 
 size_t block_particles(const Options& opt, size_t frames, size_t particles) {
@@ -273,43 +327,50 @@ std::vector<Result> compute_groups(size_t frames, size_t particles,
   if (frames == 0 || particles == 0) return res;
   const size_t chunk = block_particles(opt, frames, particles);
   const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  // Under MPI the particle blocks are dealt out in turn (block i to rank i mod K); each
+  // round's per-thread partials are folded on rank 0 in the order one process folds them.
+  const size_t ranks = opt.comm ? static_cast<size_t>(opt.comm->size()) : 1;
+  const size_t me = opt.comm ? static_cast<size_t>(opt.comm->rank()) : 0;
+  const size_t nblocks = (particles + chunk - 1) / chunk;
   // Two buffers: the next particle block is read on its own thread while this one is
   // analysed, so the read is hidden behind the FFTs.
-  Buffer buf[2] = {block_buffer(chunk * frames * 3),
-                                      block_buffer(chunk < particles ? chunk * frames * 3 : 0)};
-  auto read = [&](size_t p0, double* into) { read_block(p0, std::min(particles, p0 + chunk), into); };
-  read(0, buf[0].get());
-  for (size_t p0 = 0, i = 0; p0 < particles; p0 += chunk, ++i) {
-    const size_t p1 = std::min(particles, p0 + chunk);
-    std::exception_ptr read_error;
-    std::thread next;
-    if (p1 < particles)
-      next = std::thread([&, p1, i] {
-        try {
-          read(p1, buf[(i + 1) % 2].get());
-        } catch (...) {
-          read_error = std::current_exception();
-        }
-      });
+  Buffer buf[2] = {block_buffer(me < nblocks ? chunk * frames * 3 : 0),
+                   block_buffer(me + ranks < nblocks ? chunk * frames * 3 : 0)};
+  auto read = [&](size_t i, double* into) {
+    const size_t p0 = i * chunk, p1 = std::min(particles, p0 + chunk);
+    read_block(p0, p1, into);
+    parallel::count("particle_frames_read", (p1 - p0) * frames);
+  };
+  if (me < nblocks) read(me, buf[0].get());
+  for (size_t q = 0, i = me; q * ranks < nblocks; ++q, i += ranks) {
     std::vector<Partial> partial;
-    try {
-      partial = analyse_block(buf[i % 2].get(), p1 - p0, p0, frames, block_frames, nb, opt, group, ngroups, threads);
-    } catch (...) {
-      if (next.joinable()) next.join();
-      throw;
-    }
-    if (next.joinable()) next.join();
-    if (read_error) std::rethrow_exception(read_error);
-    // Summed in thread order, not in the order threads finish: the same bytes every run.
-    for (const Partial& th : partial) {
-      for (size_t g = 0; g < ngroups && !th.full.empty(); ++g) {
-        for (size_t j = 0; j < th.full[g].size(); ++j) res[g].full[j] += th.full[g][j];
-        for (size_t b = 0; b < nb; ++b)
-          for (size_t j = 0; j < th.blocks[g][b].size(); ++j) res[g].blocks[b][j] += th.blocks[g][b][j];
+    if (i < nblocks) {
+      const size_t p0 = i * chunk, p1 = std::min(particles, p0 + chunk);
+      std::exception_ptr read_error;
+      std::thread next;
+      if (i + ranks < nblocks)
+        next = std::thread([&, i, q] {
+          try {
+            read(i + ranks, buf[(q + 1) % 2].get());
+          } catch (...) {
+            read_error = std::current_exception();
+          }
+        });
+      try {
+        partial = analyse_block(buf[q % 2].get(), p1 - p0, p0, frames, block_frames, nb, opt, group, ngroups, threads);
+      } catch (...) {
+        if (next.joinable()) next.join();
+        throw;
       }
+      if (next.joinable()) next.join();
+      if (read_error) std::rethrow_exception(read_error);
     }
-    if (progress) progress(static_cast<double>(p1) / static_cast<double>(particles));
+    if (ranks == 1) fold(res, partial, nb);
+    else fold_round(*opt.comm, res, partial, nb);
+    const size_t done = std::min(particles, (q + 1) * ranks * chunk);
+    if (progress) progress(static_cast<double>(done) / static_cast<double>(particles));
   }
+  if (ranks > 1) share_results(*opt.comm, res);
   for (size_t g = 0; g < ngroups; ++g) {
     if (members[g] == 0) continue;
     const double inv = 1.0 / static_cast<double>(members[g]);

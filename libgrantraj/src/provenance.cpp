@@ -51,6 +51,10 @@ void append_provenance(hid_t file, const ProvenanceRecord& rec) {
   if (!rec.references.empty()) h5::write_attr(g, "references", rec.references);
   // Only when there are any: an output made without a warning keeps its bytes.
   if (!rec.warnings.empty()) h5::write_attr(g, "warnings", rec.warnings);
+  if (rec.ranks > 1) {
+    h5::write_attr(g, "ranks", static_cast<int64_t>(rec.ranks));
+    h5::write_attr(g, "parallel", rec.parallel);
+  }
 }
 
 std::vector<ProvenanceRecord> read_provenance(hid_t file) {
@@ -59,8 +63,10 @@ std::vector<ProvenanceRecord> read_provenance(hid_t file) {
   for (size_t i = 0; i < n; ++i) {
     h5::Handle g = h5::open_group(file, std::string(kGroup) + "/" + std::to_string(i));
     auto get = [&](const char* k) { return h5::has_attr(g, k) ? h5::read_attr_string(g, k) : std::string(); };
-    out.push_back({get("tool"), get("version"), get("git_revision"), get("command_line"), get("input"), {}, {}});
+    out.push_back({get("tool"), get("version"), get("git_revision"), get("command_line"), get("input"), {}, {}, 1, {}});
     if (h5::has_attr(g, "warnings")) out.back().warnings = h5::read_attr_strings(g, "warnings");
+    out.back().parallel = get("parallel");
+    if (h5::has_attr(g, "ranks")) out.back().ranks = static_cast<int>(h5::read_attr_int64(g, "ranks"));
   }
   return out;
 }

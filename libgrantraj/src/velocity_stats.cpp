@@ -250,6 +250,9 @@ void VelocityDistribution::add(const double* dv, size_t n) {
   const double r = linear_.edges.back();
   const double lin_scale = static_cast<double>(kl) / (2 * r);
   const double inner = log_.edges[per_side_ + 1];
+  // The tail sum per frame, then over frames: ranks holding shares of the frames
+  // combine their frames' sums in the serial order (gather).
+  std::array<double, 3> tail{};
   for (int c = 0; c < 3; ++c) {
     if (!valid_[c]) continue;
     const double inv = 1 / sigma_[c];
@@ -271,11 +274,13 @@ void VelocityDistribution::add(const double* dv, size_t n) {
         ++log_.outside[c];
       }
       if (mag > threshold_) {
-        tail_sum_[c] += mag - threshold_;
+        tail[c] += mag - threshold_;
         ++n_tail_[c];
       }
     }
+    tail_sum_[c] += tail[c];
   }
+  frame_tail_.push_back(tail);
 }
 
 VelocityDistributionResult VelocityDistribution::result() const {

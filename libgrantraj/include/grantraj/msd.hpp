@@ -14,6 +14,10 @@
 #include <string>
 #include <vector>
 
+namespace grantraj::parallel {
+class Comm;
+}
+
 namespace grantraj::msd {
 
 //! The six independent components, in this order.
@@ -67,6 +71,10 @@ struct Options {
   //! chunk width: whole chunks read fastest).
   size_t particle_grain = 1;
   int threads = 0;                      //!< 0 = OpenMP default
+  //! Shares the particle blocks over these MPI ranks (block i to rank i mod K); every
+  //! rank gets the result, equal to the bit to one process's with the same threads and
+  //! memory_bytes. nullptr: this process alone.
+  const parallel::Comm* comm = nullptr;
 };
 
 struct Result {

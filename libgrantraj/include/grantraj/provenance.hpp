@@ -17,6 +17,10 @@ struct ProvenanceRecord {
   std::string input;         //!< identity of the input(s)
   std::vector<std::string> references;  //!< files the output refers to (external links)
   std::vector<std::string> warnings;    //!< what the tool warned of while making the output
+  //! Under mpirun: the ranks and how their results compare with one process's
+  //! (attributes ranks and parallel; absent for one process, whose bytes stay).
+  int ranks = 1;
+  std::string parallel;
 };
 
 //! The command line joined with shell quoting where needed.

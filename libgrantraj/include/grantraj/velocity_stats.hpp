@@ -27,6 +27,10 @@
 
 namespace grantraj {
 
+namespace parallel {
+class Comm;
+}
+
 struct VelocityMomentsResult {
   uint64_t n_samples = 0;  //!< per component: particles summed over frames
   size_t frames = 0;       //!< frames accumulated
@@ -52,6 +56,12 @@ class VelocityMoments {
   size_t frames() const { return frames_.size(); }
   //! Undefined values are NaN, each reported once through grantraj::warn.
   VelocityMomentsResult result() const;
+  //! Under MPI, each rank adding a contiguous share of the frames in order: rank 0's
+  //! reference (set by its first frame) on every rank, called once rank 0 has added it
+  //! and before the others add any (src/parallel/velocity_stats.cpp).
+  void share_reference(const parallel::Comm& comm);
+  //! Then every rank's frames, in rank order, on every rank: result() is one process's.
+  void gather(const parallel::Comm& comm);
 
   //! Moments of one frame (or of a pool of frames), about a fixed reference value.
   struct Sums {
@@ -108,6 +118,9 @@ class VelocityDistribution {
   void add(const double* dv, size_t n);
   void add(const std::vector<double>& dv) { add(dv.data(), dv.size() / 3); }
   VelocityDistributionResult result() const;
+  //! Under MPI (contiguous shares of the frames): every rank's counts and tail sums, the
+  //! latter folded in frame order, on every rank.
+  void gather(const parallel::Comm& comm);
 
  private:
   std::array<double, 3> mean_, sigma_;
@@ -117,6 +130,7 @@ class VelocityDistribution {
   size_t per_side_;   //!< log bins on each side of the middle bin
   Histogram linear_, log_;
   std::array<double, 3> tail_sum_{};
+  std::vector<std::array<double, 3>> frame_tail_;  //!< each frame's tail sums, for gather
   std::array<uint64_t, 3> n_tail_{};
 };
 

@@ -1,5 +1,7 @@
 #include "grantraj/io/analysis_input.hpp"
 
+#include "grantraj/parallel/comm.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -158,6 +160,7 @@ void AnalysisInput::load_fluctuation(size_t k) {
   if (!opened_) throw std::logic_error("AnalysisInput: open_fluctuation() first");
   const size_t n = tr_.particles();
   if (n == 0) return;
+  parallel::count("grain_frames_read", n);  // the work a rank's share costs (GRANTRAJ_RANK_STATS)
   if (stored_) {
     h5::read_slab(dv_set_.get(), {k, 0, 0}, {1, n, 3}, dv_.data());
     return;
