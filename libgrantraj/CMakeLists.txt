@@ -36,7 +36,7 @@ add_library(grantraj
   src/spectrum.cpp src/integral_length.cpp src/pair_correlation.cpp
   src/cell_list.cpp src/steinhardt.cpp
   src/equilibration.cpp src/io/steady_state.cpp
-  src/parallel/comm.cpp src/parallel/velocity_stats.cpp
+  src/parallel/comm.cpp src/parallel/velocity_stats.cpp src/parallel/field_estimators.cpp
 )
 add_library(grantraj::grantraj ALIAS grantraj)
 target_include_directories(grantraj PUBLIC

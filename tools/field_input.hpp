@@ -20,6 +20,7 @@
 #include "frame_options.hpp"
 #include "grantraj/error.hpp"
 #include "grantraj/io/analysis_input.hpp"
+#include "grantraj/parallel/comm.hpp"
 #include "grantraj/progress.hpp"
 #include "grantraj/spectrum.hpp"
 
@@ -126,26 +127,35 @@ struct FieldRun {
       warn("only " + std::to_string(use.size()) + " frames for " + std::to_string(blocks) +
            " blocks: one frame per block");
   }
-  //! Loads each selected frame's grains in turn and calls f(k), k the frame's index.
+  //! Loads each selected frame's grains in turn (those of `share`, default all) and
+  //! calls f(k), k the frame's index.
   template <class F>
-  void each_frame(const std::string& label, F&& f) {
+  void each_frame(const std::string& label, F&& f, std::optional<parallel::Share> share = std::nullopt) {
+    const parallel::Share s = share ? *share : parallel::Share{0, use.size()};
     Progress progress(label);
-    for (size_t i = 0; i < use.size(); ++i) {
+    for (size_t i = s.begin; i < s.end; ++i) {
       in.load_grains(use[i]);
       f(use[i]);
-      progress.update(static_cast<double>(i + 1) / static_cast<double>(use.size()), "frame " + std::to_string(use[i]));
+      progress.update(static_cast<double>(i + 1 - s.begin) / static_cast<double>(s.size()), "frame " + std::to_string(use[i]));
     }
     progress.finish();
   }
-  //! Deposits every selected frame on the grid and hands the field to est.add.
+  //! Deposits every selected frame on the grid and hands the field to est.add. Under
+  //! mpirun each rank takes a contiguous share of the frames, and est gathers them.
   template <class Estimator>
   void add_frames(Estimator& est, int threads, const std::string& label) {
     VelocityField field(grid, assignment, threads);
+    const parallel::Comm& comm = parallel::world();
+    if (comm.size() > 1) share(est, comm);
     each_frame(label, [&](size_t k) {
       field.compute(in.reader().boxes()[k], in.position(), in.fluctuation(), mass.data(), in.particles());
       est.add(field);
-    });
+    }, comm.share(use.size()));
+    if (comm.size() > 1) est.gather();
   }
+  void share(SpectrumEstimator& est, const parallel::Comm& comm) const { est.share(comm, in.reader().boxes()[use[0]]); }
+  template <class Estimator>
+  void share(Estimator& est, const parallel::Comm& comm) const { est.share(comm, in.reader().boxes()[use[0]], grid); }
 
   std::optional<std::array<size_t, 3>> given;
   Assignment assignment;

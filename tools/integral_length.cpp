@@ -20,6 +20,10 @@ namespace fi = field_input;
 class IntegralLengthTool final : public Tool {
  public:
   std::string name() const override { return "integral-length"; }
+  const char* ranks_note() const override {
+    return "frames shared out in contiguous shares; each frame's correlation lines gathered and summed in frame "
+           "order: bitwise equal to one process with the same --threads (--pairs runs as one process)";
+  }
   std::string summary() const override {
     return "two-point velocity correlations R_ii(r) along x, y, z and the integral length scales";
   }
@@ -168,6 +172,7 @@ Example:
     finish_output(out, run.in.document().identity());
   }
   void run_pairs() {
+    if (parallel::world().size() > 1) throw UsageError("--pairs runs as one process: start it without mpirun");
     fi::FieldRun run(io_, 1.0, opt_.blocks);  // the grid it also sizes is not used
     const PairCorrelationOptions po = pair_options(run);
     PairCorrelationEstimator est(po, run.use.size());

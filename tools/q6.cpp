@@ -6,6 +6,7 @@
 #include "grantraj/io/analysis_input.hpp"
 #include "grantraj/progress.hpp"
 #include "grantraj/steinhardt.hpp"
+#include "grantraj/parallel/comm.hpp"
 #include "tool.hpp"
 
 namespace grantraj::cli {
@@ -14,6 +15,9 @@ namespace {
 class Q6 final : public Tool {
  public:
   std::string name() const override { return "q6"; }
+  const char* ranks_note() const override {
+    return "frames shared out in contiguous shares; per-frame values assembled in frame order: bitwise equal to one process";
+  }
   std::string summary() const override {
     return "Steinhardt bond order q6 per particle and global Q6 per frame (crystallisation check)";
   }
@@ -120,7 +124,19 @@ Example:
     const auto& sh = tr.shear();
     const bool has_strain = in.has_strain_history();
     Progress progress("q6");
+    // Under mpirun each rank computes a contiguous share of the frames (the per-frame
+    // values are then assembled in frame order); the frame axes come from metadata.
+    const parallel::Comm& comm = parallel::world();
+    if (comm.size() > 1 && per_particle_) throw UsageError("--per-particle: write the per-particle values with one process");
+    const parallel::Share mine = comm.share(use.size());
     for (size_t i = 0; i < use.size(); ++i) {
+      const size_t k = use[i];
+      frame[i] = static_cast<int64_t>(k);
+      step[i] = tr.step()[k];
+      time[i] = tr.time()[k];
+      strain[i] = has_strain ? sh.strain[k] : std::nan("");
+    }
+    for (size_t i = mine.begin; i < mine.end; ++i) {
       const size_t k = use[i];
       in.load_positions(k);
       SteinhardtResult r;
@@ -137,14 +153,14 @@ Example:
       scale[i] = 1 / std::sqrt(static_cast<double>(r.counted) * r.bonds_mean);
       random[i] = r.Q_random;
       isolated[i] = static_cast<int64_t>(r.isolated);
-      frame[i] = static_cast<int64_t>(k);
-      step[i] = tr.step()[k];
-      time[i] = tr.time()[k];
-      strain[i] = has_strain ? sh.strain[k] : std::nan("");
       if (per_particle_) h5::write_slab(per.get(), {i, 0}, {1, n}, r.q.data());
-      progress.update(static_cast<double>(i + 1) / static_cast<double>(t), "frame " + std::to_string(k));
+      progress.update(static_cast<double>(i + 1 - mine.begin) / static_cast<double>(mine.size()), "frame " + std::to_string(k));
     }
     progress.finish();
+    for (auto* v : {&Q, &qmean, &qstd, &scale, &random, &bonds}) comm.assemble(*v);
+    std::vector<double> iso(isolated.begin(), isolated.end());  // counts below 2^53: exact as doubles
+    comm.assemble(iso);
+    for (size_t i = 0; i < t; ++i) isolated[i] = static_cast<int64_t>(iso[i]);
 
     const std::string time_unit = in.time_unit();
     h5::write_attr(g, "l", static_cast<int64_t>(opt_.l));

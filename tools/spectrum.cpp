@@ -17,6 +17,10 @@ namespace fi = field_input;
 class SpectrumTool final : public Tool {
  public:
   std::string name() const override { return "spectrum"; }
+  const char* ranks_note() const override {
+    return "frames shared out in contiguous shares; each frame's shell sums gathered and summed in frame order: "
+           "bitwise equal to one process with the same --threads";
+  }
   std::string summary() const override {
     return "energy spectrum E(k) of the velocity-fluctuation field (grid in the sheared cell, FFTW)";
   }

@@ -66,6 +66,9 @@ void Tool::check_ranks(const CLI::App& app) const {
   if (input && (input->count() == 0 || input->as<std::string>() == "-"))  // "-" is every tool's default
     throw UsageError("reads a pipe (INPUT -), but under mpirun stdin reaches rank 0 only (OpenMPI forwards it to "
                      "rank 0; the others read /dev/null): write the document to a file and give its path");
+  if (writes_document() && common_.output == "-")
+    throw UsageError("writes to stdout (-o -), but under mpirun a rank's stdout is mpirun's forwarding (a "
+                     "pseudo-terminal, not the pipe): use -o FILE");
 }
 
 int Tool::main(int argc, const char* const* argv) {

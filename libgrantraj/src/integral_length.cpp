@@ -35,34 +35,42 @@ CorrelationEstimator::CorrelationEstimator(const CorrelationOptions& opt, size_t
   block_frames_.assign(blocks_, 0);
 }
 
+void CorrelationEstimator::setup(const Box& box, const std::array<size_t, 3>& grid) {
+  // The cell's extent along each axis: Lx, Ly, Lz of a LAMMPS (restricted) cell, else
+  // the edge lengths.
+  std::array<double, 3> len{};
+  for (int i = 0; i < 3; ++i) len[i] = box.is_restricted() ? box.edges(i, i) : box.edges.row(i).norm();
+  dr_ = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i) dr_ = std::min(dr_, len[i] / static_cast<double>(grid[i]));
+  for (int i = 0; i < 3; ++i) {
+    r_max_[i] = len[i] / 2;
+    nr_ = std::max(nr_, static_cast<size_t>(std::floor(r_max_[i] / dr_ * (1 + 1e-12))) + 1);
+  }
+}
+
 void CorrelationEstimator::add(const VelocityField& field) {
   if (added_ >= frames_) throw std::logic_error("CorrelationEstimator: more frames than announced");
-  if (nr_ == 0) {
-    // The cell's extent along each axis: Lx, Ly, Lz of a LAMMPS (restricted) cell, else
-    // the edge lengths.
-    const Box& box = field.box();
-    std::array<double, 3> len{};
-    for (int i = 0; i < 3; ++i) len[i] = box.is_restricted() ? box.edges(i, i) : box.edges.row(i).norm();
-    dr_ = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < 3; ++i) dr_ = std::min(dr_, len[i] / static_cast<double>(field.grid()[i]));
-    for (int i = 0; i < 3; ++i) {
-      r_max_[i] = len[i] / 2;
-      nr_ = std::max(nr_, static_cast<size_t>(std::floor(r_max_[i] / dr_ * (1 + 1e-12))) + 1);
-    }
-    field.correlation_lines(opt_.field, dr_, nr_, white_, white_iso_, true);
-  }
+  if (nr_ == 0) setup(field.box(), field.grid());
+  // The floor from the first frame's cell (under MPI every rank's first; gather() keeps rank 0's).
+  if (added_ == 0) field.correlation_lines(opt_.field, dr_, nr_, white_, white_iso_, true);
   std::vector<double> lines;
   std::array<double, 2> iso{};
   field.correlation_lines(opt_.field, dr_, nr_, lines, iso);
+  if (!comm_) return accumulate(lines.data(), lines.size(), iso);
+  records_.insert(records_.end(), lines.begin(), lines.end());
+  records_.insert(records_.end(), iso.begin(), iso.end());
+  ++added_;
+}
+
+void CorrelationEstimator::accumulate(const double* lines, size_t n, const std::array<double, 2>& iso) {
   const size_t b = added_ * blocks_ / frames_;
-  if (lines_[b].empty()) lines_[b].assign(lines.size(), 0.0);
-  for (size_t i = 0; i < lines.size(); ++i) lines_[b][i] += lines[i];
+  if (lines_[b].empty()) lines_[b].assign(n, 0.0);
+  for (size_t i = 0; i < n; ++i) lines_[b][i] += lines[i];
   iso_[b][0] += iso[0];
   iso_[b][1] += iso[1];
   ++block_frames_[b];
   ++added_;
 }
-
 
 IntegralLengthResult CorrelationEstimator::result() const {
   if (added_ == 0) throw std::logic_error("CorrelationEstimator: no frames added");

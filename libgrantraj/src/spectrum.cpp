@@ -588,18 +588,26 @@ std::pair<double, double> block_stats(const std::vector<double>& x) {
   return {mean, std::sqrt(ss / (b - 1) / b)};
 }
 
+double SpectrumEstimator::default_dk(const Box& box) {
+  const Eigen::Matrix3d& e = box.edges;
+  return 2 * std::numbers::pi / std::max({e(0, 0), e(1, 1), e(2, 2)});
+}
+
 void SpectrumEstimator::add(const VelocityField& field) {
   if (added_ >= frames_) throw std::logic_error("SpectrumEstimator: more frames than announced");
-  if (dk_ == 0) {
-    if (opt_.dk > 0) {
-      dk_ = opt_.dk;
-    } else {
-      const Eigen::Matrix3d& e = field.box().edges;
-      dk_ = 2 * std::numbers::pi / std::max({e(0, 0), e(1, 1), e(2, 2)});
-    }
-  }
+  if (dk_ == 0) dk_ = opt_.dk > 0 ? opt_.dk : default_dk(field.box());
   ShellSums s = field.shells(opt_.field, dk_);
   if (opt_.shells == ShellNorm::mode_mean) per_mode(s, std::abs(field.box().edges.determinant()));
+  const std::array<double, 4> scalars{field.field_energy(), field.mean_energy(), field.particle_energy(),
+                                      field.empty_cell_fraction()};
+  if (!comm_) return accumulate(s, scalars);
+  records_.push_back(static_cast<double>(s.shells()));
+  for (const auto* v : {&s.n_modes, &s.k_sum, &s.energy, &s.raw, &s.shot}) records_.insert(records_.end(), v->begin(), v->end());
+  records_.insert(records_.end(), scalars.begin(), scalars.end());
+  ++added_;
+}
+
+void SpectrumEstimator::accumulate(const ShellSums& s, const std::array<double, 4>& scalars) {
   const size_t b = added_ * blocks_ / frames_;
   // Summed as ShellSums lays them out ([K][3]); result() reorders to [3][K].
   add_into(energy_[b], s.energy);
@@ -609,10 +617,10 @@ void SpectrumEstimator::add(const VelocityField& field) {
   add_into(k_sum_[b], s.k_sum);
   ++block_frames_[b];
   ++added_;
-  energy_field_ += field.field_energy();
-  energy_mean_ += field.mean_energy();
-  energy_particles_ += field.particle_energy();
-  empty_ += field.empty_cell_fraction();
+  energy_field_ += scalars[0];
+  energy_mean_ += scalars[1];
+  energy_particles_ += scalars[2];
+  empty_ += scalars[3];
 }
 
 SpectrumResult SpectrumEstimator::result() const {

@@ -59,8 +59,17 @@ class CorrelationEstimator {
   void add(const VelocityField& field);
   IntegralLengthResult result() const;
   size_t blocks() const { return blocks_; }
+  //! Under MPI (contiguous shares of the frames), as SpectrumEstimator::share: the line
+  //! spacing and lengths from the selection's first frame; gather() sums every rank's
+  //! frames in frame order and takes rank 0's white-noise floor (its first frame's).
+  void share(const parallel::Comm& comm, const Box& first, const std::array<size_t, 3>& grid);
+  void gather();
 
  private:
+  void setup(const Box& box, const std::array<size_t, 3>& grid);
+  void accumulate(const double* lines, size_t n, const std::array<double, 2>& iso);
+  const parallel::Comm* comm_ = nullptr;
+  std::vector<double> records_;  //!< under share(): this rank's frames, flattened
   CorrelationOptions opt_;
   size_t frames_, blocks_, added_ = 0, nr_ = 0;
   double dr_ = 0;

@@ -50,6 +50,10 @@
 
 namespace grantraj {
 
+namespace parallel {
+class Comm;
+}
+
 //! The deposition kernel; the value is its order p (window sinc^p per axis).
 enum class Assignment { ngp = 1, cic = 2, tsc = 3 };
 const char* to_string(Assignment a);
@@ -200,8 +204,20 @@ class SpectrumEstimator {
   void add(const VelocityField& field);
   SpectrumResult result() const;
   size_t blocks() const { return blocks_; }
+  //! Under MPI, each rank adding a contiguous share of the frames: call before add()
+  //! with the box of the selection's first frame (its shells bin every rank's modes);
+  //! add() then keeps each frame's sums, and gather() sums every rank's in frame order,
+  //! on every rank, as one process sums them (src/parallel/field_estimators.cpp).
+  void share(const parallel::Comm& comm, const Box& first);
+  void gather();
+  //! The default shell width 2 pi / max(Lx, Ly, Lz) of a frame's cell.
+  static double default_dk(const Box& box);
 
  private:
+  //! One frame's contribution: its shells and the four per-frame energies/fractions.
+  void accumulate(const ShellSums& s, const std::array<double, 4>& scalars);
+  const parallel::Comm* comm_ = nullptr;
+  std::vector<double> records_;  //!< under share(): this rank's frames, flattened
   SpectrumOptions opt_;
   size_t frames_, blocks_, added_ = 0;
   double dk_ = 0;

@@ -154,6 +154,7 @@ std::vector<double> AnalysisInput::masses() const {
 void AnalysisInput::load_positions(size_t k) {
   frame_.position.resize(3 * tr_.particles());
   tr_.read_frame("position", k, frame_.position.data());
+  parallel::count("position_frames_read", tr_.particles());
 }
 
 void AnalysisInput::load_fluctuation(size_t k) {

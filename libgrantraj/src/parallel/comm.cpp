@@ -89,7 +89,8 @@ bool built_with_mpi() {
 
 Share Comm::share(size_t n) const {
   const auto k = static_cast<size_t>(size_), r = static_cast<size_t>(rank_);
-  return {n * r / k, n * (r + 1) / k};
+  // Rounded up: rank 0 has the first item whenever there is one (some folds start there).
+  return {(n * r + k - 1) / k, (n * (r + 1) + k - 1) / k};
 }
 
 void Comm::sum(std::vector<double>& v) const {
@@ -136,6 +137,15 @@ std::vector<double> Comm::all_gather(const std::vector<double>& mine) const {
   std::vector<double> all = gather(mine);
   broadcast(all);
   return all;
+}
+
+void Comm::assemble(std::vector<double>& v, size_t stride) const {
+  if (size_ == 1) return;
+  const Share mine = share(v.size() / stride);
+  std::vector<double> all = all_gather({v.begin() + static_cast<std::ptrdiff_t>(mine.begin * stride),
+                                        v.begin() + static_cast<std::ptrdiff_t>(mine.end * stride)});
+  if (all.size() != v.size()) throw std::logic_error("parallel: assemble got rows of another length");
+  v = std::move(all);
 }
 
 void Comm::broadcast(std::vector<double>& v) const {

@@ -22,7 +22,7 @@ class Comm {
   int rank() const { return rank_; }
   int size() const { return size_; }
   bool root() const { return rank_ == 0; }
-  //! This rank's contiguous share of n items: [n r / K, n (r+1) / K).
+  //! This rank's contiguous share of n items: [ceil(n r / K), ceil(n (r+1) / K)).
   Share share(size_t n) const;
   //! Element-wise sums over the ranks, in rank order, on every rank.
   void sum(std::vector<double>& v) const;
@@ -33,6 +33,9 @@ class Comm {
   std::vector<double> all_gather(const std::vector<double>& mine) const;
   //! The same on rank 0 only (empty elsewhere): for folds done once.
   std::vector<double> gather(const std::vector<double>& mine) const;
+  //! v holds n = v.size() / stride rows, of which this rank filled its share(n): on
+  //! return every rank's rows, on every rank (a per-frame series computed in shares).
+  void assemble(std::vector<double>& v, size_t stride = 1) const;
   //! Rank 0's v (resized) on every rank.
   void broadcast(std::vector<double>& v) const;
   //! Ends every rank of the job with `code` (an error on one rank must not leave the
