@@ -47,6 +47,12 @@ add_test(NAME cli_spectrum COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_spe
 set_tests_properties(cli_spectrum PROPERTIES LABELS "cli;structure")
 add_test(NAME cli_q6 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_q6.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_q6 PROPERTIES LABELS "cli;structure")
+# The analyses under mpirun -np 2: one process's bits, shared work, refusals (skipped, 77, without MPI).
+foreach(part msd-tensor vpdf spectrum integral-length q6 refusals)
+  add_test(NAME cli_mpi_${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mpi.sh $<TARGET_FILE:grantraj_cli>
+           ${PROJECT_SOURCE_DIR} ${GRANTRAJ_MPI} ${part})
+  set_tests_properties(cli_mpi_${part} PROPERTIES LABELS "cli;mpi" SKIP_RETURN_CODE 77)
+endforeach()
 
 # LAMMPS's own granular example decks (lammps-examples): refused with advice, then imported by selection.
 add_test(NAME lammps_example_decks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lammps/test_example_decks.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
