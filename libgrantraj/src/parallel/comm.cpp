@@ -180,6 +180,14 @@ Session::Session(int& argc, char**& argv) {
 #else
   (void)argc;
   (void)argv;
+  // K copies that do not know of each other would each write the whole output.
+  const char* k = std::getenv("OMPI_COMM_WORLD_SIZE");
+  if (k && std::atoi(k) > 1) {
+    const char* r = std::getenv("OMPI_COMM_WORLD_RANK");
+    if (!r || std::atoi(r) == 0)
+      std::fprintf(stderr, "grantraj: built without MPI (GRANTRAJ_MPI=OFF): run it without mpirun, or rebuild with libopenmpi-dev\n");
+    std::exit(2);
+  }
 #endif
 }
 
