@@ -16,7 +16,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 GRANTRAJ_RANK_S
 U=$W/unsheared.h5
 [[ -e $U ]] || "$G" unshear -q "$TRAJ" -o "$U"
 # msd-tensor shares particle blocks: 8M of --memory makes about ten at 8623 x 201.
-declare -A ARGS=([msd-tensor]="$U --memory 8M" [vpdf]="$U" [spectrum]="$U" [integral-length]="$U" [q6]="$TRAJ")
+declare -A ARGS=([msd-tensor]="$U --memory 8M --blocks 4 --fit-strain 0.1,0.4" [vpdf]="$U" [spectrum]="$U" [integral-length]="$U" [q6]="$TRAJ")
 now() { date +%s.%N; }
 # run MODE TOOL: one job; prints MODE TOOL wall and each rank's line.
 run() {
