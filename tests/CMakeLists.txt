@@ -45,10 +45,19 @@ add_test(NAME cli_vpdf COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_vpdf.sh
 set_tests_properties(cli_vpdf PROPERTIES LABELS cli)
 add_test(NAME cli_generate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_generate.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_generate PROPERTIES LABELS "cli;generator")
+# generate/lammps-deck --initial: a document frame, a dump and a data file start one run.
+add_test(NAME cli_initial COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_initial.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_initial PROPERTIES LABELS "cli;generator")
 add_test(NAME cli_spectrum COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_spectrum.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_spectrum PROPERTIES LABELS "cli;structure")
 add_test(NAME cli_q6 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_q6.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_q6 PROPERTIES LABELS "cli;structure")
+# The analyses under mpirun -np 2: one process's bits, shared work, refusals (skipped, 77, without MPI).
+foreach(part msd-tensor vpdf spectrum integral-length q6 refusals)
+  add_test(NAME cli_mpi_${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mpi.sh $<TARGET_FILE:grantraj_cli>
+           ${PROJECT_SOURCE_DIR} ${GRANTRAJ_MPI} ${part})
+  set_tests_properties(cli_mpi_${part} PROPERTIES LABELS "cli;mpi" SKIP_RETURN_CODE 77)
+endforeach()
 
 # LAMMPS's own granular example decks (lammps-examples): refused with advice, then imported by selection.
 add_test(NAME lammps_example_decks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lammps/test_example_decks.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
@@ -96,6 +105,16 @@ if(TARGET grantraj_python)
     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_guards.py)
   set_tests_properties(python_guards PROPERTIES LABELS "python;analysis" ENVIRONMENT
     "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>")
+  # Wrong inputs that gave wrong numbers silently now raise or warn (issue 30).
+  add_test(NAME python_input_checks COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
+    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_input_checks.py)
+  set_tests_properties(python_input_checks PROPERTIES LABELS "python;analysis" ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>")
+  # Trajectory.from_mdanalysis against import-lammps on the shipped dump (python3-mdanalysis).
+  add_test(NAME python_mdanalysis COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
+    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_mdanalysis.py)
+  set_tests_properties(python_mdanalysis PROPERTIES LABELS "python;lammps;analysis" ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>;GRANTRAJ=$<TARGET_FILE:grantraj_cli>;GRANTRAJ_SOURCE=${PROJECT_SOURCE_DIR}")
   # Equilibration detection against pymbar 3.1 (python3-pymbar; skipped without it), and show,
   # --skip-strain auto and generate's warning on a generated run.
   grantraj_python_test(python_equilibration test_equilibration.py "python;analysis")
@@ -109,6 +128,14 @@ add_test(NAME cli_export_lammps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tes
 set_tests_properties(cli_export_lammps PROPERTIES LABELS "cli;lammps")
 add_test(NAME cli_handoff COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_handoff.sh $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_handoff PROPERTIES LABELS "cli;carry")
+
+# The generator against LAMMPS from one sheared state at rate 1e-6, grain by grain, and
+# against itself moved by a box length (datasets/validation/lammps_slow_rate.py).
+if(GRANTRAJ_LMP)
+  add_test(NAME lammps_slow_rate COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/datasets/validation/lammps_slow_rate.py
+    $<TARGET_FILE:grantraj_cli> --lmp ${GRANTRAJ_LMP} --steps 1000 --every 250 --prep-strain 0.05 --check 1e-9)
+  set_tests_properties(lammps_slow_rate PROPERTIES LABELS "lammps;generator")
+endif()
 
 # `cmake --install` + find_package(grantraj) in a separate project.
 add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

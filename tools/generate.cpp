@@ -11,6 +11,7 @@
 #include "grantraj/generator/scene.hpp"
 #include "grantraj/io/regime.hpp"
 #include "grantraj/io/steady_state.hpp"
+#include "initial_options.hpp"
 #include "scene_options.hpp"
 #include "tool.hpp"
 
@@ -150,7 +151,15 @@ SIGINT/SIGTERM (the run then stops after writing one; exit status 130/143).
 uninterrupted run. --extend continues the finished run FILE to the scene's longer
 production (--set run.prod_strain=LONGER; the scene must be the file's otherwise): the
 extended FILE is identical to that of a run made at the longer length from the start
-(FILE keeps the generator's state after its last step for this). A run that blows up (NaN, an overlap above half a diameter, a
+(FILE keeps the generator's state after its last step for this).
+
+--initial FILE starts from a state of one's own instead of the scene's packing: one
+frame (--frame K, default the last) of a grantraj document or a LAMMPS dump, or a LAMMPS
+data file (atom_style sphere). The file gives the grains (positions, image flags,
+diameters, masses, velocities and angular velocities where it has them) and the box with
+its xz tilt, which must be cubic with edge box.L; the scene gives the rest. Tangential
+contact history starts at zero (no file format carries it). docs/scenes.md, "Starting
+from a file". A run that blows up (NaN, an overlap above half a diameter, a
 grain faster than 1000 shear_rate L relative to the flow) stops with exit 1 and
 keeps its good frames in FILE.part.
 
@@ -169,6 +178,7 @@ Examples:
   }
   void configure(CLI::App& app) override {
     scene_.add(app);
+    initial_.add(app);
     app.add_flag("--resume", resume_, "continue an interrupted run from OUTPUT.ckpt (needs -o FILE)");
     app.add_flag("--extend", extend_,
                  "continue the finished run OUTPUT to the scene's longer run.prod_strain (needs -o FILE)");
@@ -185,6 +195,8 @@ Examples:
     opt.extend = extend_;
     opt.source = source;
     opt.stop = &g_stop;
+    const auto initial = initial_.load(scene, [&](const std::string& w) { warn(w); });
+    if (initial) opt.initial = &*initial;
     // The regime and the steady state are read from the finished document, and warned
     // of before its provenance record is written, so that the record keeps them.
     std::string regime;
@@ -221,7 +233,7 @@ Examples:
             "grantraj generate: stopped by %s at step %lld of %lld (strain %.6g), %zu frames: checkpoint "
             "written to %s; continue with: grantraj generate %s -o %s --resume\n",
             sname, static_cast<long long>(rep.last_step), static_cast<long long>(rep.total_steps), strain,
-            rep.frames, rep.checkpoint_path.c_str(), scene_.arguments().c_str(), common_.output.c_str());
+            rep.frames, rep.checkpoint_path.c_str(), (scene_.arguments() + initial_.arguments()).c_str(), common_.output.c_str());
       std::fflush(stderr);
       // Die of the signal (exit status 128 + signal in the shell), so that callers see
       // an interruption, not a failure or a success.
@@ -248,6 +260,7 @@ Examples:
 
  private:
   SceneOptions scene_;
+  InitialOptions initial_;
   bool resume_ = false, extend_ = false;
 };
 

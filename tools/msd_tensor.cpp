@@ -16,6 +16,7 @@
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/io/run_length.hpp"
 #include "grantraj/msd.hpp"
+#include "grantraj/parallel/comm.hpp"
 #include "grantraj/progress.hpp"
 #include "accuracy_option.hpp"
 #include "frame_options.hpp"
@@ -36,6 +37,10 @@ size_t parse_bytes(const std::string& s) {
 class MsdTensor final : public Tool {
  public:
   std::string name() const override { return "msd-tensor"; }
+  const char* ranks_note() const override {
+    return "particle blocks (--memory) dealt out to the ranks in turn; per-thread partials folded on rank 0 in "
+           "block order: bitwise equal to one process with the same --threads and --memory";
+  }
   std::string summary() const override { return "MSD tensor over all time origins (FFT) and D_ij with block error bars"; }
   std::string description() const override {
     return R"(
@@ -45,8 +50,9 @@ all six components, by FFT in double precision (exact against --direct, the O(T^
 Particles are read in blocks under --memory, so trajectories larger than RAM work.
   alpha_ii(lag) = d ln M_ii / d ln lag   (local exponent; ~1.8 ballistic-like, 1 diffusive)
   D_ij = slope of M_ij against lag time / 2, fitted over the diffusive window: by default
-         lag strain from 1 (the crossover reported by the paper) to half a block;
-         or --fit-strain LO,HI.
+         lag strain 1 (the crossover reported by the paper) to 2, the campaign's window
+         (docs/tradeoffs.md), whatever --blocks; or --fit-strain LO,HI. A warning where
+         the mean exponent across the window is far from 1 (not yet diffusive).
 Error bars: the run is cut into --blocks B independent time blocks; D (and its
 eigenvalues and anisotropy) are fitted in each, error = std/sqrt(B). Not a bootstrap
 over grains: grains in a dense flow move collectively and are not independent.
@@ -135,6 +141,7 @@ Example:
     opt.memory_bytes = budget;
     opt.particle_grain = tr.particle_chunk(field_);
     opt.threads = common_.threads;
+    opt.comm = &parallel::world();  // under mpirun: the particle blocks dealt out to the ranks
     Progress progress("msd-tensor");
     const auto read = [&](size_t p0, size_t p1, double* o) { tr.read_particles(field_, first, t, every, p0, p1, o); };
     const auto on_progress = [&](double f) { progress.update(f, "particles"); };
@@ -154,7 +161,7 @@ Example:
     auto pair = [](const std::vector<double>& v) {
       return v.size() == 2 ? std::optional(std::array<double, 2>{v[0], v[1]}) : std::nullopt;
     };
-    const auto window = diffusion::window_time(pair(fit_time_), pair(fit_strain_), rate, r.block_frames, dt);
+    const auto window = diffusion::window_time(pair(fit_time_), pair(fit_strain_), rate);
     std::array<size_t, 2> fit_lags{};
     try {
       fit_lags = diffusion::window_lags(window, dt, r.block_frames, t);

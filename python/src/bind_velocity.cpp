@@ -32,10 +32,12 @@ struct VelocityCompute {
     scaled.fill(std::numeric_limits<double>::quiet_NaN());
   }
 
-  void compute(const py::handle& dv_in, std::optional<double> rate, std::optional<double> diameter) {
+  void compute(const py::handle& dv_in, const py::handle& rate_in, std::optional<double> diameter) {
     const auto dv = input<double>(dv_in, "dv", {-1, -1, 3});
     const size_t t = dv.dim(0), n = dv.dim(1);
     require(t >= 1, "need at least one frame");
+    std::optional<double> rate;  // a number or each frame's rates
+    if (!rate_in.is_none()) rate = rate_value(rate_in, "shear_rate");
     py::gil_scoped_release release;
     VelocityMoments mom(blocks);
     for (size_t k = 0; k < t; ++k) mom.add(dv.data + k * n * 3, n);
@@ -69,6 +71,7 @@ void bind_velocity(py::module_& m) {
 
 VelocityStats(blocks=10, bins=101, range=8.0, tail_threshold=2.0)
 compute(dv, shear_rate=None, diameter=None)
+  shear_rate: a number or [T] (each frame's: their mean).
   dv [T][N][3] (Unshear.fluctuation_velocity), each component pooling all grains of all
   frames. variance (ddof 1), excess kurtosis G2 (scipy.stats.kurtosis(bias=False)),
   T = mean variance; errors by `blocks` contiguous blocks of frames, std/sqrt(B). PDFs
@@ -81,22 +84,21 @@ compute(dv, shear_rate=None, diameter=None)
            py::arg("diameter") = py::none(), "computes; returns self")
       .def_property_readonly("mean", [=](const V& v) { return three(v.moments.mean); }, "[3] (velocity)")
       .def_property_readonly("variance", [=](const V& v) { return three(v.moments.variance); }, "[3] (velocity^2)")
-      .def_property_readonly("variance_error", [=](const V& v) { return three(v.moments.variance_error); })
+      .def_property_readonly("variance_error", [=](const V& v) { return three(v.moments.variance_error); }, "[3] block error of variance (velocity^2)")
       .def_property_readonly("excess_kurtosis", [=](const V& v) { return three(v.moments.excess_kurtosis); },
                              "[3] G2 (1)")
-      .def_property_readonly("excess_kurtosis_error", [=](const V& v) { return three(v.moments.excess_kurtosis_error); })
+      .def_property_readonly("excess_kurtosis_error", [=](const V& v) { return three(v.moments.excess_kurtosis_error); }, "[3] block error of excess_kurtosis (1)")
       .def_property_readonly("T", [](const V& v) { return v.moments.temperature; }, "granular temperature (velocity^2)")
-      .def_property_readonly("T_error", [](const V& v) { return v.moments.temperature_error; })
-      .def_property_readonly("n_samples", [](const V& v) { return v.moments.n_samples; }, "samples per component")
-      .def_property_readonly("n_frames", [](const V& v) { return v.moments.frames; })
+      .def_property_readonly("T_error", [](const V& v) { return v.moments.temperature_error; }, "block error of T (velocity^2)")
+      .def_property_readonly("n_samples", [](const V& v) { return v.moments.n_samples; }, "samples per component (1)")
+      .def_property_readonly("n_frames", [](const V& v) { return v.moments.frames; }, "frames the statistics are over (1)")
       .def_property_readonly("variance_over_shear_scale", [=](const V& v) { return three(v.scaled); },
                              "[3] variance / (shear_rate diameter)^2 (NaN unless both were given)")
       .def_property_readonly("tail_slope", [=](const V& v) { return three(v.distribution.tail_slope); },
                              "[3] beta (1/sigma)")
-      .def_property_readonly("tail_slope_error", [=](const V& v) { return three(v.distribution.tail_slope_error); })
-      .def_property_readonly("n_tail", [](const V& v) { return copy(v.distribution.n_tail, {3}); })
-      .def_property_readonly("n_outside", [](const V& v) { return copy(v.distribution.linear.outside, {3}); },
-                             "[3] samples beyond +-range")
+      .def_property_readonly("tail_slope_error", [=](const V& v) { return three(v.distribution.tail_slope_error); }, "[3] error of tail_slope (1/velocity)")
+      .def_property_readonly("n_tail", [](const V& v) { return copy(v.distribution.n_tail, {3}); }, "[3] samples in the exponential-tail fit (1)")
+      .def_property_readonly("n_outside", [](const V& v) { return copy(v.distribution.linear.outside, {3}); }, "[3] samples beyond +-range of the linear pdf (1)")
       .def_property_readonly("pdf", [](const V& v) { return pdf(v.distribution.linear); },
                              "dict of the linear PDF (bin_center, bin_lower, bin_upper [K] in sigma; density, count [K][3])")
       .def_property_readonly("pdf_log", [](const V& v) { return pdf(v.distribution.log); },

@@ -83,13 +83,10 @@ def synthetic():
     c = np.full(200, 2.0)
     check(grantraj.detect_equilibration(c) == (0, 1.0, 1.0), f"constant: {grantraj.detect_equilibration(c)}")
     check(tuple(timeseries.detectEquilibration(c)) == (0, 1, 1), "pymbar's constant series")
-    try:
-        grantraj.detect_equilibration(np.arange(10))
-        check(False, "an int64 array was accepted")
-    except grantraj.DataError:
-        check(False, "an int64 array is a ValueError of the binding, not a DataError")
-    except ValueError as e:
-        check("float64" in str(e), f"int64 array: {e}")
+    # Integers are converted (a copy), as every array argument of the module is.
+    ramp = np.arange(40) % 7
+    check(grantraj.detect_equilibration(ramp) == grantraj.detect_equilibration(ramp.astype(np.float64)),
+          "an int64 series gives the float64 one's result")
     for bad, what in ((np.array([1.0, np.nan, 2.0]), "NaN"), (np.array([1.0]), "one value")):
         try:
             grantraj.detect_equilibration(bad)
@@ -106,9 +103,14 @@ def run(args, cwd, code=0):
 
 
 def generated(tmp):
-    # No preparation: the packing's transient is in the frames. 552 grains, 401 frames.
-    gen = run(["generate", os.path.join(src, "datasets", "scenes", "demo.toml"), "--set", "run.prep_strain=0",
-               "--set", "run.prod_strain=4", "--set", "run.snapshot_every=100", "-o", "run.h5"], tmp)
+    # A transient in the frames: no preparation, from the last frame of a run sheared 10x
+    # faster (the FIRE packing, at rest, reaches the demo's steady state within a frame:
+    # t0 = 0 for every series). 552 grains, 401 frames.
+    scene = os.path.join(src, "datasets", "scenes", "demo.toml")
+    run(["generate", "-q", scene, "--set", "run.prep_strain=0", "--set", "run.prod_strain=0.5", "--set",
+         "run.shear_rate=0.05", "--set", "run.snapshot_every=100", "-o", "hot.h5"], tmp)
+    gen = run(["generate", scene, "--initial", "hot.h5", "--set", "run.prep_strain=0", "--set", "run.prod_strain=4",
+               "--set", "run.snapshot_every=100", "-o", "run.h5"], tmp)
     with h5py.File(os.path.join(tmp, "run.h5"), "r") as f:
         o = f["observables"]
         strain = o["strain/value"][:]
@@ -147,7 +149,7 @@ def generated(tmp):
     undecided = "steadiness undecided: " + decider in gen.stderr
     check(warned == (0.1 * T < latest <= 0.75 * T) and undecided == (latest > 0.75 * T),
           f"generate warns {warned}/{undecided} with t0 {latest} of {T}: {gen.stderr.strip()}")
-    check(latest > 0.1 * T, f"a run without preparation is not steady at once: t0 {latest} of {T}")
+    check(latest > 0.1 * T, f"a run from a faster run's state is not steady at once: t0 {latest} of {T}")
 
 
 def imported(tmp):

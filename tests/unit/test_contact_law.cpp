@@ -162,9 +162,50 @@ TEST(InitialState, NoOverlapsUpTo061) {
     EXPECT_GT(rep.min_gap, 0.0) << phi;
     EXPECT_NEAR(rep.phi, phi, 0.002) << phi;
     EXPECT_EQ(fixtures::count_pairs_brute_force(s, 0, false), 0u) << phi;
-    std::printf("phi %.2f: N %zu, achieved %.5f, min gap %.2e, %d stages, %lld sweeps\n", phi, s.n, rep.phi,
-                rep.min_gap, rep.stages, static_cast<long long>(rep.iterations));
+    // No crystalline order: the ideal-gas level of Q6 is 1.3/sqrt(12 N) (docs/physics.md h);
+    // dense random packings measure 1.5-2.5 times it, an fcc crystallite of a fraction X
+    // of the grains adds 0.57 X, so 4 times the level bounds X below ~15 % at this N.
+    const double q6_level = 1.3 / std::sqrt(12.0 * static_cast<double>(s.n));
+    EXPECT_LT(rep.q6, 4 * q6_level) << phi;
+    std::printf("phi %.2f: N %zu, achieved %.5f, min gap %.2e, %lld FIRE iterations, Q6 %.4f (random %.4f)\n", phi,
+                s.n, rep.phi, rep.min_gap, static_cast<long long>(rep.iterations), rep.q6, q6_level);
   }
+}
+
+TEST(InitialState, NoNetMomentumAboutTheStreamProfile) {
+  // Before the fix the noise's mean (~ rate d / sqrt(N) per component) stayed: V_z is
+  // conserved, and the shear turned it into V_x = -rate V_z t (0.34 rate d at strain 25,
+  // phi 0.49). The sum of m |dv| bounds the round-off of the mean: 1e-14 of it.
+  Scene sc;
+  sc.L = 8;
+  sc.phi = 0.55;
+  sc.shear_rate = 1e-3;
+  System s = make_initial_state(sc);
+  double p[3] = {0, 0, 0}, scale = 0;
+  for (size_t i = 0; i < s.n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const double dv = s.v[3 * i + k] - (k == 0 ? sc.shear_rate * (s.x[3 * i + 2] - s.cell.lo[2]) : 0.0);
+      p[k] += s.mass[i] * dv;
+      scale += s.mass[i] * std::abs(dv);
+    }
+  for (int k = 0; k < 3; ++k) EXPECT_LT(std::abs(p[k]), 1e-14 * scale) << k;
+}
+
+TEST(InitialState, IterationsDoNotGrowWithN) {
+  // O(N): FIRE's iteration count is set by phi, not N (measured 258 at L = 40, N = 70918);
+  // eight times the grains may change it by chance, not by a factor.
+  std::vector<int64_t> its;
+  for (double L : {7.0, 14.0}) {
+    Scene sc;
+    sc.L = L;
+    sc.phi = 0.586;
+    PackingReport rep;
+    make_initial_state(sc, &rep);
+    its.push_back(rep.iterations);
+    std::printf("L %.0f: %lld FIRE iterations\n", L, static_cast<long long>(rep.iterations));
+  }
+  EXPECT_LT(its[1], 2 * its[0]);
+  EXPECT_LT(its[1], 1000);
 }
 
 TEST(ContactLaw, MonodisperseFastPathEqualsTheGeneralOne) {

@@ -19,6 +19,7 @@
 #include <functional>
 #include <string>
 
+#include "grantraj/generator/initial_file.hpp"
 #include "grantraj/generator/initial_state.hpp"
 #include "grantraj/generator/scene.hpp"
 #include "grantraj/generator/system.hpp"
@@ -33,6 +34,8 @@ struct RunOptions {
   //! resume too, an interrupted extension continues from OUT.ckpt where there is one.
   bool extend = false;
   std::string source;        //!< the scene's file name, for messages and provenance
+  //! The state to start from (generate --initial); null: the scene's packing.
+  const InitialState* initial = nullptr;
   //! Set (to the signal number) by a SIGINT/SIGTERM handler: the run finishes the current
   //! step, writes a checkpoint (file outputs) and returns with stopped_by_signal set.
   const volatile std::sig_atomic_t* stop = nullptr;
