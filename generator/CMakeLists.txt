@@ -21,6 +21,7 @@ add_library(grantraj_generator STATIC
   src/run/health.cpp
   src/run/extend.cpp
   src/run/finished.cpp
+  src/run/output_lock.cpp
   src/run/run.cpp
 )
 add_library(grantraj::generator ALIAS grantraj_generator)

@@ -164,6 +164,19 @@ if start_run "$T/k9"; then
   if [[ ! -e $T/k9/run.h5.part && ! -e $T/k9/run.h5.ckpt ]]; then ok; else bad "in-progress files left after resume"; fi
 fi
 
+# --- a second run on the same output while one runs: refused, the first's files untouched ---
+if start_run "$T/lock"; then
+  kill -STOP $pid # holds its lock while the second tries
+  size=$(stat -c %s "$T/lock/run.h5.part")
+  expect 1 'another grantraj generate is writing this output now' "a second writer refused" -- \
+    bash -c "cd '$T/lock' && '$G' generate '$S' -o run.h5"
+  if [[ $(stat -c %s "$T/lock/run.h5.part") -eq $size ]]; then ok; else bad "the second writer touched the first's .part"; fi
+  kill -CONT $pid
+  if wait $pid && "$G" show "$T/lock/run.h5" | grep -q "trajectory: 225 particles, $FRAMES frames"; then ok; else
+    bad "the first run, after the refused second, did not finish whole"; fi
+  if [[ ! -e $T/lock/run.h5.lock ]]; then ok; else bad "the lock file left after the run"; fi
+fi
+
 # --- SIGTERM: a checkpoint, exit status 143, then --resume: the same bytes ---
 if start_run "$T/term"; then
   kill -TERM $pid

@@ -19,6 +19,7 @@
 #include "grantraj/generator/plan.hpp"
 #include "grantraj/progress.hpp"
 #include "health.hpp"
+#include "output_lock.hpp"
 #include "part_file.hpp"
 
 namespace grantraj::gen {
@@ -106,6 +107,7 @@ class Run {
   int64_t last_frame_step_ = -1;
   int64_t first_step_ = 0, steps_run_ = 0, checkpoints_ = 0;
   int stopped_by_ = 0;
+  std::optional<OutputLock> lock_;  // before pf_: released after the part file closes
   std::unique_ptr<PartFile> pf_;
   Cleanup temp_part_;
   std::optional<Progress> progress_;
@@ -142,6 +144,7 @@ void Run::check_output() {
     const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
     if (!fs::is_directory(dir)) throw DataError("output directory does not exist", dir.string());
     if (fs::is_directory(target)) throw DataError("the output is a directory", opt_.output);
+    lock_.emplace(opt_.output);
   } else if (sc_.checkpoint_every > 0) {
     warn_unrecorded("run.checkpoint_every is ignored: checkpoints need a file output (-o FILE)");
   }
