@@ -22,7 +22,10 @@
 #
 # Usage: bench/pipeline_scale.sh [--grantraj build/tools/grantraj] [--threads 2]
 #          [--work DIR] [--keep] [--long | --long-strain] [--no-compare] [--read-positions BIN]
-#          [--rounds K]
+#          [--rounds K] [--cache warm|cold|both]
+# --cache: before each chain, warm reads run.h5 into the page cache (as when a user reruns
+# an analysis; the default), cold drops the page cache (sync; drop_caches: needs root);
+# both alternates warm and cold rounds and gives a median ratio for each.
 # The default work dir is a new one under $TMPDIR, removed at the end unless --keep;
 # a --work DIR is never removed. Needs /usr/bin/time (apt package `time`) and about 5 GB
 # of disk at 2001 frames (run.h5, u.h5, the pipe's spools and r_pipe.h5; the other
@@ -34,7 +37,7 @@ set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 grantraj=$repo/build/tools/grantraj
 readpos=$repo/build-bench/bench/bench_read_positions
-threads=2 work= keep=0 compare=1 prod=20 every=100 rounds=1
+threads=2 work= keep=0 compare=1 prod=20 every=100 rounds=1 cache=warm
 while (($#)); do
   case $1 in
     --grantraj) grantraj=$2; shift ;;
@@ -46,6 +49,7 @@ while (($#)); do
     --no-compare) compare=0 ;;
     --read-positions) readpos=$2; shift ;;
     --rounds) rounds=$2; shift ;;
+    --cache) cache=$2; shift ;;
     --prod-strain) prod=$2; shift ;;  # for testing: a short run (e.g. 2: 201 frames)
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) echo "pipeline_scale: unknown option $1" >&2; exit 2 ;;
@@ -79,7 +83,7 @@ field() { sed -n "s/^\s*$2: //p" "$1.time" 2>/dev/null | head -1; }
 wall_of() {  # "h:mm:ss" or "m:ss.ss" -> seconds
   field "$1" 'Elapsed (wall clock) time (h:mm:ss or m:ss)' | awk -F: '{s=0; for(i=1;i<=NF;i++) s=s*60+$i; printf "%.2f", s}'
 }
-size_of() { [[ -f $1 ]] && stat -c %s "$1" || echo -; }
+size_of() { [[ -f $1 ]] && stat -L -c %s "$1" || echo -; }
 
 # 1. The scene and the trajectory.
 sed -e 's/^shear_rate = .*/shear_rate = 5e-3/' -e 's/^prep_strain = .*/prep_strain = 0.5/' \
@@ -100,13 +104,27 @@ else
   generated=1
 fi
 
+case $cache in
+  warm|both) ;;
+  cold) ;;
+  *) echo "pipeline_scale: --cache warm, cold or both" >&2; exit 2 ;;
+esac
+if [[ $cache != warm ]] && ! { sync && echo 3 > /proc/sys/vm/drop_caches; } 2>/dev/null; then
+  echo "pipeline_scale: --cache $cache needs a writable /proc/sys/vm/drop_caches (root)" >&2; exit 2
+fi
+# prepare_cache warm|cold: run.h5 in the page cache, or nothing in it.
+prepare_cache() {
+  sync
+  if [[ $1 == warm ]]; then cat run.h5 > /dev/null; else echo 3 > /proc/sys/vm/drop_caches; fi
+}
+
 # 2-3. The pipe chain and the file chain, --rounds times, alternating which goes first,
 # each after a sync so that neither inherits the other's dirty pages. The table shows
 # the last round; the ratio is the median over the rounds.
 pipe_chain() {
   echo "pipeline_scale: pipe chain ..." >&2
   rm -f r_pipe.h5
-  sync
+  prepare_cache "$round_cache"
   local t0; t0=$(now)
   set +e
   run_stage p_unshear "$grantraj" unshear -q --threads "$threads" run.h5 |
@@ -128,19 +146,24 @@ file_stage() {  # NAME TOOL INPUT OUTPUT [ARGS...]
 file_chain() {
   echo "pipeline_scale: file chain ..." >&2
   rm -f u.h5 v.h5 r_file.h5
-  sync
+  prepare_cache "$round_cache"
   local t0; t0=$(now)
   file_stage f_unshear unshear run.h5 u.h5
   file_stage f_vpdf vpdf u.h5 v.h5
   file_stage f_msd msd-tensor v.h5 r_file.h5 "${msd_args[@]}"
   file_wall=$(since "$t0")
 }
-ratios=() rounds_text=() msd_walls=()
+ratios=() rounds_text=() msd_walls=() warm_ratios=() cold_ratios=()
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END{print (NR % 2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 for ((round = 1; round <= rounds; ++round)); do
+  round_cache=$cache
+  # both: warm, warm, cold, cold, ... so that each cache state has both orders
+  [[ $cache == both ]] && { (((round - 1) / 2 % 2)) && round_cache=cold || round_cache=warm; }
   if ((round % 2)); then pipe_chain; file_chain; else file_chain; pipe_chain; fi
-  ratios+=("$(awk -v p="$pipe_wall" -v f="$file_wall" 'BEGIN{printf "%.3f", p / f}')")
-  rounds_text+=("$(printf '%.2f/%.2f' "$pipe_wall" "$file_wall")")
+  r=$(awk -v p="$pipe_wall" -v f="$file_wall" 'BEGIN{printf "%.3f", p / f}')
+  ratios+=("$r")
+  if [[ $round_cache == warm ]]; then warm_ratios+=("$r"); else cold_ratios+=("$r"); fi
+  rounds_text+=("$(printf '%.2f/%.2f (%s)' "$pipe_wall" "$file_wall" "$round_cache")")
   msd_walls+=("$(wall_of f_msd)")
 done
 ratio_median=$(median "${ratios[@]}")
@@ -204,6 +227,8 @@ echo "| read msd-tensor's input (u.h5 displacements) | - | - | $(printf %.2f "$r
 echo
 msd_wall=$(median "${msd_walls[@]}")
 echo "- pipe-chain wall / file-chain wall: median $(printf %.2f "$ratio_median") over $rounds round(s) (pipe/file s: ${rounds_text[*]})"
+((${#warm_ratios[@]})) && echo "  - warm page cache: median $(printf %.2f "$(median "${warm_ratios[@]}")") over ${#warm_ratios[@]} round(s)"
+((${#cold_ratios[@]})) && echo "  - cold page cache: median $(printf %.2f "$(median "${cold_ratios[@]}")") over ${#cold_ratios[@]} round(s)"
 awk -v m="$msd_wall" -v r="$read_s" -v how="$read_how" -v k="$rounds" -v all="${msd_walls[*]}" 'BEGIN{
   printf "- msd-tensor wall / displacement read: %.2f (median wall %.2f s over %d round(s): %s; read %.2f s by %s)\n", m / r, m, k, all, r, how }'
 # What an analysis output writes against the document it carries: the input file and
