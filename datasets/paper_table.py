@@ -46,6 +46,39 @@ def steady_state(f, strain):
     return out
 
 
+def strain_for_accuracy(dif, targets):
+    """The production strain each target needs by the run's own block errors (msd-tensor's
+    /analysis/diffusion/run_length; docs/physics.md e), NaN where the document has none."""
+    out = {f"strain_for_{n}_{round(100 * a)}pc": math.nan for n, a in targets.items()}
+    if "run_length" not in dif:
+        return out
+    rl = dif["run_length"]
+    names = [n.decode() if isinstance(n, bytes) else n for n in rl.attrs["results"]]
+    acc = list(rl["accuracy"][()])
+    for n, a in targets.items():
+        if n in names and a in acc:
+            out[f"strain_for_{n}_{round(100 * a)}pc"] = float(rl["needed"][names.index(n), acc.index(a)])
+    return out
+
+
+def accuracy_cost(runs, rows, prep=5):
+    """Core-hours of ACCURACY="D_yy=2% D_xx=5%" predicted from each run's block errors and its
+    generation CPU per strain: converge starts at the fixed strain and stops at the second
+    check that holds, at least 1.25 times the first (docs/tradeoffs.md), so a point needs
+    max(strain, 1.25 x predicted) at the least."""
+    total = 0.0
+    for r in rows:
+        t = os.path.join(runs, r["scene"], "run.h5.time")
+        if not os.path.exists(t):
+            return math.nan, math.nan
+        cpu = sum(float(x) for x in open(t).read().split()[-3:-1])
+        per_strain = cpu / (prep + r["strain"])
+        need = max(r["strain_for_D_yy_2pc"], r["strain_for_D_xx_5pc"])
+        total += per_strain * (prep + max(r["strain"], 1.25 * need))
+    worst = max(max(r["strain_for_D_yy_2pc"], r["strain_for_D_xx_5pc"]) for r in rows)
+    return total, worst
+
+
 def recorded_warnings(f):
     """Every warning the chain recorded in its provenance (distinct tool and text)."""
     prov = f.get("parameters/provenance")
@@ -87,6 +120,7 @@ def scene_row(runs, scene):
             row[f"D_{n}"], row[f"D_{n}_err"] = D[a, b], De[a, b]
             row[f"D_{n}/gd2"], row[f"D_{n}/gd2_err"] = Ds[a, b], Dse[a, b]
             row[f"D_{n}/dsqrtT"], row[f"D_{n}/dsqrtT_err"] = Dt[a, b], Dte[a, b]
+        row.update(strain_for_accuracy(dif, {"D_yy": 0.02, "D_xx": 0.05}))
         row["anisotropy"], row["anisotropy_err"] = float(dif["anisotropy"][()]), float(dif["anisotropy_error"][()])
         lag, m = msd["lag_strain"][()], msd["value"][()]
         for i, c in enumerate(AX):
@@ -310,6 +344,12 @@ def main():
                 f"{ana / 3600:.2f} ({untimed} outputs untimed), {(gen + ana) / 3600:.2f} in all for strain "
                 f"{strain:g}. Strain 200 would take about {(gen * 205 / (5 + strain) + ana * 200 / strain) / 3600:.1f} "
                 "core-hours (generation pro rata of its steps, preparation 5 included; analyses pro rata of the frames).\n")
+        acc, worst = accuracy_cost(runs, rows)
+        if math.isfinite(acc):
+            f.write(f"By accuracy, `ACCURACY=\"D_yy=2% D_xx=5%\"` (predicted from these runs' block errors, the "
+                    f"columns strain_for_D_yy_2pc and strain_for_D_xx_5pc; generation only, at least 1.25 x the "
+                    f"predicted strain per point for converge's second check): about {acc / 3600:.1f} core-hours, "
+                    f"the longest point needing strain {worst:.0f}.\n")
 
 
 if __name__ == "__main__":
