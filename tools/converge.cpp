@@ -77,7 +77,7 @@ class Converge final : public Tool {
     return R"(
 Generates the scene (as `generate`, --set KEY=VALUE too) to the starting production
 strain, analyses it with the tools that own each result (unshear + msd-tensor for D_ij,
-vpdf for T, var_i, G2_i, spectrum for E(kN)), and from each result's block error
+vpdf for T, var_i, G2_i, ktcompare for xi, spectrum for E(kN)), and from each result's block error
 predicts the production strain each --target needs (the error of a mean over
 independent blocks falls as 1/sqrt(strain): docs/physics.md e). It then extends the
 run (`generate --extend`) and checks again, until every target holds at two successive
@@ -86,13 +86,14 @@ would cost, and exits 1. The rule (docs/tradeoffs.md): the next strain is the la
 predicted need times --margin, at least 1.25 and at most 4 times the last; the errors
 come from the tools' fixed block counts (8 for D, 10 for the velocity moments).
 --fit-strain (default 1,2, the paper's window) and --msd-blocks are passed to msd-tensor,
---threads to generate. The window must stay fixed: with msd-tensor's default (lag strain
-1 to half a block) it grows with the blocks, and a block's relative error then does not
-fall with its length, so the law would not hold. The first strain must give blocks
+--threads to generate. The window must stay fixed: one growing with the blocks (lag
+strain 1 to half a block) keeps a block's relative error from falling with its length,
+and the law would not hold. The first strain must give blocks
 longer than the window's end (8 blocks, window 1,2: strain 16 at least).
 
 --target NAME=P% is relative, NAME=VALUE absolute (the result's unit); NAME is D_xx,
-D_yy, D_zz, D_xy, D_xz, D_yz, T, var_x|y|z, G2_x|y|z or E(kN), the N-th trusted shell.
+D_yy, D_zz, D_xy, D_xz, D_yz, T, var_x|y|z, G2_x|y|z, xi (D_yy/D_KT) or E(kN), the N-th
+trusted shell.
 The finished OUTPUT is a plain `generate` run of the last strain (the same bytes as
 `generate SCENE --set run.prod_strain=S -o OUTPUT`); OUTPUT.converge/ keeps the last
 analyses' results and checks.tsv (one row per check and target). Interrupted (Ctrl-C), it
@@ -160,19 +161,24 @@ std::map<std::string, io::RunLengthTable> Converge::analyse() const {
   std::map<std::string, io::RunLengthTable> tables;
   for (const cv::Target& t : parsed_) tables[cv::table_of(t.name)];
   const std::string& run = common_.output;
+  const auto file = [&](const std::string& table) { return work_ + "/" + table + ".h5"; };
+  // xi comes from ktcompare, which needs vpdf's T and msd-tensor's D in one document.
+  const bool kt = tables.count("kinetic_theory") > 0;
+  if (kt || tables.count("diffusion")) {
+    const std::string u = work_ + "/unsheared.h5";
+    run_self({"unshear", run, "-o", u, "-q"}, run);
+    if (kt) run_self({"vpdf", u, "-o", work_ + "/unsheared_velocity.h5", "-q"}, run);
+    std::vector<std::string> a{"msd-tensor", kt ? work_ + "/unsheared_velocity.h5" : u, "-o", file("diffusion"), "-q"};
+    if (!fit_strain_.empty()) a.insert(a.end(), {"--fit-strain", fit_strain_});
+    if (msd_blocks_ > 0) a.insert(a.end(), {"--blocks", std::to_string(msd_blocks_)});
+    run_self(a, run);
+    if (kt) run_self({"ktcompare", file("diffusion"), "-o", file("kinetic_theory"), "-q"}, run);
+  }
   for (auto& [table, out] : tables) {
-    const std::string file = work_ + "/" + table + ".h5";
-    if (table == "diffusion") {
-      run_self({"unshear", run, "-o", work_ + "/unsheared.h5", "-q"}, run);
-      std::vector<std::string> a{"msd-tensor", work_ + "/unsheared.h5", "-o", file, "-q"};
-      if (!fit_strain_.empty()) a.insert(a.end(), {"--fit-strain", fit_strain_});
-      if (msd_blocks_ > 0) a.insert(a.end(), {"--blocks", std::to_string(msd_blocks_)});
-      run_self(a, run);
-    } else {
-      run_self({table == "velocity" ? "vpdf" : "spectrum", run, "-o", file, "-q"}, run);
-    }
-    auto in = io::InputDocument::open(file);
-    out = io::read_run_length(in.file(), "/analysis/" + table, file);
+    if (table == "velocity" || table == "spectrum")
+      run_self({table == "velocity" ? "vpdf" : "spectrum", run, "-o", file(table), "-q"}, run);
+    auto in = io::InputDocument::open(file(table));
+    out = io::read_run_length(in.file(), "/analysis/" + table, file(table));
   }
   return tables;
 }

@@ -9,6 +9,7 @@
 #include "grantraj/io/analysis_input.hpp"
 #include "grantraj/io/document.hpp"
 #include "grantraj/io/regime.hpp"
+#include "grantraj/io/run_length.hpp"
 #include "grantraj/io/layout.hpp"
 #include "grantraj/io/h5md.hpp"
 #include "grantraj/kinetic_theory.hpp"
@@ -223,6 +224,7 @@ Example:
     h5::write_scalar<double>(k, "D_KT_error", c.d_kt.error, d_unit);
     h5::write_scalar<double>(k, "xi", c.xi.value, "1");
     h5::write_scalar<double>(k, "xi_error", c.xi.error, "1");
+    write_xi_run_length(in, k, c.xi);
     auto tensor = [&](const std::string& nm, const std::array<double, 9>& v) {
       h5::write_dataset(k, nm, std::vector<double>(v.begin(), v.end()), {3, 3}, "1");
     };
@@ -278,7 +280,7 @@ Example:
     }
     if (!b.walled) return b;
     const std::string name = io::region_name(b.axis);
-    for (const std::string path : {io::result_group(in.file(), "msd") + "/" + name,
+    for (const std::string& path : {io::result_group(in.file(), "msd") + "/" + name,
                                    io::result_group(in.file(), "velocity") + "/" + name,
                                    std::string(io::kMeasuredShearRate) + "_region"}) {
       if (!h5::exists(in.file(), path)) continue;
@@ -358,6 +360,17 @@ Example:
     } catch (const DataError& ex) {
       throw DataError(ex.what(), where(in, "/particles/all/box/edges frame 0"));
     }
+  }
+
+  //! xi's run length (docs/physics.md e): its error is D_yy's and T's in quadrature, each
+  //! falling as 1/sqrt(length), so the law holds for it over msd-tensor's span and blocks.
+  static void write_xi_run_length(const io::InputDocument& in, hid_t k, const kt::Estimate& xi) {
+    if (!h5::exists(in.file(), "/analysis/diffusion/run_length")) return;
+    const io::RunLengthTable d = io::read_run_length(in.file(), "/analysis/diffusion", in.name());
+    io::RunLengthTable t;
+    t.length = d.length, t.unit = d.unit, t.blocks = d.blocks, t.accuracy = d.accuracy, t.condition = d.condition;
+    io::add_result(t, "xi", xi.value, xi.error, {});
+    io::write_run_length(k, t);
   }
 
   void print_table(const Sourced& phi, const Sourced& e, const Sourced& d, const Sourced& rate,

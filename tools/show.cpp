@@ -141,6 +141,7 @@ void print_observables(hid_t f) {
                 scalar(f, g + "phi"), scalar(f, g + "restitution"), scalar(f, g + "g0"), scalar(f, g + "D_KT"),
                 scalar(f, g + "D_KT_error"), scalar(f, g + "xi"), scalar(f, g + "xi_error"),
                 scalar(f, g + "empirical_ratio"), scalar(f, g + "empirical_ratio_error"));
+    std::fputs(io::describe_run_length(f, g.substr(0, g.size() - 1)).c_str(), stdout);
   }
   print_generator(f);
   print_steady_state(f);

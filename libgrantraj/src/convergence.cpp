@@ -44,7 +44,9 @@ std::string table_of(const std::string& name) {
       name == "G2_z")
     return "velocity";
   if (name.rfind("E(k", 0) == 0 && name.back() == ')') return "spectrum";
-  throw UsageError(name + " is not a result; one of D_ij (D_xx, D_yy, D_xz, ...), T, var_x/y/z, G2_x/y/z, E(kN) (shell N)");
+  if (name == "xi") return "kinetic_theory";
+  throw UsageError(name +
+                   " is not a result; one of D_ij (D_xx, D_yy, D_xz, ...), T, var_x/y/z, G2_x/y/z, xi, E(kN) (shell N)");
 }
 
 Check check(const Target& t, double length, double x, double s) {

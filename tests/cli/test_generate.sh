@@ -257,6 +257,15 @@ if grep -q 'every target held at 2 successive checks: run.h5 is a run of strain 
   bad "converge's checks: $(cat "$T/cv/err")"; fi
 (cd "$T/cv_plain" && "$G" generate "$S" --set run.prod_strain=1.3 -o run.h5 -q)
 if cmp -s "$T/cv/run.h5" "$T/cv_plain/run.h5"; then ok; else bad "converge's run differs from a plain one of its strain"; fi
+# xi through ktcompare: converge's last value is the chain's on its run (a window and
+# blocks that fit the short scene).
+mkdir -p "$T/cv_xi"
+(cd "$T/cv_xi" && "$G" converge "$S" -o run.h5 --target xi=60% --start-strain 1 --max-strain 2 --fit-strain 0.1,0.2 \
+  --msd-blocks 4 2>err)
+xi_chain=$("$G" unshear -q "$T/cv_xi/run.h5" | "$G" vpdf -q | "$G" msd-tensor -q --fit-strain 0.1,0.2 --blocks 4 |
+  "$G" ktcompare -q | "$G" show - | sed -n 's/.*xi = D_yy\/D_KT = \([0-9.e+-]*\) +-.*/\1/p')
+xi_cv=$(awk -F'\t' '$3 == "xi=60%" { v = $4 } END { printf "%.4g", v }' "$T/cv_xi/run.h5.converge/checks.tsv" 2>/dev/null)
+if [[ -n $xi_chain && $xi_cv == "$xi_chain" ]]; then ok; else bad "converge's xi $xi_cv against the chain's $xi_chain: $(cat "$T/cv_xi/err")"; fi
 expect 1 'not every target held within --max-strain 2: T=1% needs strain [0-9.]+ \(about [0-9.e+]+ CPU-s more.*: run.h5' \
   "converge: the budget" -- bash -c "cd '$T/cv_budget' && '$G' converge '$S' -o run.h5 --target T=1% --start-strain 1 --max-strain 2"
 

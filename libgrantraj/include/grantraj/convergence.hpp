@@ -19,7 +19,7 @@ struct Target {
 Target parse_target(const std::string& text);
 
 //! Which tool's table holds the result: "diffusion" (D_ij), "velocity" (T, var_i, G2_i)
-//! or "spectrum" (E(kN)); UsageError for another name.
+//! "kinetic_theory" (xi) or "spectrum" (E(kN)); UsageError for another name.
 std::string table_of(const std::string& name);
 
 struct Check {
