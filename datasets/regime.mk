@@ -63,10 +63,11 @@ rates: $(REGIME_DIR)/rates.tsv $(REGIME_DIR)/rates.png $(REGIME_DIR)/rates.md
 $(REGIME_DIR)/rates.tsv: $(foreach r,$(RATE_RUNS),$(r)/kt.h5) regime_table.py
 	mkdir -p $(REGIME_DIR)
 	$(PYTHON) regime_table.py $@ $(RATE_RUNS)
-# The table and figure of the runs finished so far (a row per finished run).
+# The table and figure of the runs finished so far (a row per finished run; the table's
+# rows of runs not in RATE_WORK stay).
 rates-table:
 	mkdir -p $(REGIME_DIR)
-	$(PYTHON) regime_table.py $(REGIME_DIR)/rates.tsv $(RATE_RUNS)
+	$(PYTHON) regime_table.py --keep $(REGIME_DIR)/rates.tsv $(RATE_RUNS)
 	$(PYTHON) plot_regime.py $(REGIME_DIR)/rates.tsv $(REGIME_DIR)/rates.png
 	$(PYTHON) regime_summary.py $(REGIME_DIR)/rates.tsv $(REGIME_DIR)/rates.md
 

@@ -1,7 +1,8 @@
 """The shear-rate sweep's table: one row per finished run (datasets/regime.mk).
 
-usage: /usr/bin/python3 regime_table.py OUT.tsv RUN_DIR...
-Each RUN_DIR holds run.h5 (generate) and, when analysed, kt.h5 (unshear | vpdf |
+usage: /usr/bin/python3 regime_table.py [--keep] OUT.tsv RUN_DIR...
+--keep: OUT.tsv's rows of runs not finished among RUN_DIR stay (a table grown run by run,
+or on a machine that holds only some of the runs). Each RUN_DIR holds run.h5 (generate) and, when analysed, kt.h5 (unshear | vpdf |
 msd-tensor | ktcompare) and the GNU time records *.time. A run still going (no run.h5)
 is listed on stderr and left out; a run without kt.h5 gets its regime columns only.
 Columns and units: docs/regime.md.
@@ -87,27 +88,43 @@ def run_row(run_dir):
     return row
 
 
-def main(out, run_dirs):
+def kept_rows(out, rows):
+    """OUT's rows whose (phi, shear rate, partial) no new row has, as strings."""
+    if not os.path.exists(out):
+        return []
+    lines = [l.rstrip("\n").split("\t") for l in open(out) if l.strip()]
+    old = [dict(zip(lines[0], l)) for l in lines[1:]]
+    key = lambda r: (round(float(r["phi"]), 4), float(r["shear_rate"]), int(float(r.get("partial") or 0)))  # noqa: E731
+    new = {key(r) for r in rows}
+    return [r for r in old if key(r) not in new]
+
+
+def main(out, run_dirs, keep):
     rows = []
     for d in run_dirs:
         if not os.path.exists(os.path.join(d, "run.h5")):
             print(f"regime_table: {d}: not finished (no run.h5), left out", file=sys.stderr)
             continue
         rows.append(run_row(d))
+    old = kept_rows(out, rows) if keep else []
+    rows += old
     if not rows:
         sys.exit("regime_table: no finished run")
-    rows.sort(key=lambda r: (r["phi"], r["shear_rate"]))
+    rows.sort(key=lambda r: (float(r["phi"]), float(r["shear_rate"])))
     cols = []
     for r in rows:
         cols += [k for k in r if k not in cols]
     with open(out, "w") as f:
         f.write("\t".join(cols) + "\n")
         for r in rows:
-            f.write("\t".join(fmt(r[k]) if k in r else "" for k in cols) + "\n")
-    print(f"regime_table: {len(rows)} runs -> {out}", file=sys.stderr)
+            f.write("\t".join((r[k] if isinstance(r[k], str) else fmt(r[k])) if k in r else "" for k in cols) + "\n")
+    print(f"regime_table: {len(rows) - len(old)} runs, {len(old)} rows kept -> {out}", file=sys.stderr)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 3:
+    args = sys.argv[1:]
+    keep = bool(args) and args[0] == "--keep"
+    args = args[1:] if keep else args
+    if len(args) < 2:
         sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2:])
+    main(args[0], args[1:], keep)
