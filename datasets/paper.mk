@@ -81,7 +81,7 @@ $(RUNS)/%/length_pairs.h5: $(RUNS)/%/u.h5
 $(RUNS)/%/q6.h5: $(RUNS)/%/u.h5
 	$(timed) $(G) q6 -q --threads $(THREADS) --every $(Q6_EVERY) $< -o $@
 # The estimator choices the paper leaves open (docs/results.md): D's window moving with
-# the blocks (lag strain 1 to half a block, msd-tensor's default before it became 1-2),
+# the blocks (lag strain 1 to half a block),
 # the spectrum as the paper computes it and with shells normalised per mode, dv about
 # each frame's measured mean field.
 MOVING_FIT := 1,$(shell awk 'BEGIN { print $(STRAIN) / $(BLOCKS) / 2 }')

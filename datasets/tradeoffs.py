@@ -145,7 +145,7 @@ def report(tw, docs):
     lines.append("\n## Box size\n\n")
     lines.append(table(head, variant_rows([("ref", "L = 20 (ref)"), ("L10", "L = 10")])))
     lines.append("\n## Time step\n\nThe frame interval is kept at strain 0.01 (1000, 500, 250 steps). The dt 0.01 run "
-                 "was not timed (it ran before the timing was added; its wall time, sharing the machine, was 717 s).\n\n")
+                 "was not timed (its wall time, sharing the machine, was 717 s).\n\n")
     lines.append(table(head, variant_rows([("dt0.01", "dt 0.01"), ("ref", "dt 0.02 (ref)"), ("dt0.04", "dt 0.04")])))
     lines.append("\n## Shear rate\n\nThe same strain, frames every strain 0.01. D over γ̇d² and T over (γ̇d)²: "
                  "a rate-independent (inertial, hard-grain) flow gives the same numbers at every rate.\n\n")
@@ -173,8 +173,11 @@ def report(tw, docs):
     removed = d_of(tw, "ref/msd.h5", "ref/kt.h5")
     lines.append(f"\nThe reference (strain {REF_STRAIN}, 500 steps): D_xx trapezoid/exact − 1 = "
                  f"{100 * (trap['Dxx'] / exact['Dxx'] - 1):+.4f} %, D_yy {100 * (trap['Dyy'] / exact['Dyy'] - 1):+.4f} %. "
-                 "The centre-of-mass drift, which a periodic sheared box lets wander along the flow, is another "
-                 f"matter: with it removed (unshear's default) D_xx is {pm(removed['Dxx'], removed['Dxx_err'])} against "
+                 "The centre-of-mass drift is another matter. Its cause is a net momentum along the gradient, which "
+                 "the shear turns into a growing velocity along the flow (dV_x/dt = −γ̇ V_z, docs/physics.md j.7); the "
+                 "reference run's initial velocities keep their noise's net momentum (`generate` removes it), so it "
+                 "drifts, as a LAMMPS run whose velocities carry a net V_z does. "
+                 f"With the drift removed (unshear's default) D_xx is {pm(removed['Dxx'], removed['Dxx_err'])} against "
                  f"{pm(trap['Dxx'], trap['Dxx_err'])} with it kept ({100 * (removed['Dxx'] / trap['Dxx'] - 1):+.1f} %); "
                  f"D_yy {pm(removed['Dyy'], removed['Dyy_err'])} against {pm(trap['Dyy'], trap['Dyy_err'])}.\n")
 

@@ -84,8 +84,8 @@ run (`generate --extend`) and checks again, until every target holds at two succ
 checks, or --max-strain is reached: then it says which target was not met and what it
 would cost, and exits 1. The rule (docs/tradeoffs.md): the next strain is the largest
 predicted need times --margin, at least 1.25 and at most 4 times the last; the errors
-come from the tools' fixed block counts (8 for D, 10 for the velocity moments).
---fit-strain (default 1,2, the paper's window) and --msd-blocks are passed to msd-tensor,
+come from the tools' fixed block counts (8 for D, 10 for the velocity moments and the
+spectrum). --fit-strain (default 1,2, the campaign's window) and --msd-blocks are passed to msd-tensor,
 --threads to generate. The window must stay fixed: one growing with the blocks (lag
 strain 1 to half a block) keeps a block's relative error from falling with its length,
 and the law would not hold. The first strain must give blocks

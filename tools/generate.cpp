@@ -146,7 +146,8 @@ with any number of threads (each grain sums its contact forces in one fixed orde
 
 With -o FILE the trajectory grows in FILE.part (readable after a crash, every frame
 flushed) and checkpoints go to FILE.ckpt every run.checkpoint_every steps and on
-SIGINT/SIGTERM (the run then stops after writing one; exit status 130/143).
+SIGINT/SIGTERM (the run then stops after writing one; exit status 130/143). The run
+holds FILE.lock: a second generate on the same FILE is refused while it runs.
 --resume continues from FILE.ckpt; the finished FILE is identical to that of an
 uninterrupted run. --extend continues the finished run FILE to the scene's longer
 production (--set run.prod_strain=LONGER; the scene must be the file's otherwise): the

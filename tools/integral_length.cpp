@@ -50,7 +50,7 @@ what `spectrum` trusts), the kernel W as the coarse-graining function, the grain
 field and R(0) its variance. The coarse-graining sets a floor: uncorrelated grains give
 L of 0.5 h (NGP), 0.75 h (CIC), 0.91 h (TSC) along grid axes, h = the cell; it is
 written as white_noise_length, and L depends on --cell and --assignment (measured on
-the shipped demo: L_xx = 0.61 d with cells of d/2, 1.42 d with cells of d, CIC).
+the shipped LAMMPS dump, datasets/lammps/sheared_box: L_xx = 0.61 d with cells of d/2, 1.42 d with cells of d, CIC).
 --subtract-shot-noise removes the self term S_a C(m), leaving the correlation between
 distinct grains only (no floor, but R(0) then averages the few pairs within the kernel
 and is noisy for cells below d); --deconvolve divides by the kernel's window.
@@ -77,7 +77,7 @@ line from 1 to the first populated bin. The bridge is a choice, not a measuremen
 (uncorrelated grains give L = half the first populated bin's centre, about d/2).
 Nothing here depends on a grid or a kernel: --grid, --cell and --assignment do not
 apply. f's errors come from the same --blocks (a bin's over the blocks holding pairs
-there). Measured on the shipped demo: L = 0.74 d, L_L = 0.98 d, L_T = 0.63 d, each
+there). Measured on the shipped LAMMPS dump (datasets/lammps/sheared_box): L = 0.74 d, L_L = 0.98 d, L_T = 0.63 d, each
 +- 0.01 and the same within it for --dr from d/10 to d/40. Cost: 8.4 M ordered pairs,
 about 0.2 s, per frame of 8600 grains at 6 d.
 

@@ -112,6 +112,9 @@ vpdf: T = <|dv|^2>/3), and adds /analysis/kinetic_theory:
                                     empirical D ~ 0.05 gdot d^2 holds for the
                                     mean diagonal                           [1]
   phi, restitution, phi_c, diameter, shear_rate, g0_model, phi_source: the inputs
+  run_length/                       the run length xi needs for msd-tensor's --for
+                                    accuracies, over its span (where the input has
+                                    /analysis/diffusion/run_length; docs/physics.md e)
 g0 models (--g0): torquato (default; Carnahan-Starling (1-phi/2)/(1-phi)^3 below
 0.49, 5.6916 (phi_c-0.49)/(phi_c-phi) above), carnahan-starling, chialvo-sundaresan
 (CS + 0.58 phi^2/(phi_c-phi)^1.5). phi_c defaults to random close packing, 0.64, as

@@ -60,7 +60,7 @@ How long to run: the error of a mean over independent blocks falls as 1/sqrt(len
 so each D_ij +- s from this run (length S) reaches a relative error e at S (s/(e|D|))^2
 (strain, or time unsheared; --for 2% ..., default 1 2 5 10 %): written to
 /analysis/diffusion/run_length and printed by `show`, with the fall's exponent measured
-across the blocks (1/2 if they are independent; a warning below 0.2).
+across the blocks (1/2 if they are independent; a warning below 0 from 16 or more blocks).
 Anisotropy = sqrt(((D1-D2)^2+(D2-D3)^2+(D3-D1)^2) / (2 (D1^2+D2^2+D3^2))), D_k eigenvalues.
 --diameter-bins K adds /analysis/diffusion_by_diameter/{bin_edges, count, D, D_error}
 for K equal-width bins of grain diameter (same window, same blocks).
@@ -268,10 +268,7 @@ Example:
     char w[64];
     std::snprintf(w, sizeof w, "%.6g,%.6g", window_[0], window_[1]);
     t.condition = std::string("for the longer run analysed with the same window, --fit-") +
-                  (rate > 0 ? "strain " : "time ") + w +
-                  (fit_strain_.empty() && fit_time_.empty()
-                       ? ": the default window grows with the blocks, and the error then does not fall as the law says"
-                       : "");
+                  (rate > 0 ? "strain " : "time ") + w;
     static const char* ax = "xyz";
     for (const auto& [a, b] : msd::kPairs) {
         std::vector<double> blocks;

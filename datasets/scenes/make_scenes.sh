@@ -59,7 +59,7 @@ done
 cat >demo.toml <<'TOML'
 # The README's demo: a small, fast box of the paper's phi = 0.57, e_n = 0.7 state point,
 # sheared five times faster than the paper through strain 20 (20 flips), long enough
-# for the MSD to turn diffusive (strain > 1) with ten blocks of strain 2 for the errors.
+# for the MSD to turn diffusive (strain > 1) with five blocks of strain 4 for the errors.
 # About 550 grains, 220000 steps, 800 frames: about ten seconds on one core.
 # Written by datasets/scenes/make_scenes.sh; fields and units: docs/scenes.md.
 name = "demo"

@@ -29,7 +29,7 @@ namespace grantraj::gen {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-// The growth protocol of the initial state reaches 0.61; random close packing is ~0.64.
+// The FIRE overlap removal of the initial state is tested up to 0.61; random close packing is ~0.64.
 constexpr double kPhiGrowthMax = 0.61;
 constexpr double kPhiRcp = 0.64;
 // More steps than this cannot be counted safely in int64 step arithmetic (and no run is that long).
@@ -370,7 +370,7 @@ class Parser {
            "particles.phi");
     if (s.phi > kPhiGrowthMax)
       fail(is("particles.phi", s.phi) +
-               " is above 0.61, the densest state the generator's growth protocol prepares without overlaps; "
+               " is above 0.61, the densest state the generator's overlap removal is tested at; "
                "lower phi",
            "particles.phi");
 

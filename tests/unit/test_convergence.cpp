@@ -21,7 +21,8 @@ TEST(Convergence, Targets) {
   EXPECT_EQ(cv::table_of("D_xz"), "diffusion");
   EXPECT_EQ(cv::table_of("G2_y"), "velocity");
   EXPECT_EQ(cv::table_of("E(k2)"), "spectrum");
-  for (const char* bad : {"D_yy", "D_yy=", "=2%", "D_yy=0%", "D_yy=-1", "D_yy=2%%", "D_qq=2%", "xi=2%", "T=abc"})
+  EXPECT_EQ(cv::table_of("xi"), "kinetic_theory");
+  for (const char* bad : {"D_yy", "D_yy=", "=2%", "D_yy=0%", "D_yy=-1", "D_yy=2%%", "D_qq=2%", "Xi=2%", "T=abc"})
     EXPECT_THROW(cv::parse_target(bad), UsageError) << bad;
 }
 

@@ -253,7 +253,7 @@ TEST(Scene, BadScenesNameTheKeyAndTheLine) {
        "bad.toml:2:25"},
       {"[record]\nvelocity = true\npositions = true\n", {"unknown key \"record.positions\""}, "bad.toml:3:1"},
       {"[particles]\nphi = 0.65\n", {"particles.phi", "random close packing"}, "bad.toml:2:1"},
-      {"[particles]\nphi = 0.62\n", {"particles.phi", "0.61", "growth protocol"}, "bad.toml:2:1"},
+      {"[particles]\nphi = 0.62\n", {"particles.phi", "0.61", "overlap removal"}, "bad.toml:2:1"},
       {"[particles]\nphi = -0.1\n", {"particles.phi", "> 0"}, "bad.toml:2:1"},
       {"[particles]\ndiameter = { min = 1.1, max = 0.9 }\n",
        {"particles.diameter", "above max"},
