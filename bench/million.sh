@@ -3,7 +3,8 @@
 # scene at L = 100 (about 1.08e6 grains), 101 frames a few steps apart (the cost of an
 # analysis depends on the grains and frames, not on how far apart the frames are), then
 #   unshear | vpdf | msd-tensor | ktcompare   (pipes, one process a stage)
-#   spectrum, integral-length, q6             (from the files)
+#   spectrum, integral-length, q6 --every 10  (from the files; q6 costs ~3 us a grain-frame,
+#                                             so every 10th frame: its grain-frames/s counts those)
 #   vpdf, msd-tensor, spectrum, integral-length, q6 at mpirun -np 1 and -np 2
 # with wall time, CPU, peak RSS and grain-frames/s per stage, as one Markdown table.
 # --lammps runs the scene in LAMMPS (lammps-deck, mpirun -np 2 lmp) and imports its dump
@@ -71,12 +72,13 @@ for tool in spectrum integral-length; do
   $T -f "$TF" -o "t_$tool" "$G" "$tool" -q u.h5 -o "$tool.h5"
   row "file: $tool" "t_$tool" $gf
 done
-$T -f "$TF" -o t_q6 "$G" q6 -q run.h5 -o q6.h5
-row "file: q6" t_q6 $gf
+q6f=$((n * ((t + 9) / 10)))
+$T -f "$TF" -o t_q6 "$G" q6 -q --every 10 run.h5 -o q6.h5
+row "file: q6 --every 10" t_q6 $q6f
 for np in 1 2; do
   for tool in vpdf msd-tensor spectrum integral-length q6; do
     in=(u.h5)
-    [[ $tool == q6 ]] && in=(run.h5)
+    [[ $tool == q6 ]] && in=(run.h5 --every 10)
     [[ $tool == msd-tensor ]] && in=(u.h5 "${msd[@]}")
     # the job's wall; each rank's peak RSS (the largest is reported)
     t0=$(date +%s.%N)
@@ -86,7 +88,9 @@ for np in 1 2; do
     cpu=$(awk '{c += $2 + $3} END {print c}' "t_np${np}_$tool")
     rss=$(awk '{if ($4 > m) m = $4} END {print int(m / 1024)}' "t_np${np}_$tool")
     wall=$(echo "$t1 - $t0" | bc)
-    rows+=("$(awk -v np="$np" -v t="$tool" -v w="$wall" -v c="$cpu" -v r="$rss" -v gf="$gf" \
+    g=$gf
+    [[ $tool == q6 ]] && g=$q6f
+    rows+=("$(awk -v np="$np" -v t="$tool" -v w="$wall" -v c="$cpu" -v r="$rss" -v gf="$g" \
       'BEGIN { printf "| mpirun -np %d %s | %.2f | %.2f | %d per rank | %.2f |", np, t, w, c, r, gf / w / 1e6 }')")
   done
 done
