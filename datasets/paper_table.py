@@ -61,22 +61,23 @@ def strain_for_accuracy(dif, targets):
     return out
 
 
-def accuracy_cost(runs, rows, prep=5):
+def accuracy_cost(runs, rows, prep=5, budget=200):
     """Core-hours of ACCURACY="D_yy=2% D_xx=5%" predicted from each run's block errors and its
     generation CPU per strain: converge starts at the fixed strain and stops at the second
     check that holds, at least 1.25 times the first (docs/tradeoffs.md), so a point needs
-    max(strain, 1.25 x predicted) at the least."""
-    total = 0.0
+    max(strain, 1.25 x predicted), and at most the budget (MAX_STRAIN), where it stops unmet.
+    Returns (CPU seconds, [(scene, predicted strain)] of the points the budget cuts short)."""
+    total, short = 0.0, []
     for r in rows:
         t = os.path.join(runs, r["scene"], "run.h5.time")
         if not os.path.exists(t):
-            return math.nan, math.nan
+            return math.nan, []
         cpu = sum(float(x) for x in open(t).read().split()[-3:-1])
-        per_strain = cpu / (prep + r["strain"])
         need = max(r["strain_for_D_yy_2pc"], r["strain_for_D_xx_5pc"])
-        total += per_strain * (prep + max(r["strain"], 1.25 * need))
-    worst = max(max(r["strain_for_D_yy_2pc"], r["strain_for_D_xx_5pc"]) for r in rows)
-    return total, worst
+        if 1.25 * need > budget:
+            short.append((r["scene"], need))
+        total += cpu / (prep + r["strain"]) * (prep + min(budget, max(r["strain"], 1.25 * need)))
+    return total, short
 
 
 def recorded_warnings(f):
@@ -229,8 +230,14 @@ def checks(rows):
     warned = [r["scene"] for r in rows if r["warnings"]]
     out.append(f"- Warnings recorded by the chain: {len(warned)} of {len(rows)} state points"
                + (f" ({', '.join(warned)}; `grantraj show kt.h5` lists them)." if warned else "."))
-    out.append(f"- Hierarchy D_xx > D_zz > D_yy > |D_xz| (the paper ends it \"> D_xz\"; D_xz < 0): by more than 2σ at every step in {held} of {len(rows)} "
-               "state points; smallest z per point: " + ", ".join(f"{s} {min(a, b, c):.1f}" for s, a, b, c in zs) + ".")
+    steps = ("D_xx > D_zz", "D_zz > D_yy", "D_yy > |D_xz|")
+    weak = [f"{s}: {steps[int(np.argmin((a, b, c)))]} by {min(a, b, c):.1f}σ" for s, a, b, c in zs if min(a, b, c) <= 2]
+    neg = sum(1 for r in rows if r["D_xz"] < 0)
+    neg2 = sum(1 for r in rows if r["D_xz"] < -2 * r["D_xz_err"])
+    out.append(f"- Hierarchy D_xx > D_zz > D_yy > |D_xz| (the paper ends it \"> D_xz\"; D_xz < 0 at {neg} of {len(rows)} "
+               f"points, by more than 2σ at {neg2}): by more than 2σ at every step in {held} of {len(rows)} "
+               "state points; smallest z per point: " + ", ".join(f"{s} {min(a, b, c):.1f}" for s, a, b, c in zs) + "."
+               + (f" Within 2σ: {'; '.join(weak)}." if weak else ""))
     for key, want in (("alpha_yy_short", 1.8), ("alpha_yy_long", 1.0)):
         v = np.array([r[key] for r in rows])
         out.append(f"- {key} (paper ≈ {want}): mean {v.mean():.3f}, range {v.min():.3f}–{v.max():.3f}.")
@@ -344,12 +351,14 @@ def main():
                 f"{ana / 3600:.2f} ({untimed} outputs untimed), {(gen + ana) / 3600:.2f} in all for strain "
                 f"{strain:g}. Strain 200 would take about {(gen * 205 / (5 + strain) + ana * 200 / strain) / 3600:.1f} "
                 "core-hours (generation pro rata of its steps, preparation 5 included; analyses pro rata of the frames).\n")
-        acc, worst = accuracy_cost(runs, rows)
+        acc, short = accuracy_cost(runs, rows)
         if math.isfinite(acc):
+            cut = ", ".join(f"{sc} (needs {n:.0f})" for sc, n in short)
             f.write(f"By accuracy, `ACCURACY=\"D_yy=2% D_xx=5%\"` (predicted from these runs' block errors, the "
                     f"columns strain_for_D_yy_2pc and strain_for_D_xx_5pc; generation only, at least 1.25 x the "
-                    f"predicted strain per point for converge's second check): about {acc / 3600:.1f} core-hours, "
-                    f"the longest point needing strain {worst:.0f}.\n")
+                    f"predicted strain per point for converge's second check, at most MAX_STRAIN = 200): about "
+                    f"{acc / 3600:.1f} core-hours; {len(short)} of {len(rows)} points would stop at the budget "
+                    f"short of D_xx 5 %{': ' + cut if cut else ''}.\n")
 
 
 if __name__ == "__main__":
