@@ -171,6 +171,10 @@ if start_run "$T/lock"; then
   expect 1 'another grantraj generate is writing this output now' "a second writer refused" -- \
     bash -c "cd '$T/lock' && '$G' generate '$S' -o run.h5"
   if [[ $(stat -c %s "$T/lock/run.h5.part") -eq $size ]]; then ok; else bad "the second writer touched the first's .part"; fi
+  expect 1 'the HDF5 file is being written .*HDF5_USE_FILE_LOCKING=FALSE' "show of a .part being written" -- \
+    "$G" show "$T/lock/run.h5.part"
+  if HDF5_USE_FILE_LOCKING=FALSE "$G" show "$T/lock/run.h5.part" | grep -q 'trajectory: 225 particles'; then ok; else
+    bad "show of a .part being written, without HDF5's locking"; fi
   kill -CONT $pid
   if wait $pid && "$G" show "$T/lock/run.h5" | grep -q "trajectory: 225 particles, $FRAMES frames"; then ok; else
     bad "the first run, after the refused second, did not finish whole"; fi

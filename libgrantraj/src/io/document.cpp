@@ -1,6 +1,7 @@
 #include "grantraj/io/document.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -27,6 +28,15 @@ using posix::os_error;
 using posix::write_all;
 
 namespace {
+
+//! HDF5 locks a file it writes (flock): a reader's shared lock then fails at once.
+bool locked_by_a_writer(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool locked = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);
+  return locked;
+}
 constexpr char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
 
 // HDF5 looks for its signature at 0, 512, 1024, 2048, ...
@@ -237,6 +247,11 @@ InputDocument InputDocument::open(const std::string& path) {
   if (!file_has_hdf5_signature(path)) throw DataError("not an HDF5 file", path);
   h5::Handle fapl = file_access(false);
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl);
+  if (id < 0 && locked_by_a_writer(path))
+    throw DataError(
+        "the HDF5 file is being written (a running generate's .part?): read a copy, or set "
+        "HDF5_USE_FILE_LOCKING=FALSE to read the frames written so far",
+        path);
   if (id < 0) throw DataError("cannot open the HDF5 file (corrupt or truncated?)", path);
   doc.open_->file = h5::Handle(id);
   check_external_links(doc.file(), doc.directory(), path);
