@@ -20,6 +20,7 @@
 #include "grantraj/progress.hpp"
 #include "accuracy_option.hpp"
 #include "frame_options.hpp"
+#include "pair_option.hpp"
 #include "region_option.hpp"
 #include "tool.hpp"
 
@@ -80,10 +81,8 @@ Example:
     app.add_option("--blocks", blocks_, "independent time blocks for the error bars")
         ->check(CLI::Range(2, 1000))
         ->capture_default_str();
-    app.add_option("--fit-strain", fit_strain_, "diffusive window in lag strain: LO,HI")->delimiter(',')->expected(2);
-    app.add_option("--fit-time", fit_time_, "diffusive window in lag time: LO,HI (for unsheared runs)")
-        ->delimiter(',')
-        ->expected(2);
+    app.add_option("--fit-strain", fit_strain_text_, "diffusive window in lag strain: LO,HI")->type_name("LO,HI");
+    app.add_option("--fit-time", fit_time_text_, "diffusive window in lag time: LO,HI (for unsheared runs)")->type_name("LO,HI");
     add_accuracy_option(app, for_, "/analysis/diffusion");
     app.add_option("--log-lags", log_lags_, "write about K log-spaced lags instead of all")->check(CLI::Range(2, 1000000));
     app.add_flag("--direct", direct_, "O(T^2) direct sum instead of FFT (for checking)");
@@ -96,6 +95,8 @@ Example:
         ->capture_default_str();
   }
   void run() override {
+    fit_strain_ = parse_lo_hi("--fit-strain", fit_strain_text_);
+    fit_time_ = parse_lo_hi("--fit-time", fit_time_text_);
     accuracies_ = io::parse_accuracies(for_);
     const size_t budget = parse_bytes(memory_);
     auto in = io::InputDocument::open(input_);
@@ -289,6 +290,7 @@ Example:
 
   std::string input_ = "-", field_ = "nonaffine_displacement", memory_ = "512M";
   size_t blocks_ = 8, log_lags_ = 0, diameter_bins_ = 0;
+  std::string fit_strain_text_, fit_time_text_;
   std::vector<double> fit_strain_, fit_time_;
   std::vector<std::string> for_;
   std::vector<double> accuracies_;

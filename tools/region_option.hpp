@@ -8,6 +8,7 @@
 
 #include "grantraj/error.hpp"
 #include "grantraj/region.hpp"
+#include "pair_option.hpp"
 
 namespace grantraj::cli {
 
@@ -22,17 +23,8 @@ struct RegionOption {
   //! The region given (one string, so that a positional INPUT after it is not taken as a value).
   std::optional<Region> get(int axis = 2) {
     if (text.empty()) return std::nullopt;
-    const size_t comma = text.find(',');
-    try {
-      size_t a = 0, b = 0;
-      const double lo = std::stod(text.substr(0, comma), &a);
-      const double hi = comma == std::string::npos ? 0 : std::stod(text.substr(comma + 1), &b);
-      if (comma == std::string::npos || a != comma || b != text.size() - comma - 1) throw std::invalid_argument("");
-      if (!(hi > lo)) throw UsageError("--region LO,HI needs HI > LO, got '" + text + "'");
-      bounds = {lo, hi};
-    } catch (const std::logic_error&) {
-      throw UsageError("--region: '" + text + "' is not LO,HI (two numbers)");
-    }
+    bounds = parse_lo_hi("--region", text);
+    if (!(bounds[1] > bounds[0])) throw UsageError("--region LO,HI needs HI > LO, got '" + text + "'");
     return Region{axis, bounds[0], bounds[1]};
   }
 };

@@ -71,7 +71,7 @@ def reference(g, a, name):
             run([g, "generate", "-q"] + scene_args(a.phi, 1000) + ["--set", f"run.prod_strain={a.ref_strain}",
                                                                   "-o", out] + resume, log)
         run([g, "unshear", "-q", out, "-o", u], log)
-        run([g, "msd-tensor", "-q", "--fit-strain", FIT, u, "-o", m], log)
+        run([g, "msd-tensor", "-q", f"--fit-strain={FIT}", u, "-o", m], log)
     f = h5py.File(m, "r")["/analysis/diffusion"]
     i, j = ("xyz".index(name[2]), "xyz".index(name[3]))
     return f["D"][i, j], f["D_error"][i, j]

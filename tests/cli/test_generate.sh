@@ -270,6 +270,13 @@ xi_chain=$("$G" unshear -q "$T/cv_xi/run.h5" | "$G" vpdf -q | "$G" msd-tensor -q
   "$G" ktcompare -q | "$G" show - | sed -n 's/.*xi = D_yy\/D_KT = \([0-9.e+-]*\) +-.*/\1/p')
 xi_cv=$(awk -F'\t' '$3 == "xi=60%" { v = $4 } END { printf "%.4g", v }' "$T/cv_xi/run.h5.converge/checks.tsv" 2>/dev/null)
 if [[ -n $xi_chain && $xi_cv == "$xi_chain" ]]; then ok; else bad "converge's xi $xi_cv against the chain's $xi_chain: $(cat "$T/cv_xi/err")"; fi
+# A LO,HI option followed at once by the input is one value, not three.
+U=$T/fs_u.h5
+"$G" unshear -q "$T/cv_xi/run.h5" -o "$U"
+expect 0 '' "msd-tensor --fit-strain LO,HI INPUT" -- "$G" msd-tensor -q --blocks 4 --fit-strain 0.1,0.2 "$U" -o "$T/fs1.h5"
+expect 0 '' "msd-tensor --fit-strain=LO,HI INPUT" -- "$G" msd-tensor -q --blocks 4 --fit-strain=0.1,0.2 "$U" -o "$T/fs2.h5"
+expect 2 "grantraj msd-tensor: --fit-strain: '0.1,x' is not LO,HI" "msd-tensor --fit-strain 0.1,x" -- \
+  "$G" msd-tensor -q --fit-strain 0.1,x "$U" -o "$T/fs3.h5"
 expect 1 'not every target held within --max-strain 2: T=1% needs strain [0-9.]+ \(about [0-9.e+]+ CPU-s more.*: run.h5' \
   "converge: the budget" -- bash -c "cd '$T/cv_budget' && '$G' converge '$S' -o run.h5 --target T=1% --start-strain 1 --max-strain 2"
 
