@@ -51,8 +51,11 @@ def converge_seed(g, a, seed):
                                                            "--start-strain", str(a.start), "--max-strain", str(a.max_strain)]
         rc = subprocess.run(["nice", "-n", "19"] + cmd, stdout=open(os.path.join(d, "log"), "a"),
                             stderr=subprocess.STDOUT).returncode
-        if rc not in (0, 1):  # 1: the budget reached, a result too; else interrupted: run again
-            sys.exit(f"converge_seeds.py: seed {seed}: converge exited {rc}; run the same command again")
+        # 1 with "not every target held": the budget reached, a result too; else a failure
+        # or an interruption: run again.
+        budget = rc == 1 and "not every target held" in open(os.path.join(d, "log")).read().splitlines()[-1]
+        if rc != 0 and not budget:
+            sys.exit(f"converge_seeds.py: seed {seed}: converge exited {rc} (see {d}/log); run the same command again")
         open(done, "w").close()
     rows = [l.rstrip("\n").split("\t") for l in open(out + ".converge/checks.tsv")][1:]
     last = rows[-1]
