@@ -6,6 +6,7 @@
 #   spectrum, integral-length, q6 --every 10  (from the files; q6 costs ~3 us a grain-frame,
 #                                             so every 10th frame: its grain-frames/s counts those)
 #   vpdf, msd-tensor, spectrum, integral-length, q6 at mpirun -np 1 and -np 2
+# (bench/README.md section 10 has the latest table; docs/scaling.md reads it)
 # with wall time, CPU, peak RSS and grain-frames/s per stage, as one Markdown table.
 # --lammps runs the scene in LAMMPS (lammps-deck, mpirun -np 2 lmp) and imports its dump
 # instead of generating it.
