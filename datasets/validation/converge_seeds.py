@@ -9,7 +9,7 @@ deviation from the reference in stated sigmas; then the fraction within 2 stated
 rms stated sigma. Resumable: finished runs are kept in WORK and reused, an interrupted
 converge or generate continues (run the same command again).
 
-usage: converge_seeds.py [--phi 0.57] [--target D_yy=3%] [--seeds 10] [--ref-strain 200]
+usage: converge_seeds.py [--phi 0.57] [--target D_yy=3%] [--seeds 10] [--ref-strain 200] [--ref-seeds 1]
                          [--work /var/tmp/grantraj-extend] [--jobs 2] [--out TABLE.tsv]
 """
 import argparse
@@ -63,15 +63,15 @@ def converge_seed(g, a, seed):
             "checks": int(last[0]), "held": last[6] == "1"}
 
 
-def reference(g, a, name):
-    d = os.path.join(a.work, f"phi{a.phi}", "reference")
+def reference(g, a, name, seed=1000):
+    d = os.path.join(a.work, f"phi{a.phi}", "reference" if seed == 1000 else f"reference{seed - 999}")
     os.makedirs(d, exist_ok=True)
     out, u, m = (os.path.join(d, f) for f in ("run.h5", "u.h5", "msd.h5"))
     log = os.path.join(d, "log")
     if not os.path.exists(m):
         if not os.path.exists(out):
             resume = ["--resume"] if os.path.exists(out + ".ckpt") else []
-            run([g, "generate", "-q"] + scene_args(a.phi, 1000) + ["--set", f"run.prod_strain={a.ref_strain}",
+            run([g, "generate", "-q"] + scene_args(a.phi, seed) + ["--set", f"run.prod_strain={a.ref_strain}",
                                                                   "-o", out] + resume, log)
         run([g, "unshear", "-q", out, "-o", u], log)
         run([g, "msd-tensor", "-q", f"--fit-strain={FIT}", u, "-o", m], log)
@@ -88,6 +88,7 @@ def main():
     p.add_argument("--start", type=float, default=20)
     p.add_argument("--max-strain", type=float, default=200)
     p.add_argument("--ref-strain", type=float, default=200)
+    p.add_argument("--ref-seeds", type=int, default=1, help="long reference runs (seeds 1000, 1001, ...), averaged")
     p.add_argument("--work", default="/var/tmp/grantraj-extend")
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--grantraj", default=os.path.join(ROOT, "build", "tools", "grantraj"))
@@ -98,12 +99,15 @@ def main():
         sys.exit(f"converge_seeds.py: --target {a.target}: a D_ij target (the reference is msd-tensor's)")
     g = a.grantraj
     with cf.ThreadPoolExecutor(a.jobs) as ex:
-        ref_job = ex.submit(reference, g, a, name)
+        ref_jobs = [ex.submit(reference, g, a, name, 1000 + k) for k in range(a.ref_seeds)]
         seeds = list(ex.map(lambda s: converge_seed(g, a, s), range(1, a.seeds + 1)))
-        ref, ref_sigma = ref_job.result()
+        refs = [j.result() for j in ref_jobs]
+    ref = sum(r for r, _ in refs) / len(refs)
+    ref_sigma = math.sqrt(sum(e * e for _, e in refs)) / len(refs)
     lines = [f"# converge_seeds.py --phi {a.phi} --target {a.target} --seeds {a.seeds} --start {a.start:g} "
              f"--max-strain {a.max_strain:g} --ref-strain {a.ref_strain:g}",
-             f"# reference (seed 1000, strain {a.ref_strain:g}): {name} = {ref:.6g} +- {ref_sigma:.3g}",
+             f"# reference (seeds 1000..{999 + a.ref_seeds}, strain {a.ref_strain:g} each, averaged): {name} = {ref:.6g} +- {ref_sigma:.3g}"
+             + "".join(f"; seed {1000 + k}: {r:.6g} +- {e:.3g}" for k, (r, e) in enumerate(refs)),
              "seed\tchecks\tstrain\theld\tvalue\tsigma\tsigma_rel\tdev_sigma\tdev_combined"]
     inside = inside_c = 0
     for r in seeds:
