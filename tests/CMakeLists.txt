@@ -74,6 +74,13 @@ function(grantraj_python_test name script labels)
     $<TARGET_FILE:grantraj_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES LABELS "${labels}")
 endfunction()
+# A pytest file of the Python module, with the module, the CLI and the sources in its environment.
+function(grantraj_pytest name script labels)
+  add_test(NAME ${name} COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
+    ${CMAKE_CURRENT_SOURCE_DIR}/python/${script})
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>;GRANTRAJ=$<TARGET_FILE:grantraj_cli>;GRANTRAJ_SOURCE=${PROJECT_SOURCE_DIR}")
+endfunction()
 # h5py reads what we write.
 grantraj_python_test(python_h5py test_h5py_read.py "python;io")
 # Documents carried by reference: every tool, h5py, moved and deleted sources, pack.
@@ -96,25 +103,13 @@ add_test(NAME function_length COMMAND ${GRANTRAJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_
 set_tests_properties(function_length PROPERTIES LABELS "structure")
 # The Python module against the CLI on the same input (pytest; Debian's python3).
 if(TARGET grantraj_python)
-  add_test(NAME python_module COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
-    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
-  set_tests_properties(python_module PROPERTIES LABELS "python;analysis" ENVIRONMENT
-    "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>;GRANTRAJ=$<TARGET_FILE:grantraj_cli>;GRANTRAJ_SOURCE=${PROJECT_SOURCE_DIR}")
+  grantraj_pytest(python_module test_module.py "python;analysis")
   # The guard rails as grantraj.GrantrajWarning through Python's warnings (Unshear, MSD, KineticTheory).
-  add_test(NAME python_guards COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
-    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_guards.py)
-  set_tests_properties(python_guards PROPERTIES LABELS "python;analysis" ENVIRONMENT
-    "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>")
+  grantraj_pytest(python_guards test_guards.py "python;analysis")
   # Wrong inputs that gave wrong numbers silently now raise or warn (issue 30).
-  add_test(NAME python_input_checks COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
-    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_input_checks.py)
-  set_tests_properties(python_input_checks PROPERTIES LABELS "python;analysis" ENVIRONMENT
-    "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>")
+  grantraj_pytest(python_input_checks test_input_checks.py "python;analysis")
   # Trajectory.from_mdanalysis against import-lammps on the shipped dump (python3-mdanalysis).
-  add_test(NAME python_mdanalysis COMMAND ${GRANTRAJ_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
-    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_mdanalysis.py)
-  set_tests_properties(python_mdanalysis PROPERTIES LABELS "python;lammps;analysis" ENVIRONMENT
-    "PYTHONPATH=$<TARGET_FILE_DIR:grantraj_python>;GRANTRAJ=$<TARGET_FILE:grantraj_cli>;GRANTRAJ_SOURCE=${PROJECT_SOURCE_DIR}")
+  grantraj_pytest(python_mdanalysis test_mdanalysis.py "python;lammps;analysis")
   # Equilibration detection against pymbar 3.1 (python3-pymbar; skipped without it), and show,
   # --skip-strain auto and generate's warning on a generated run.
   grantraj_python_test(python_equilibration test_equilibration.py "python;analysis")
