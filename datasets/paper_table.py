@@ -61,6 +61,14 @@ def strain_for_accuracy(dif, targets):
     return out
 
 
+def time_record_cpu(path):
+    """User + system seconds of a GNU time record ("%e %U %S %M", datasets/paper.mk), None if absent."""
+    if not os.path.exists(path):
+        return None
+    user, sys_ = (float(x) for x in open(path).read().split()[-3:-1])
+    return user + sys_
+
+
 def accuracy_cost(runs, rows, prep=5, budget=200):
     """Core-hours of ACCURACY="D_yy=2% D_xx=5%" predicted from each run's block errors and its
     generation CPU per strain: converge starts at the fixed strain and stops at the second
@@ -69,10 +77,9 @@ def accuracy_cost(runs, rows, prep=5, budget=200):
     Returns (CPU seconds, [(scene, predicted strain)] of the points the budget cuts short)."""
     total, short = 0.0, []
     for r in rows:
-        t = os.path.join(runs, r["scene"], "run.h5.time")
-        if not os.path.exists(t):
+        cpu = time_record_cpu(os.path.join(runs, r["scene"], "run.h5.time"))
+        if cpu is None:
             return math.nan, []
-        cpu = sum(float(x) for x in open(t).read().split()[-3:-1])
         need = max(r["strain_for_D_yy_2pc"], r["strain_for_D_xx_5pc"])
         if 1.25 * need > budget:
             short.append((r["scene"], need))
@@ -181,15 +188,13 @@ def cpu_seconds(runs, scenes):
         for name in os.listdir(d):
             if not name.endswith(".h5"):
                 continue
-            t = os.path.join(d, name + ".time")
-            if not os.path.exists(t):
+            cpu = time_record_cpu(os.path.join(d, name + ".time"))
+            if cpu is None:
                 untimed += name != "run.h5"
-                continue
-            user, sys_ = (float(x) for x in open(t).read().split()[-3:-1])
-            if name == "run.h5":
-                gen += user + sys_
+            elif name == "run.h5":
+                gen += cpu
             else:
-                ana += user + sys_
+                ana += cpu
     return gen, ana, untimed
 
 

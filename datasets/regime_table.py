@@ -14,7 +14,7 @@ import sys
 import h5py
 import numpy as np
 
-from paper_table import fmt
+from paper_table import fmt, time_record_cpu
 
 AX = "xyz"
 
@@ -59,13 +59,7 @@ def analysis_columns(f):
 
 
 def cpu_seconds(run_dir, names):
-    total = 0.0
-    for name in names:
-        t = os.path.join(run_dir, name + ".time")
-        if os.path.exists(t):
-            user, sys_ = (float(x) for x in open(t).read().split()[-3:-1])
-            total += user + sys_
-    return total
+    return sum(time_record_cpu(os.path.join(run_dir, n + ".time")) or 0.0 for n in names)
 
 
 def run_row(run_dir):
